@@ -1,0 +1,34 @@
+# Two commands do all the set-up on a fresh machine: `make demo` and `make test`.
+PY      := .venv/bin/python
+STAMP   := .venv/.installed
+SYSPKGS := libgl1 libglib2.0-0
+
+.PHONY: demo test bench sysdeps clean
+
+# System libraries that the OpenCV wheel loads (libGL, GLib). Installed only when missing.
+sysdeps:
+	@missing=""; for p in $(SYSPKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing system packages:$$missing"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi
+
+.venv:
+	python3 -m venv .venv
+
+$(STAMP): pyproject.toml | .venv
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e ".[test]"
+	touch $(STAMP)
+
+demo: sysdeps $(STAMP)
+	$(PY) -m wrinkles demo -o demo-out
+
+test: sysdeps $(STAMP)
+	$(PY) -m pytest -q
+
+bench: sysdeps $(STAMP)
+	$(PY) benchmarks/acquire.py
+
+clean:
+	rm -rf demo-out .pytest_cache benchmarks/out

@@ -1,0 +1,12 @@
+"""wrinkles: facial wrinkles captured from two photos and animated on a skinned face.
+
+Implements and extends Dutreve, Meyer and Bouakaz, "Easy acquisition and real-time animation of
+facial wrinkles" (2011). Conventions are in :mod:`wrinkles.conventions`.
+"""
+
+from . import io
+from .acquisition import AcquisitionResult, acquire
+from .errors import WrinklesError
+
+__version__ = "0.1.0"
+__all__ = ["AcquisitionResult", "WrinklesError", "__version__", "acquire", "io"]

@@ -1,0 +1,112 @@
+"""``wrinkles acquire``: two photos to a wrinkle normal map."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..errors import WrinklesError
+from .common import Progress, number_or_path
+
+HELP = "two photos (neutral, expression) to a tangent-space wrinkle normal map"
+DESCRIPTION = """\
+Register the expression photo onto the neutral one with a thin-plate warp on the landmarks, take
+the ratio of their linear luminances (paper Eq. 1), and turn it into a tangent-space normal map
+(Eq. 2, 3): the ratio gives each pixel's tilt, its gradient the direction. The map has the neutral
+photo's size, OpenGL convention (+Y up) unless --convention directx.
+
+Landmark files: JSON {"points": [[x, y], ...]}, iBUG .pts, Psychomorph .tem or CSV x,y; pixels,
+x right, y down. Photos are sRGB unless --linear.
+"""
+
+EXAMPLE = """\
+example:
+  wrinkles acquire neutral.jpg smile.jpg --landmarks-neutral n.pts --landmarks-expression s.pts \\
+      -o wrinkles.png --intermediates out/
+"""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "acquire", help=HELP, description=DESCRIPTION, epilog=EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("neutral", metavar="NEUTRAL", help="neutral photo (JPEG, PNG, TIFF, ...)")
+    p.add_argument("expression", metavar="EXPRESSION", help="expression photo; may differ in size")
+    p.add_argument("--landmarks-neutral", metavar="F", required=True, help="landmarks of the neutral photo")
+    p.add_argument("--landmarks-expression", metavar="F", required=True, help="corresponding landmarks of the expression photo")
+    p.add_argument("-o", "--output", metavar="OUT.png", required=True, help="normal map to write (PNG)")
+    g = p.add_argument_group("extraction")
+    g.add_argument("--mask", metavar="F", help="grey PNG, the neutral's size: where details are kept (soft 0..1); default: the landmarks' convex hull")
+    g.add_argument("--feather", type=float, metavar="PX", help="feather width of the mask border in pixels")
+    g.add_argument("--blur", type=float, metavar="S", help="Gaussian sigma (pixels) on the ratio before the tilt (default 1.0)")
+    g.add_argument("--nz", type=number_or_path, default=1.0, metavar="V|F", help="neutral normal z, a number in (0, 1] or a grey image (default 1)")
+    g.add_argument("--sign", choices=("valley", "bulge"), default="valley", help="valleys tilt toward the darker side (default)")
+    g.add_argument("--linear", action="store_true", help="the photos are linear light, not sRGB")
+    g.add_argument("--no-normalize", action="store_true", help="do not divide the ratio by its median over the mask")
+    g.add_argument("--method", choices=("robust", "literal"), default="robust", help="'literal' is section 3.1 as written; 'robust' (default) is described in the README")
+    g.add_argument("--direction-blur", type=float, metavar="S", help="(robust) sigma of the ratio whose gradient gives the direction (default 6)")
+    g.add_argument("--flatten", type=float, metavar="S", help="(robust) sigma of the shading low-pass the ratio is divided by; 0 = off (default 16)")
+    g.add_argument("--no-specular", action="store_true", help="(robust) keep the specular reflection in the luminance")
+    g.add_argument("--smoothing", type=float, default=0.0, metavar="L", help="thin-plate regularisation, 0 = interpolate the landmarks (default)")
+    o = p.add_argument_group("output")
+    o.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="normal-map convention (default opengl, +Y up)")
+    o.add_argument("--bit-depth", type=int, choices=(8, 16), default=8, help="PNG bits per channel (default 8)")
+    o.add_argument("--intermediates", metavar="DIR", help="also write registered.png, ratio.png, mask.png, preview.png and report.json here")
+    o.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..acquisition import acquire
+    from ..acquisition.preview import normals_picture, ratio_picture, side_by_side
+    from ..io import atomic_write_bytes, check_output_path, quantize_normals, to_uint8, write_png
+    from ..io.images import encode_png
+    from ..io.images import read_image
+
+    inputs = [args.neutral, args.expression, args.landmarks_neutral, args.landmarks_expression, args.mask]
+    if isinstance(args.nz, Path):
+        inputs.append(args.nz)
+    out = check_output_path(args.output, extensions=[".png"], inputs=inputs, what="output")
+    inter = None
+    if args.intermediates:
+        inter = Path(args.intermediates)
+        if inter.exists() and not inter.is_dir():
+            raise WrinklesError(f"--intermediates {str(inter)!r} exists and is not a folder")
+        if not inter.exists() and not (inter.parent if str(inter.parent) else Path(".")).is_dir():
+            raise WrinklesError(f"--intermediates {str(inter)!r}: folder {str(inter.parent)!r} does not exist")
+        for f in inputs:
+            if f is not None and Path(f).resolve().parent == inter.resolve() and Path(f).name in (
+                "registered.png", "ratio.png", "mask.png", "preview.png", "report.json"):
+                raise WrinklesError(f"--intermediates would overwrite the input {str(f)!r}")
+
+    say = Progress("acquire", args.quiet)
+    res = acquire(
+        args.neutral, args.expression, args.landmarks_neutral, args.landmarks_expression,
+        mask=args.mask, blur=args.blur, nz=args.nz, sign=args.sign, linear=args.linear,
+        normalize=not args.no_normalize, smoothing=args.smoothing, method=args.method,
+        direction_blur=args.direction_blur, flatten=args.flatten,
+        specular=False if args.no_specular else None, feather=args.feather, progress=say,
+    )
+    say(f"writing {out}")
+    data = encode_png(quantize_normals(res.normals, args.convention, args.bit_depth))
+    atomic_write_bytes(out, data)
+    res.report["output"] = {"path": str(out), "convention": args.convention, "bit_depth": args.bit_depth}
+    if inter is not None:
+        inter.mkdir(exist_ok=True)
+        write_png(inter / "registered.png", to_uint8(res.warped))
+        write_png(inter / "ratio.png", ratio_picture(res.ratio))
+        write_png(inter / "mask.png", to_uint8(res.mask))
+        neutral = read_image(args.neutral, what="neutral photo")
+        expression = read_image(args.expression, what="expression photo")
+        write_png(inter / "preview.png", side_by_side([
+            ("neutral", neutral), ("expression", expression), ("registered", res.warped),
+            ("ratio", ratio_picture(res.ratio)), ("normal map", normals_picture(res.normals)),
+        ]))
+        atomic_write_bytes(inter / "report.json", (json.dumps(res.report, indent=2) + "\n").encode())
+        say(f"intermediates in {inter}")
+    rep = res.report["landmarks"]["leave_one_out_residual_px"]
+    say(f"done: {out} ({res.normals.shape[1]}x{res.normals.shape[0]}), leave-one-out landmark residual "
+        f"{rep['mean']:.2f} px mean, {res.report['seconds']['total']:.2f} s")
+    return 0

@@ -1,0 +1,31 @@
+"""``wrinkles demo``: build the project's own demo into a folder."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import WrinklesError
+from .common import Progress
+
+HELP = "build the demo (a rendered photo pair with known creases, acquired) into a folder"
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("demo", help=HELP, description=HELP + ".")
+    p.add_argument("-o", "--output", metavar="DIR", default="demo-out", help="folder to write (default demo-out)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..demo import build_acquisition_demo
+
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise WrinklesError(f"output {str(out)!r} exists and is not a folder")
+    if not out.parent.is_dir():
+        raise WrinklesError(f"output {str(out)!r}: folder {str(out.parent)!r} does not exist")
+    say = Progress("demo", args.quiet)
+    build_acquisition_demo(out, say)
+    say(f"demo written to {out}/ (open preview.png)")
+    return 0

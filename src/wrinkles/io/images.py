@@ -1,0 +1,112 @@
+"""Reading photos and greyscale images; writing PNGs.
+
+Convention: arrays are ``(H, W)`` or ``(H, W, 3)`` in RGB order (never BGR outside this module),
+row 0 at the top. Photos are returned as stored (uint8 or uint16 code values, usually sRGB).
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from pathlib import Path
+
+import cv2
+import numpy as np
+from PIL import Image, ImageOps, UnidentifiedImageError
+
+from ..errors import WrinklesError
+from .atomic import atomic_write_bytes
+
+PNG_COMPRESSION = 1  # zlib level: large maps encode several times faster than at 6, ~10 % larger.
+
+
+def _open(path: str | os.PathLike, what: str) -> Image.Image:
+    path = Path(path)
+    if not path.exists():
+        raise WrinklesError(f"{what} {str(path)!r}: no such file")
+    if path.is_dir():
+        raise WrinklesError(f"{what} {str(path)!r} is a folder, not an image")
+    if path.stat().st_size == 0:
+        raise WrinklesError(f"{what} {str(path)!r} is empty")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", Image.DecompressionBombWarning)
+            im = Image.open(path)
+            im.load()
+    except UnidentifiedImageError:
+        raise WrinklesError(f"{what} {str(path)!r} is not an image (format not recognised)") from None
+    except (OSError, SyntaxError, ValueError, Image.DecompressionBombWarning) as e:
+        raise WrinklesError(f"{what} {str(path)!r} is truncated or corrupt ({e})") from None
+    if im.width < 1 or im.height < 1:
+        raise WrinklesError(f"{what} {str(path)!r} has no pixels")
+    return im
+
+
+def read_image(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
+    """Read a photo as ``(H, W, 3)`` RGB or ``(H, W)`` grey, uint8 or uint16.
+
+    The EXIF orientation is applied, so the array is upright as viewers show it (landmarks clicked
+    in a viewer are in that frame). Alpha is dropped.
+    """
+    im = _open(path, what)
+    im = ImageOps.exif_transpose(im)
+    if im.mode in ("L", "RGB"):
+        pass
+    elif im.mode in ("I;16", "I;16B", "I;16L"):
+        return np.asarray(im, dtype=np.uint16)
+    elif im.mode in ("I", "F"):
+        arr = np.asarray(im)
+        return np.clip(arr, 0, 65535).astype(np.uint16)
+    elif im.mode in ("LA", "La"):
+        im = im.convert("L")
+    else:
+        im = im.convert("RGB")
+    return np.asarray(im)
+
+
+def read_grey(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
+    """Read a greyscale image (a mask, an N_z map) as float32 in [0, 1], ``(H, W)``."""
+    path = Path(path)
+    _open(path, what)  # the checks and messages
+    arr = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+    if arr is None:
+        arr = read_image(path, what=what)
+    if arr.ndim == 3:
+        if arr.shape[2] == 4:
+            arr = arr[..., :3]
+        arr = arr.mean(axis=2) if arr.shape[2] == 3 else arr[..., 0]
+        scale = 65535.0 if arr.max() > 255 else 255.0
+        return (arr / scale).astype(np.float32)
+    if arr.dtype == np.uint16:
+        return arr.astype(np.float32) / 65535.0
+    if arr.dtype == np.uint8:
+        return arr.astype(np.float32) / 255.0
+    return np.clip(arr.astype(np.float32), 0.0, 1.0)
+
+
+def encode_png(image: np.ndarray, compression: int = PNG_COMPRESSION) -> bytes:
+    """PNG bytes of an RGB ``(H, W, 3)`` or grey ``(H, W)`` uint8 / uint16 array."""
+    image = np.asarray(image)
+    if image.dtype not in (np.uint8, np.uint16):
+        raise TypeError(f"encode_png needs uint8 or uint16, got {image.dtype}")
+    if image.ndim == 3:
+        image = cv2.cvtColor(image, cv2.COLOR_RGB2BGR) if image.shape[2] == 3 else image
+    ok, buf = cv2.imencode(".png", image, [cv2.IMWRITE_PNG_COMPRESSION, int(compression)])
+    if not ok:
+        raise OSError("PNG encoding failed")
+    return buf.tobytes()
+
+
+def write_png(path: str | os.PathLike, image: np.ndarray, compression: int = PNG_COMPRESSION) -> Path:
+    """Write a PNG atomically (temporary file, then rename)."""
+    return atomic_write_bytes(path, encode_png(image, compression))
+
+
+def to_uint8(image: np.ndarray) -> np.ndarray:
+    """A float image in [0, 1] (or uint8 / uint16) as uint8, rounded."""
+    image = np.asarray(image)
+    if image.dtype == np.uint8:
+        return image
+    if image.dtype == np.uint16:
+        return (image >> 8).astype(np.uint8)
+    return np.clip(image * 255.0 + 0.5, 0, 255).astype(np.uint8)

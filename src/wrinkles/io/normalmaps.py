@@ -1,0 +1,54 @@
+"""Normal-map PNGs, 8 or 16 bits, OpenGL (default) or DirectX convention."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ..conventions import check_convention, decode_normals, encode_normals
+from ..errors import WrinklesError
+from .atomic import atomic_write_bytes
+from .images import _open, encode_png
+
+BIT_DEPTHS = (8, 16)
+
+
+def quantize_normals(normals: np.ndarray, convention: str = "opengl", bit_depth: int = 8) -> np.ndarray:
+    """Unit normals ``(H, W, 3)`` float to RGB code values (uint8 or uint16)."""
+    if bit_depth not in BIT_DEPTHS:
+        raise WrinklesError(f"bit depth {bit_depth} is not supported (use 8 or 16)")
+    check_convention(convention)
+    n = np.asarray(normals, dtype=np.float32)
+    if convention == "opengl" and bit_depth == 8:
+        # Fast path for large maps: (n + 1) / 2 * 255, rounded and saturated, in one OpenCV pass.
+        return cv2.convertScaleAbs(n, alpha=127.5, beta=127.5)
+    top = float(2**bit_depth - 1)
+    enc = encode_normals(n, convention)
+    return (enc * top + 0.5).astype(np.uint8 if bit_depth == 8 else np.uint16)
+
+
+def encode_normal_map(normals: np.ndarray, convention: str = "opengl", bit_depth: int = 8) -> bytes:
+    """PNG bytes of a normal map."""
+    return encode_png(quantize_normals(normals, convention, bit_depth))
+
+
+def write_normal_map(
+    path: str | os.PathLike, normals: np.ndarray, convention: str = "opengl", bit_depth: int = 8
+) -> Path:
+    """Write unit normals ``(H, W, 3)`` as a PNG normal map, atomically."""
+    return atomic_write_bytes(path, encode_normal_map(normals, convention, bit_depth))
+
+
+def read_normal_map(path: str | os.PathLike, convention: str = "opengl") -> np.ndarray:
+    """Read a PNG normal map as unit normals ``(H, W, 3)`` float32 in the OpenGL frame."""
+    path = Path(path)
+    _open(path, "normal map")
+    arr = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+    if arr is None or arr.ndim != 3 or arr.shape[2] < 3:
+        raise WrinklesError(f"normal map {str(path)!r} is not an RGB image")
+    arr = cv2.cvtColor(arr[..., :3], cv2.COLOR_BGR2RGB)
+    top = 65535.0 if arr.dtype == np.uint16 else 255.0
+    return decode_normals(arr.astype(np.float32) / top, convention)
