@@ -31,6 +31,7 @@ DEFAULT_BLUR = 1.0
 DEFAULT_DIRECTION_BLUR = 6.0
 DEFAULT_FLATTEN = 16.0
 DEFAULT_GRADIENT_FLOOR = 3e-4
+NOISE_SHRINK = 1.5  # in units of the ratio noise (robust spread), measured on the ground truth
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -245,6 +246,11 @@ def acquire(
         r /= np.maximum(low, 1e-3)
         del low
     r_tilt = _blur(r, blur)
+    noise = 0.0
+    if not literal and NOISE_SHRINK > 0:
+        # soft-threshold the darkening by the ratio's own noise level (robust spread over the mask)
+        noise = 1.4826 * weighted_median(np.abs(r_tilt - 1.0), m)
+        r_tilt = np.minimum(r_tilt + np.float32(NOISE_SHRINK * noise), np.float32(1.0)) if noise > 0 else r_tilt
     r_dir = _blur(r, direction_blur) if direction_blur > blur else r_tilt
     t = lap("ratio", t)
 
@@ -282,6 +288,7 @@ def acquire(
         },
         "ratio": {
             "median_before_normalization": med,
+            "noise": float(noise),
             "masked_fraction": float(np.mean(m > 0.5)),
             "warp_outside_expression_fraction": float(1.0 - valid.mean()),
         },

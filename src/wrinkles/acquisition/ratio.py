@@ -12,7 +12,7 @@ from ..conventions import LUMA_WEIGHTS, decode_table
 
 EPS = 1e-4  # linear luminance below this is treated as black: no ratio there
 MEDIAN_SAMPLES = 1 << 20
-SPECULAR_SIGMA = 2.0
+SPECULAR_SIGMA = 4.0
 
 
 def luminance(image: np.ndarray, linear: bool = False) -> np.ndarray:
@@ -74,16 +74,17 @@ def diffuse_luminance(rgb: np.ndarray, colour: np.ndarray) -> np.ndarray:
     return cv2.transform(np.ascontiguousarray(rgb), proj.reshape(1, 3))
 
 
-def remove_specular(rgb: np.ndarray, colour: np.ndarray, sigma: float = SPECULAR_SIGMA) -> np.ndarray:
+def remove_specular(rgb: np.ndarray, colour: np.ndarray, sigma: float | None = None) -> np.ndarray:
     """Linear luminance of a photo less its (smoothed) white specular part, (H, W) float32.
 
     The specular estimate ``Y - diffuse_luminance`` is noisy, since it comes from the colour
-    channels' small differences, so it is clipped at 0 and blurred before it is taken off.
+    channels' small differences (and JPEG keeps colour at half resolution), so it is blurred,
+    then clipped at 0, before it is taken off.
     """
     y = cv2.transform(np.ascontiguousarray(rgb), LUMA_WEIGHTS.reshape(1, 3))
-    spec = y - diffuse_luminance(rgb, colour)
+    spec = blur(y - diffuse_luminance(rgb, colour), SPECULAR_SIGMA if sigma is None else sigma)
     np.maximum(spec, 0.0, out=spec)
-    y -= blur(spec, sigma)
+    y -= spec
     np.maximum(y, 0.0, out=y)
     return y
 

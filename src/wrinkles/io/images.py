@@ -29,9 +29,9 @@ def _open(path: str | os.PathLike, what: str) -> Image.Image:
     if path.stat().st_size == 0:
         raise WrinklesError(f"{what} {str(path)!r} is empty")
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), open(path, "rb") as f:
             warnings.simplefilter("error", Image.DecompressionBombWarning)
-            im = Image.open(path)
+            im = Image.open(f)
             im.load()
     except UnidentifiedImageError:
         raise WrinklesError(f"{what} {str(path)!r} is not an image (format not recognised)") from None
@@ -49,6 +49,11 @@ def read_image(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
     in a viewer are in that frame). Alpha is dropped.
     """
     im = _open(path, what)
+    if im.format in ("PNG", "TIFF"):
+        # Pillow reduces 16-bit colour to 8 bits; OpenCV keeps it (these formats carry no EXIF turn)
+        arr = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+        if arr is not None and arr.dtype == np.uint16 and arr.ndim == 3:
+            return np.ascontiguousarray(cv2.cvtColor(arr[..., :3], cv2.COLOR_BGR2RGB))
     im = ImageOps.exif_transpose(im)
     if im.mode in ("L", "RGB"):
         pass

@@ -46,11 +46,10 @@ def check_landmarks(points, name: str = "landmarks") -> np.ndarray:
 
 def check_landmark_pair(src, dst, src_name: str = "landmarks_neutral", dst_name: str = "landmarks_expression"):
     """Validate two corresponding landmark sets; returns both as float64 arrays."""
-    a = np.asarray(src, dtype=np.float64) if not isinstance(src, np.ndarray) else src.astype(np.float64)
-    b = np.asarray(dst, dtype=np.float64) if not isinstance(dst, np.ndarray) else dst.astype(np.float64)
-    if a.ndim == 2 and b.ndim == 2 and len(a) != len(b):
+    a, b = check_landmarks(src, src_name), check_landmarks(dst, dst_name)
+    if len(a) != len(b):
         raise WrinklesError(f"{dst_name} has {len(b)} points, {src_name} has {len(a)}; they must correspond one to one")
-    return check_landmarks(a, src_name), check_landmarks(b, dst_name)
+    return a, b
 
 
 def _kernel(r2: np.ndarray) -> np.ndarray:

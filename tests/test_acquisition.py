@@ -1,0 +1,146 @@
+"""Ground truth for the acquisition: rendered flash pairs with known crease normals."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from wrinkles import WrinklesError, acquire
+from wrinkles.synthetic import CLEAN, REALISTIC, Crease, render_pair
+from wrinkles.synthetic.evaluate import angular_error_deg, crease_error
+
+# Stated thresholds (README): measured about 6.5 (clean) and 8.5 (realistic); literal 15 and 19.
+CLEAN_MAX_DEG = 8.0
+REALISTIC_MAX_DEG = 10.5
+
+
+def run(pair, **kw):
+    return acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, **kw)
+
+
+@pytest.fixture(scope="module")
+def clean_pairs():
+    return [render_pair(replace(CLEAN, seed=s)) for s in range(2)]
+
+
+@pytest.fixture(scope="module")
+def realistic_pairs():
+    return [render_pair(replace(REALISTIC, seed=s)) for s in range(2)]
+
+
+def test_clean_pairs_error_below_threshold_and_well_below_literal(clean_pairs):
+    robust = np.mean([crease_error(p, run(p).normals) for p in clean_pairs])
+    literal = np.mean([crease_error(p, run(p, method="literal").normals) for p in clean_pairs])
+    assert robust < CLEAN_MAX_DEG
+    assert robust < 0.6 * literal
+
+
+def test_realistic_pairs_error_below_threshold_and_well_below_literal(realistic_pairs):
+    robust = np.mean([crease_error(p, run(p).normals) for p in realistic_pairs])
+    literal = np.mean([crease_error(p, run(p, method="literal").normals) for p in realistic_pairs])
+    assert robust < REALISTIC_MAX_DEG
+    assert robust < 0.6 * literal
+
+
+def _single_valley():
+    crease = Crease(centre=(256, 192), angle_deg=0.0, half_length=160, width=4.0, slope_deg=30.0)
+    return render_pair(replace(CLEAN, creases=(crease,), seed=3))
+
+
+def test_a_single_valley_gives_the_right_sign():
+    pair = _single_valley()
+    right = crease_error(pair, run(pair, sign="valley").normals)
+    wrong = crease_error(pair, run(pair, sign="bulge").normals)
+    assert right < 6.0 and wrong > 3 * right
+    # above the horizontal crease (smaller y) the wall faces down the image, toward the crease:
+    # in the OpenGL frame (y up) its normal's y is negative; below the crease, positive.
+    n = run(pair).normals
+    above, below = n[192 - 5, 200:312, 1], n[192 + 5, 200:312, 1]
+    assert (above < -0.1).mean() > 0.9 and (below > 0.1).mean() > 0.9
+
+
+def test_literal_sign_is_the_same_convention():
+    pair = _single_valley()
+    n = run(pair, method="literal").normals
+    # at the steepest wall and beyond, the literal gradient agrees with the valley sign
+    assert (n[192 - 6, 200:312, 1] < 0).mean() > 0.9
+
+
+def test_identical_photos_give_a_flat_map(clean_pairs):
+    p = clean_pairs[0]
+    for method in ("robust", "literal"):
+        res = acquire(p.neutral, p.neutral, p.landmarks_neutral, p.landmarks_neutral, method=method)
+        assert np.abs(res.normals - [0, 0, 1]).max() < 1e-6
+
+
+def test_outputs_are_unit_and_finite_even_on_noise():
+    rng = np.random.default_rng(5)
+    a = rng.integers(0, 256, (90, 120, 3), dtype=np.uint8)
+    b = rng.integers(0, 256, (100, 110, 3), dtype=np.uint8)
+    a[:10] = 0  # black rows: the ratio is guarded there
+    lm = np.array([[5, 5], [110, 8], [60, 80], [10, 85], [100, 70]], float)
+    res = acquire(a, b, lm, lm * 0.95 + 2)
+    n = res.normals
+    assert n.shape == (90, 120, 3) and n.dtype == np.float32
+    assert np.isfinite(n).all() and np.allclose(np.linalg.norm(n, axis=-1), 1, atol=1e-5)
+    assert res.warped.shape == (90, 120, 3) and res.ratio.shape == res.mask.shape == (90, 120)
+
+
+def test_outside_the_mask_the_normal_is_flat(clean_pairs):
+    p = clean_pairs[0]
+    mask = np.zeros(p.neutral.shape[:2], np.float32)
+    mask[:, : mask.shape[1] // 2] = 1.0
+    n = run(p, mask=mask, feather=4).normals
+    right = n[:, mask.shape[1] // 2 + 8 :]
+    assert np.abs(right - [0, 0, 1]).max() < 1e-6
+    assert angular_error_deg(n[:, : mask.shape[1] // 2 - 8], np.array([0, 0, 1.0])).max() > 10
+
+
+def test_photos_of_different_sizes(clean_pairs):
+    p = clean_pairs[0]
+    big = np.repeat(np.repeat(p.expression, 2, axis=0), 2, axis=1)
+    res = acquire(p.neutral, big, p.landmarks_neutral, p.landmarks_expression * 2 + 0.5)
+    assert res.normals.shape[:2] == p.neutral.shape[:2]
+    assert crease_error(p, res.normals) < CLEAN_MAX_DEG + 2
+
+
+def test_nz_scales_the_tilt(clean_pairs):
+    p = clean_pairs[0]
+    base = run(p, nz=1.0).normals
+    low = run(p, nz=0.9).normals  # N'z = R * Nz: a smaller Nz means a larger tilt everywhere it is dark
+    sel = p.crease_pixels()
+    assert low[..., 2][sel].mean() < base[..., 2][sel].mean()
+    nz_map = np.full(p.neutral.shape[:2], 0.9, np.float32)
+    assert np.allclose(run(p, nz=nz_map).normals, low, atol=1e-5)
+
+
+def test_exposure_change_is_normalised_away(clean_pairs):
+    p = clean_pairs[0]
+    dim = (p.expression.astype(np.float32) * 0.8).astype(np.uint8)
+    a = crease_error(p, run(p).normals)
+    b = acquire(p.neutral, dim, p.landmarks_neutral, p.landmarks_expression).normals
+    assert crease_error(p, b) < a + 1.5
+    no_norm = acquire(p.neutral, dim, p.landmarks_neutral, p.landmarks_expression, normalize=False, method="literal")
+    assert crease_error(p, no_norm.normals) > crease_error(p, b) + 5
+
+
+def test_report_has_residuals_and_stage_times(clean_pairs):
+    rep = run(clean_pairs[0]).report
+    assert rep["landmarks"]["count"] == 48
+    assert 0 < rep["landmarks"]["leave_one_out_residual_px"]["mean"] < 5
+    assert rep["seconds"]["total"] > 0 and {"register", "warp", "ratio", "normals"} <= set(rep["seconds"])
+
+
+@pytest.mark.parametrize(
+    "kw, words",
+    [
+        ({"method": "magic"}, "unknown method"),
+        ({"sign": "up"}, "unknown sign"),
+        ({"blur": -1}, "blur must be"),
+        ({"nz": 0.0}, "nz must be"),
+        ({"mask": np.ones((5, 5))}, "same size"),
+    ],
+)
+def test_bad_arguments(clean_pairs, kw, words):
+    with pytest.raises(WrinklesError, match=words):
+        run(clean_pairs[0], **kw)
