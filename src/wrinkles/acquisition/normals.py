@@ -9,6 +9,7 @@ import cv2
 import numpy as np
 
 from ..conventions import image_to_normal_frame
+from .blocks import for_row_blocks
 
 SIGNS = {"valley": -1.0, "bulge": 1.0}
 
@@ -26,6 +27,8 @@ def normals_from_ratio(
     nz: float | np.ndarray = 1.0,
     sign: float = -1.0,
     gradient_floor: float = 1e-6,
+    mask: np.ndarray | None = None,
+    shrink: float = 0.0,
 ) -> np.ndarray:
     """Normals from a ratio image.
 
@@ -34,7 +37,8 @@ def normals_from_ratio(
     ``ratio_direction`` (``ratio_tilt`` itself when None, as in the paper).
 
     Where the gradient is weak the azimuth is unreliable: the tilt is faded out smoothly by
-    ``|g|^2 / (|g|^2 + gradient_floor^2)``, so a vanishing gradient gives the flat normal.
+    ``|g|^2 / (|g|^2 + gradient_floor^2)``, so a vanishing gradient gives the flat normal. With a
+    ``mask`` the tilt is also scaled by the mask (flat where it is 0).
 
     Parameters
     ----------
@@ -43,21 +47,44 @@ def normals_from_ratio(
         The neutral normal's z (1: skin parallel to the image plane).
     sign : float
         -1 for valleys (the default: a crease photographs dark and its walls face it), +1 bulges.
+    mask : (H, W) float32 in [0, 1], optional
+    shrink : float
+        Soft threshold on the darkening: ``R`` is raised by ``shrink`` (then clamped at 1) before
+        the tilt is read, so ratio noise below that level gives no tilt.
+
+    Returns
+    -------
+    (H, W, 3) float32, unit, never NaN.
     """
-    rd = ratio_tilt if ratio_direction is None else ratio_direction
-    gx, gy = gradient(rd)
-    mag2 = gx * gx + gy * gy
-    nzp = ratio_tilt * nz if not np.isscalar(nz) or nz != 1.0 else ratio_tilt.copy()
-    np.clip(nzp, 0.0, 1.0, out=nzp)
-    sin = np.sqrt(np.maximum(1.0 - nzp * nzp, 0.0))
-    # sign * sin * fade / |g|, where fade = |g|^2 / (|g|^2 + floor^2): scale = sign * sin * |g| / (|g|^2 + floor^2)
-    scale = sin * np.sqrt(mag2) / np.maximum(mag2 + np.float32(gradient_floor) ** 2, np.float32(1e-30))
-    scale *= np.float32(sign)
-    out = np.empty(ratio_tilt.shape + (3,), dtype=np.float32)
-    nx = gx * scale
-    ny = gy * scale
-    nz_out = np.sqrt(np.maximum(1.0 - nx * nx - ny * ny, 0.0))
-    out[..., 0], out[..., 1], out[..., 2] = nx, ny, nz_out
+    rt = np.asarray(ratio_tilt, dtype=np.float32)
+    rd = rt if ratio_direction is None else np.asarray(ratio_direction, dtype=np.float32)
+    h = rt.shape[0]
+    out = np.empty(rt.shape + (3,), dtype=np.float32)
+    floor2 = np.float32(gradient_floor) ** 2
+    sgn = np.float32(sign)
+    nz_map = None if np.isscalar(nz) else np.asarray(nz, dtype=np.float32)
+    nz_val = np.float32(nz) if np.isscalar(nz) else None
+
+    def block(r0: int, r1: int) -> None:
+        a, b = max(r0 - 1, 0), min(r1 + 1, h)  # one halo row for the central differences
+        gx, gy = gradient(rd[a:b])
+        gx, gy = gx[r0 - a : r0 - a + (r1 - r0)], gy[r0 - a : r0 - a + (r1 - r0)]
+        nzp = rt[r0:r1] + np.float32(shrink) if shrink else rt[r0:r1].copy()
+        np.minimum(nzp, 1.0, out=nzp)
+        nzp *= nz_map[r0:r1] if nz_map is not None else nz_val
+        np.clip(nzp, 0.0, 1.0, out=nzp)
+        sin = np.sqrt(np.maximum(1.0 - nzp * nzp, 0.0))
+        mag2 = gx * gx + gy * gy
+        # sign * sin * fade / |g| with fade = |g|^2 / (|g|^2 + floor^2)
+        scale = sin * np.sqrt(mag2) / np.maximum(mag2 + floor2, np.float32(1e-30)) * sgn
+        if mask is not None:
+            scale *= mask[r0:r1]
+        nx, ny = gx * scale, gy * scale
+        o = out[r0:r1]
+        o[..., 0], o[..., 1] = nx, ny
+        o[..., 2] = np.sqrt(np.maximum(1.0 - nx * nx - ny * ny, 0.0))
+
+    for_row_blocks(h, block)
     return out
 
 

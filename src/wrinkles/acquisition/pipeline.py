@@ -21,9 +21,9 @@ from ..io.landmarks import read_landmark_file
 from ..warp import dense_map, fit_tps, inside, warp_image
 from ..warp.tps import ThinPlateSpline, check_landmark_pair
 from . import masks as _masks
-from .normals import SIGNS, apply_mask, normals_from_ratio
+from .normals import SIGNS, normals_from_ratio
 from .ratio import blur as _blur
-from .ratio import linear_rgb, luminance, ratio_image, remove_specular, shading_lowpass, skin_colour, weighted_median
+from .ratio import luminance, ratio_image, remove_specular, shading_lowpass, skin_colour, smooth_blur, spread, weighted_median
 
 METHODS = ("robust", "literal")
 # Defaults chosen by measurement on the ground-truth pairs (benchmarks/ground_truth.py).
@@ -56,10 +56,20 @@ class AcquisitionResult:
 
     normals: np.ndarray
     ratio: np.ndarray
-    warped: np.ndarray
     mask: np.ndarray
     report: dict = field(default_factory=dict)
     warp: ThinPlateSpline | None = None
+    _expression: np.ndarray | None = field(default=None, repr=False)
+    _maps: tuple | None = field(default=None, repr=False)
+    _warped: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def warped(self) -> np.ndarray:
+        """The expression photo registered onto the neutral (computed on first use)."""
+        if self._warped is None:
+            self._warped = warp_image(self._expression, *self._maps)
+            self._expression = self._maps = None
+        return self._warped
 
 
 def _load_image(x, what: str) -> tuple[np.ndarray, str | None]:
@@ -218,11 +228,9 @@ def acquire(
     colour = None
     if specular and img_n.ndim == 3 and img_e.ndim == 3:
         say("luminance, less the specular")
-        lin_n = linear_rgb(img_n, linear)
-        colour = skin_colour(lin_n, m)
-        y_n = remove_specular(lin_n, colour)
-        del lin_n
-        y_e = remove_specular(linear_rgb(img_e, linear), colour)
+        colour = skin_colour(img_n, m, linear)
+        y_n = remove_specular(img_n, colour, linear)
+        y_e = remove_specular(img_e, colour, linear)
     else:
         say("luminance")
         y_n = luminance(img_n, linear)
@@ -231,33 +239,31 @@ def acquire(
 
     say("warping the expression photo")
     y_e = warp_image(y_e, map_x, map_y)
-    warped = warp_image(img_e, map_x, map_y)
-    del map_x, map_y
     t = lap("warp", t)
 
     say("ratio image")
     r = ratio_image(y_e, y_n, valid)
-    del y_e
+    del y_e, y_n
     med = weighted_median(r, m) if normalize else 1.0
     if normalize and med > 0:
         r *= np.float32(1.0 / med)
     if flatten > 0:
-        low = shading_lowpass(r, m, flatten)
-        r /= np.maximum(low, 1e-3)
-        del low
+        r /= np.maximum(shading_lowpass(r, m, flatten), np.float32(1e-3))
     r_tilt = _blur(r, blur)
     noise = 0.0
     if not literal and NOISE_SHRINK > 0:
-        # soft-threshold the darkening by the ratio's own noise level (robust spread over the mask)
-        noise = 1.4826 * weighted_median(np.abs(r_tilt - 1.0), m)
-        r_tilt = np.minimum(r_tilt + np.float32(NOISE_SHRINK * noise), np.float32(1.0)) if noise > 0 else r_tilt
-    r_dir = _blur(r, direction_blur) if direction_blur > blur else r_tilt
+        # soft threshold on the darkening at the ratio's own noise level (robust spread over the mask)
+        noise = 1.4826 * spread(r_tilt, m)
+    r_dir = smooth_blur(r, direction_blur) if direction_blur > blur else r_tilt
+    del r
     t = lap("ratio", t)
 
     say("normals")
     floor = 1e-6 if literal else DEFAULT_GRADIENT_FLOOR
-    n = normals_from_ratio(r_tilt, r_dir, nz=nz_v, sign=SIGNS[sign], gradient_floor=floor)
-    apply_mask(n, m)
+    n = normals_from_ratio(r_tilt, r_dir, nz=nz_v, sign=SIGNS[sign], gradient_floor=floor, mask=m,
+                           shrink=NOISE_SHRINK * noise)
+    if noise > 0:
+        np.minimum(r_tilt + np.float32(NOISE_SHRINK * noise), np.float32(1.0), out=r_tilt)
     t = lap("normals", t)
     times["total"] = round(t - t0, 4)
 
@@ -294,4 +300,4 @@ def acquire(
         },
         "seconds": times,
     }
-    return AcquisitionResult(normals=n, ratio=r_tilt, warped=warped, mask=m, report=report, warp=tps)
+    return AcquisitionResult(normals=n, ratio=r_tilt, mask=m, report=report, warp=tps, _expression=img_e, _maps=(map_x, map_y))

@@ -9,9 +9,10 @@ import cv2
 import numpy as np
 
 from ..conventions import LUMA_WEIGHTS, decode_table
+from .blocks import for_row_blocks
 
 EPS = 1e-4  # linear luminance below this is treated as black: no ratio there
-MEDIAN_SAMPLES = 1 << 20
+MEDIAN_SAMPLES = 1 << 18  # medians of the ratio over the mask use at most about this many pixels
 SPECULAR_SIGMA = 4.0
 
 
@@ -24,80 +25,103 @@ def luminance(image: np.ndarray, linear: bool = False) -> np.ndarray:
         sRGB-encoded code values unless ``linear`` is true.
     """
     img = np.asarray(image)
-    if img.dtype == np.uint8 or img.dtype == np.uint16:
-        table = decode_table(8 if img.dtype == np.uint8 else 16, linear)
-        if img.ndim == 2:
-            return table[img] if img.dtype == np.uint16 else cv2.LUT(img, table.reshape(256, 1))
+    if img.ndim == 2:
         if img.dtype == np.uint8:
-            lin = cv2.LUT(img[..., :3], np.repeat(table.reshape(256, 1, 1), 3, axis=2))
-        else:
-            lin = table[img[..., :3]]
-    else:
-        f = np.clip(img.astype(np.float32), 0.0, 1.0)
-        lin = f if linear else np.where(f <= 0.04045, f / 12.92, ((f + 0.055) / 1.055) ** 2.4).astype(np.float32)
-        if lin.ndim == 2:
-            return lin
-        lin = lin[..., :3]
-    return cv2.transform(np.ascontiguousarray(lin), LUMA_WEIGHTS.reshape(1, 3))
+            return cv2.LUT(img, decode_table(8, linear).reshape(256, 1))
+        if img.dtype == np.uint16:
+            return decode_table(16, linear)[img]
+        return linear_rgb(img, linear)
+    out = np.empty(img.shape[:2], np.float32)
+    weights = LUMA_WEIGHTS.reshape(1, 3)
+
+    def block(r0, r1):
+        out[r0:r1] = cv2.transform(linear_rgb(img[r0:r1], linear), weights)
+
+    for_row_blocks(img.shape[0], block)
+    return out
 
 
 def linear_rgb(image: np.ndarray, linear: bool = False) -> np.ndarray:
-    """An RGB photo decoded to linear light, (H, W, 3) float32."""
+    """A photo (RGB or grey) decoded to linear light, float32 of the same shape (alpha dropped)."""
     img = np.asarray(image)
+    if img.ndim == 3 and img.shape[2] != 3:
+        img = img[..., :3]
     if img.dtype == np.uint8:
-        return cv2.LUT(img[..., :3], np.repeat(decode_table(8, linear).reshape(256, 1, 1), 3, axis=2))
+        table = decode_table(8, linear)
+        lut = table.reshape(256, 1) if img.ndim == 2 else np.repeat(table.reshape(256, 1, 1), 3, axis=2)
+        return cv2.LUT(np.ascontiguousarray(img), lut)
     if img.dtype == np.uint16:
-        return decode_table(16, linear)[img[..., :3]]
-    f = np.clip(img[..., :3].astype(np.float32), 0.0, 1.0)
+        return decode_table(16, linear)[img]
+    f = np.clip(img.astype(np.float32), 0.0, 1.0)
     return f if linear else np.where(f <= 0.04045, f / 12.92, ((f + 0.055) / 1.055) ** 2.4).astype(np.float32)
 
 
-def skin_colour(rgb: np.ndarray, weight: np.ndarray) -> np.ndarray:
-    """Median linear colour where ``weight > 0.5``, scaled to unit luminance, (3,) float32."""
-    step = max(1, int(np.sqrt(weight.size / MEDIAN_SAMPLES)))
+def skin_colour(image: np.ndarray, weight: np.ndarray, linear: bool = False) -> np.ndarray:
+    """Median linear colour of a photo where ``weight > 0.5``, scaled to unit luminance, (3,) float32."""
+    step = max(1, int(np.sqrt(weight.size / (MEDIAN_SAMPLES / 4))))
     sel = weight[::step, ::step] > 0.5
-    px = rgb[::step, ::step][sel] if sel.any() else rgb.reshape(-1, 3)
+    rgb = linear_rgb(np.ascontiguousarray(image[::step, ::step]), linear)
+    px = rgb[sel] if sel.any() else rgb.reshape(-1, 3)
     c = np.median(px, axis=0).astype(np.float32)
     return c / max(float(LUMA_WEIGHTS @ c), 1e-6)
 
 
-def diffuse_luminance(rgb: np.ndarray, colour: np.ndarray) -> np.ndarray:
-    """Luminance of the diffuse part of a linear RGB photo, with white specular removed.
+def diffuse_projection(colour: np.ndarray) -> np.ndarray:
+    """The row vector giving a pixel's diffuse luminance from its linear RGB, (3,) float32.
 
     Each pixel is modelled as ``D * colour + S * (1, 1, 1)`` (dichromatic reflection with the
     skin's colour and a white flash) and ``D`` is solved by least squares: a fixed linear
-    projection per pixel, so cheap at any size. ``colour`` has unit luminance, so ``D`` is the
-    diffuse luminance.
+    projection. ``colour`` has unit luminance, so ``D`` is the diffuse luminance.
     """
     basis = np.stack([np.asarray(colour, dtype=np.float64), np.ones(3)], axis=1)
-    proj = np.linalg.pinv(basis)[0].astype(np.float32)
-    return cv2.transform(np.ascontiguousarray(rgb), proj.reshape(1, 3))
+    return np.linalg.pinv(basis)[0].astype(np.float32)
 
 
-def remove_specular(rgb: np.ndarray, colour: np.ndarray, sigma: float | None = None) -> np.ndarray:
+def diffuse_luminance(rgb: np.ndarray, colour: np.ndarray) -> np.ndarray:
+    """Diffuse luminance of a linear RGB photo (see :func:`diffuse_projection`), (H, W) float32."""
+    return cv2.transform(np.ascontiguousarray(rgb), diffuse_projection(colour).reshape(1, 3))
+
+
+def remove_specular(image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None) -> np.ndarray:
     """Linear luminance of a photo less its (smoothed) white specular part, (H, W) float32.
 
     The specular estimate ``Y - diffuse_luminance`` is noisy, since it comes from the colour
     channels' small differences (and JPEG keeps colour at half resolution), so it is blurred,
-    then clipped at 0, before it is taken off.
+    then clipped at 0, before it is taken off. Being smooth, it is estimated at half resolution.
     """
-    y = cv2.transform(np.ascontiguousarray(rgb), LUMA_WEIGHTS.reshape(1, 3))
-    spec = blur(y - diffuse_luminance(rgb, colour), SPECULAR_SIGMA if sigma is None else sigma)
-    np.maximum(spec, 0.0, out=spec)
-    y -= spec
+    img = np.asarray(image)
+    h, w = img.shape[:2]
+    sigma = SPECULAR_SIGMA if sigma is None else sigma
+    row = (LUMA_WEIGHTS - diffuse_projection(colour)).reshape(1, 3).astype(np.float32)
+    if sigma >= 4 and min(h, w) >= 4:
+        half = cv2.resize(img if img.shape[2] == 3 else np.ascontiguousarray(img[..., :3]), (w // 2, h // 2),
+                          interpolation=cv2.INTER_AREA)
+        spec = blur(cv2.transform(linear_rgb(half, linear), row), float(np.sqrt(sigma * sigma - 1.0)) / 2.0)
+        np.maximum(spec, 0.0, out=spec)
+        spec = cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR)
+    else:
+        spec = np.maximum(blur(cv2.transform(linear_rgb(img, linear), row), sigma), 0.0)
+    y = luminance(img, linear)
+    np.subtract(y, spec, out=y)
     np.maximum(y, 0.0, out=y)
     return y
 
 
 def ratio_image(warped_expression: np.ndarray, neutral: np.ndarray, valid: np.ndarray | None = None) -> np.ndarray:
     """Eq. 1, ``R = I'_d / I``, guarded: 1 where the neutral is black or the warp left the photo."""
-    den = np.maximum(neutral, EPS)
-    r = np.divide(warped_expression, den, dtype=np.float32)
-    bad = neutral < EPS
-    if valid is not None:
-        bad |= ~valid
-    r[bad] = 1.0
-    return r
+    out = np.empty(neutral.shape, np.float32)
+
+    def block(r0, r1):
+        n = neutral[r0:r1]
+        r = np.divide(warped_expression[r0:r1], np.maximum(n, EPS), dtype=np.float32)
+        bad = n < EPS
+        if valid is not None:
+            bad |= ~valid[r0:r1]
+        r[bad] = 1.0
+        out[r0:r1] = r
+
+    for_row_blocks(neutral.shape[0], block)
+    return out
 
 
 def weighted_median(values: np.ndarray, weights: np.ndarray, threshold: float = 0.5) -> float:
@@ -110,6 +134,14 @@ def weighted_median(values: np.ndarray, weights: np.ndarray, threshold: float = 
     return float(np.median(sel))
 
 
+def spread(ratio: np.ndarray, weights: np.ndarray, threshold: float = 0.5) -> float:
+    """Median absolute deviation of the ratio from 1 where ``weights > threshold`` (subsampled)."""
+    step = max(1, int(np.sqrt(ratio.size / MEDIAN_SAMPLES)))
+    v = ratio[::step, ::step]
+    sel = v[weights[::step, ::step] > threshold]
+    return float(np.median(np.abs(sel - 1.0))) if sel.size else 0.0
+
+
 def blur(image: np.ndarray, sigma: float) -> np.ndarray:
     """Gaussian blur with standard deviation ``sigma`` pixels (0: unchanged)."""
     if sigma <= 0:
@@ -117,16 +149,46 @@ def blur(image: np.ndarray, sigma: float) -> np.ndarray:
     return cv2.GaussianBlur(image, (0, 0), float(sigma), borderType=cv2.BORDER_REFLECT)
 
 
+def smooth_blur(image: np.ndarray, sigma: float) -> np.ndarray:
+    """A wide Gaussian blur computed at reduced resolution (the result is smooth anyway).
+
+    For ``sigma >= 4`` the image is halved (area average), blurred with ``sigma / 2`` and scaled
+    back up bilinearly: about eight times cheaper than the full-resolution blur and within a small
+    fraction of its smallest features.
+    """
+    if sigma < 4:
+        return blur(image, sigma)
+    h, w = image.shape[:2]
+    small = cv2.resize(image, (max(1, w // 2), max(1, h // 2)), interpolation=cv2.INTER_AREA)
+    small = blur(small, float(np.sqrt(max(sigma * sigma - 1.0, 1.0)) / 2.0))
+    return cv2.resize(small, (w, h), interpolation=cv2.INTER_LINEAR)
+
+
 def shading_lowpass(ratio: np.ndarray, weight: np.ndarray, sigma: float, crease_margin: float = 0.02) -> np.ndarray:
     """The ratio's broad shading level, ignoring the wrinkles themselves.
 
     A first low-pass gives the local level; pixels darker than it by more than ``crease_margin``
     (creases) are then left out of a second one, so wrinkles do not pull the level down and get
-    flattened away with the shading.
+    flattened away with the shading. Both passes run on a copy reduced so that ``sigma`` is about
+    4 of its pixels; the level is scaled back up once.
     """
-    level = masked_lowpass(ratio, weight, sigma)
-    keep = weight * (ratio > level * np.float32(1.0 - crease_margin))
-    return masked_lowpass(ratio, keep.astype(np.float32), sigma)
+    h, w = ratio.shape
+    factor = max(1, int(sigma / 4))
+    sh, sw = max(1, h // factor), max(1, w // factor)
+    wt = weight.astype(np.float32, copy=False)
+    small_w = cv2.resize(wt, (sw, sh), interpolation=cv2.INTER_AREA)
+    small_rw = cv2.resize(ratio * wt, (sw, sh), interpolation=cv2.INTER_AREA)
+    small_r = np.where(small_w > 1e-3, small_rw / np.maximum(small_w, 1e-3), 1.0).astype(np.float32)
+    s = sigma / factor
+    level = _normalised_blur(small_r, small_w, s)
+    keep = (small_w * (small_r > level * np.float32(1.0 - crease_margin))).astype(np.float32)
+    level = _normalised_blur(small_r, keep, s)
+    return cv2.resize(level, (w, h), interpolation=cv2.INTER_LINEAR)
+
+
+def _normalised_blur(image: np.ndarray, weight: np.ndarray, sigma: float) -> np.ndarray:
+    num, den = blur(image * weight, sigma), blur(weight, sigma)
+    return np.where(den > 1e-3, num / np.maximum(den, 1e-3), blur(image, sigma)).astype(np.float32)
 
 
 def masked_lowpass(image: np.ndarray, weight: np.ndarray, sigma: float) -> np.ndarray:

@@ -45,11 +45,11 @@ def dense_map(coord_map: CoordMap, shape: tuple[int, int], step: int | None = No
     gx, gy = np.meshgrid(xs, ys)
     nodes = np.stack([gx.ravel(), gy.ravel()], axis=1)
     disp = (np.asarray(coord_map(nodes), dtype=np.float64) - nodes).reshape(gh, gw, 2).astype(np.float32)
-    up = cv2.resize(disp, (gw * step, gh * step), interpolation=cv2.INTER_LINEAR)
-    d = up[step : step + h, step : step + w]
-    map_x = d[..., 0] + np.arange(w, dtype=np.float32)[None, :]
-    map_y = d[..., 1] + np.arange(h, dtype=np.float32)[:, None]
-    return map_x, map_y
+    maps = []
+    for c, ramp in ((0, np.arange(w, dtype=np.float32)[None, :]), (1, np.arange(h, dtype=np.float32)[:, None])):
+        up = cv2.resize(np.ascontiguousarray(disp[..., c]), (gw * step, gh * step), interpolation=cv2.INTER_LINEAR)
+        maps.append(np.add(up[step : step + h, step : step + w], ramp))
+    return maps[0], maps[1]
 
 
 def inside(map_x: np.ndarray, map_y: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
