@@ -29,7 +29,7 @@ METHODS = ("robust", "literal")
 # Defaults chosen by measurement on the ground-truth pairs (benchmarks/ground_truth.py).
 DEFAULT_BLUR = 1.0
 DEFAULT_DIRECTION_BLUR = 6.0
-DEFAULT_FLATTEN = 16.0
+DEFAULT_FLATTEN = 32.0
 DEFAULT_GRADIENT_FLOOR = 3e-4
 NOISE_SHRINK = 1.5  # in units of the ratio noise (robust spread), measured on the ground truth
 

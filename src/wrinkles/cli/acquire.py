@@ -47,7 +47,7 @@ def add_parser(sub) -> None:
     g.add_argument("--no-normalize", action="store_true", help="do not divide the ratio by its median over the mask")
     g.add_argument("--method", choices=("robust", "literal"), default="robust", help="'literal' is section 3.1 as written; 'robust' (default) is described in the README")
     g.add_argument("--direction-blur", type=float, metavar="S", help="(robust) sigma of the ratio whose gradient gives the direction (default 6)")
-    g.add_argument("--flatten", type=float, metavar="S", help="(robust) sigma of the shading low-pass the ratio is divided by; 0 = off (default 16)")
+    g.add_argument("--flatten", type=float, metavar="S", help="(robust) sigma of the shading low-pass the ratio is divided by; 0 = off (default 32)")
     g.add_argument("--no-specular", action="store_true", help="(robust) keep the specular reflection in the luminance")
     g.add_argument("--smoothing", type=float, default=0.0, metavar="L", help="thin-plate regularisation, 0 = interpolate the landmarks (default)")
     o = p.add_argument_group("output")
