@@ -144,3 +144,17 @@ def test_report_has_residuals_and_stage_times(clean_pairs):
 def test_bad_arguments(clean_pairs, kw, words):
     with pytest.raises(WrinklesError, match=words):
         run(clean_pairs[0], **kw)
+
+
+def test_linear_photos_match_the_srgb_path(clean_pairs):
+    from wrinkles.conventions import srgb_to_linear
+
+    p = clean_pairs[0]
+    lin_n, lin_e = srgb_to_linear(p.neutral / 255.0), srgb_to_linear(p.expression / 255.0)
+    a = run(p).normals
+    b = acquire(lin_n, lin_e, p.landmarks_neutral, p.landmarks_expression, linear=True).normals
+    assert angular_error_deg(a, b).mean() < 0.2
+    # and treating the sRGB codes as linear (what --linear would do to camera JPEGs) under-estimates
+    wrong = acquire(p.neutral, p.expression, p.landmarks_neutral, p.landmarks_expression, linear=True).normals
+    sel = p.crease_pixels()
+    assert wrong[..., 2][sel].mean() > a[..., 2][sel].mean()
