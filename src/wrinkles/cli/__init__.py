@@ -11,7 +11,9 @@ import sys
 
 from ..errors import WrinklesError
 from . import acquire as _acquire
+from . import coefficients as _coefficients
 from . import demo as _demo
+from . import info as _info
 
 PROG = "wrinkles"
 
@@ -34,6 +36,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     _acquire.add_parser(sub)
+    _info.add_parser(sub)
+    _coefficients.add_parser(sub)
     _demo.add_parser(sub)
     return parser
 

@@ -42,13 +42,18 @@ def write_normal_map(
     return atomic_write_bytes(path, encode_normal_map(normals, convention, bit_depth))
 
 
-def read_normal_map(path: str | os.PathLike, convention: str = "opengl") -> np.ndarray:
-    """Read a PNG normal map as unit normals ``(H, W, 3)`` float32 in the OpenGL frame."""
+def read_normal_map_codes(path: str | os.PathLike) -> np.ndarray:
+    """A normal-map image's colours as vectors ``2 * rgb - 1`` (not normalised), ``(H, W, 3)`` float32."""
     path = Path(path)
     _open(path, "normal map")
     arr = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
     if arr is None or arr.ndim != 3 or arr.shape[2] < 3:
         raise WrinklesError(f"normal map {str(path)!r} is not an RGB image")
-    arr = cv2.cvtColor(arr[..., :3], cv2.COLOR_BGR2RGB)
+    arr = cv2.cvtColor(np.ascontiguousarray(arr[..., :3]), cv2.COLOR_BGR2RGB)
     top = 65535.0 if arr.dtype == np.uint16 else 255.0
-    return decode_normals(arr.astype(np.float32) / top, convention)
+    return arr.astype(np.float32) * np.float32(2.0 / top) - 1.0
+
+
+def read_normal_map(path: str | os.PathLike, convention: str = "opengl") -> np.ndarray:
+    """Read a PNG normal map as unit normals ``(H, W, 3)`` float32 in the OpenGL frame."""
+    return decode_normals((read_normal_map_codes(path) + 1.0) * 0.5, convention)

@@ -1,0 +1,74 @@
+"""Modulation curves for Eq. 5 (theta is the paper's Eq. 6): analytic ones by name, or a sampled
+table from a JSON file; any of them bakes into a 256-entry table for the GPU."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import WrinklesError
+from .coefficients import theta
+
+TABLE_SIZE = 256
+
+
+def _clip(x):
+    return np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0)
+
+
+ANALYTIC = {
+    "theta": theta,
+    "linear": lambda x: _clip(x),
+    "smoothstep": lambda x: (lambda t: t * t * (3 - 2 * t))(_clip(x)),
+    "ease-in": lambda x: _clip(x) ** 2,
+    "ease-out": lambda x: 1 - (1 - _clip(x)) ** 2,
+}
+
+
+@dataclass(frozen=True)
+class SampledCurve:
+    """A curve through sample points ``(x, y)``, interpolated linearly, clamped to [0, 1]."""
+
+    x: tuple[float, ...]
+    y: tuple[float, ...]
+    name: str = "table"
+
+    def __call__(self, v):
+        return np.clip(np.interp(_clip(v), self.x, self.y), 0.0, 1.0)
+
+
+def load_curve(spec: str | os.PathLike):
+    """A curve by analytic name (``theta``, ``linear``, ``smoothstep``, ``ease-in``, ``ease-out``)
+    or from a JSON file: ``{"x": [...], "y": [...]}`` or ``{"samples": [...]}`` (uniform on [0, 1])."""
+    if isinstance(spec, str) and spec in ANALYTIC:
+        return ANALYTIC[spec]
+    path = Path(spec)
+    if path.suffix.lower() != ".json":
+        raise WrinklesError(f"unknown curve {str(spec)!r} (use one of: {', '.join(ANALYTIC)}, or a .json table)")
+    if not path.is_file():
+        raise WrinklesError(f"curve file {str(path)!r}: no such file")
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise WrinklesError(f"curve file {str(path)!r}: unreadable JSON ({e.msg})") from None
+    if isinstance(data, dict) and "samples" in data:
+        y = np.asarray(data["samples"], dtype=np.float64)
+        x = np.linspace(0.0, 1.0, len(y))
+    elif isinstance(data, dict) and "x" in data and "y" in data:
+        x, y = np.asarray(data["x"], dtype=np.float64), np.asarray(data["y"], dtype=np.float64)
+    else:
+        raise WrinklesError(f'curve file {str(path)!r}: expected {{"x": [...], "y": [...]}} or {{"samples": [...]}}')
+    if x.ndim != 1 or len(x) < 2 or x.shape != y.shape or not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)):
+        raise WrinklesError(f"curve file {str(path)!r}: needs at least two finite samples, x and y of one length")
+    if np.any(np.diff(x) <= 0):
+        raise WrinklesError(f"curve file {str(path)!r}: x must increase")
+    return SampledCurve(tuple(x), tuple(y), path.stem)
+
+
+def bake(curve, size: int = TABLE_SIZE) -> np.ndarray:
+    """The curve sampled at ``size`` points uniform on [0, 1], float32, for a GPU lookup table."""
+    return np.asarray(curve(np.linspace(0.0, 1.0, size)), dtype=np.float32)

@@ -1,0 +1,99 @@
+"""``wrinkles coefficients``: per-bone reference-pose influence (Eq. 4) for one pose, and how many
+vertices each reference pose reaches (Eq. 5)."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import WrinklesError
+from .common import Progress
+
+HELP = "per-bone alpha of every reference pose (Eq. 4) for a pose, and the vertices each one reaches"
+THRESHOLD = 0.1
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("coefficients", help=HELP, description=HELP + ".")
+    p.add_argument("character", metavar="CHARACTER", help="a skinned .gltf or .glb")
+    p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
+    which = p.add_mutually_exclusive_group(required=True)
+    which.add_argument("--expression", metavar="NAME", help="a named expression of the poses file")
+    which.add_argument("--pose", metavar="FILE", help="a JSON pose: {joint name: {translation, rotation, scale, offset, rotate}}")
+    which.add_argument("--animation", metavar="NAME", help="an animation of the character (with --time)")
+    p.add_argument("--time", type=float, default=None, metavar="T", help="seconds into --animation")
+    p.add_argument("--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)")
+    p.add_argument("--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail")
+    p.add_argument("--mode", choices=("paper", "weighted"), default="paper", help="Eq. 5 as in the paper, or weighted by skinning weights")
+    p.add_argument("--curve", default="theta", metavar="NAME|FILE", help="modulation curve: theta (Eq. 6), linear, smoothstep, ease-in, ease-out, or a JSON table")
+    out = p.add_mutually_exclusive_group()
+    out.add_argument("--json", action="store_true", help="print JSON")
+    out.add_argument("-o", "--output", metavar="OUT.npy", help="write alpha as a (K, J) float32 array, J in the skin's joint order")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..animate import load_curve
+    from ..io import atomic_write_bytes, check_output_path
+    from ..rig import WrinkleRig, load_character, load_poses
+    from ..rig.poses import parse_pose_spec
+
+    if args.animation is not None and args.time is None:
+        raise WrinklesError("--animation needs --time T (seconds)")
+    if args.animation is None and args.time is not None:
+        raise WrinklesError("--time goes with --animation")
+    out = None
+    if args.output:
+        out = check_output_path(args.output, extensions=[".npy"], inputs=[args.character, args.poses, args.pose])
+    curve = load_curve(args.curve)
+    character = load_character(args.character).require_skin()
+    poses = load_poses(args.poses)
+    rig = WrinkleRig.build(character, poses, args.head_bone, args.bone_position)
+    if args.expression:
+        pose = poses.expression(args.expression).resolve(character, f"expression {args.expression!r}")
+    elif args.pose:
+        path = Path(args.pose)
+        if not path.is_file():
+            raise WrinklesError(f"pose file {str(path)!r}: no such file")
+        try:
+            doc = json.loads(path.read_text())
+        except json.JSONDecodeError as e:
+            raise WrinklesError(f"pose file {str(path)!r}: malformed JSON ({e.msg})") from None
+        pose = parse_pose_spec(path, "pose", doc).resolve(character, f"pose file {str(path)!r}")
+    else:
+        pose = character.pose_at(args.animation, args.time)
+
+    alpha = rig.alpha(pose)  # (K, N)
+    joints = character.joint_nodes
+    names = [character.skeleton.names[j] for j in joints]
+    coef = rig.coefficients(pose, mode=args.mode, curve=curve)  # (V, K)
+    reached = (coef > THRESHOLD).sum(axis=0)
+    result = {
+        "character": str(args.character),
+        "head_bone": character.skeleton.names[rig.head],
+        "bone_position": rig.bone_position,
+        "mode": args.mode,
+        "vertices": int(coef.shape[0]),
+        "reference_poses": [
+            {"name": name, "alpha": {n: round(float(alpha[k, j]), 6) for n, j in zip(names, joints) if alpha[k, j] > 0},
+             "vertices_above_0.1": int(reached[k])}
+            for k, name in enumerate(rig.reference_names)
+        ],
+    }
+    if out is not None:
+        buf = io.BytesIO()
+        np.save(buf, alpha[:, joints].astype(np.float32))
+        atomic_write_bytes(out, buf.getvalue())
+        Progress("coefficients")(f"wrote alpha {alpha[:, joints].shape} to {out}")
+    elif args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        print(f"head bone {result['head_bone']!r}, bone position {rig.bone_position}, {result['vertices']} skinned vertices")
+        for r in result["reference_poses"]:
+            top = sorted(r["alpha"].items(), key=lambda kv: -kv[1])[:8]
+            shown = ", ".join(f"{n} {v:.3f}" for n, v in top) or "no bone moved toward it"
+            print(f"  {r['name']}: {r['vertices_above_0.1']} vertices above {THRESHOLD}; alpha: {shown}")
+    return 0

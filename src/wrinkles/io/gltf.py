@@ -1,0 +1,419 @@
+"""glTF 2.0 reading (``.gltf`` with external buffers or data URIs, and ``.glb``) into plain NumPy.
+
+pygltflib parses the JSON and the GLB container; this module decodes accessors (byte strides,
+normalised integers, sparse storage), primitives, the node tree, skins, animations, materials and
+their textures. Nothing here knows about skinning maths: that is :mod:`wrinkles.rig`.
+
+Convention: glTF's own. Right-handed, +Y up, metres; quaternions ``(x, y, z, w)``; matrices
+column-major in the file, returned as ordinary ``(4, 4)`` arrays (``M @ p`` transforms a column
+point); texture coordinates with (0, 0) at the top-left of the image.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+import struct
+import urllib.parse
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import WrinklesError
+
+COMPONENT_DTYPES = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
+TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN = 4, 5, 6
+GLB_MAGIC = b"glTF"
+
+
+@dataclass
+class Primitive:
+    """One drawable primitive; every array has one row per vertex unless noted."""
+
+    positions: np.ndarray  # (V, 3) float32
+    triangles: np.ndarray  # (T, 3) int64 vertex indices (empty for points and lines)
+    normals: np.ndarray | None = None  # (V, 3)
+    tangents: np.ndarray | None = None  # (V, 4), w = handedness
+    uvs: np.ndarray | None = None  # (V, 2) TEXCOORD_0
+    joints: np.ndarray | None = None  # (V, 4) int, indices into the skin's joint list
+    weights: np.ndarray | None = None  # (V, 4) float32, the four largest, summing to 1
+    material: int | None = None
+    mode: int = TRIANGLES
+
+
+@dataclass
+class Mesh:
+    name: str
+    primitives: list[Primitive]
+
+
+@dataclass
+class Node:
+    name: str
+    children: list[int]
+    translation: np.ndarray  # (3,)
+    rotation: np.ndarray  # (4,) x, y, z, w
+    scale: np.ndarray  # (3,)
+    matrix: np.ndarray | None = None  # (4, 4), when the node is given as a matrix
+    mesh: int | None = None
+    skin: int | None = None
+
+
+@dataclass
+class Skin:
+    name: str
+    joints: np.ndarray  # (J,) node indices
+    inverse_bind: np.ndarray  # (J, 4, 4)
+    skeleton: int | None = None
+
+
+@dataclass
+class Channel:
+    node: int
+    path: str  # "translation", "rotation", "scale" (or "weights")
+    times: np.ndarray  # (F,)
+    values: np.ndarray  # (F, C), or (F, 3, C) for CUBICSPLINE: in-tangent, value, out-tangent
+    interpolation: str  # "LINEAR", "STEP", "CUBICSPLINE"
+
+
+@dataclass
+class Animation:
+    name: str
+    channels: list[Channel]
+
+    @property
+    def duration(self) -> float:
+        return max((float(c.times[-1]) for c in self.channels if len(c.times)), default=0.0)
+
+
+@dataclass
+class Texture:
+    """An image used by a material: its bytes (embedded or read from a file) and where from."""
+
+    data: bytes
+    mime: str | None
+    source: str  # "embedded" or the external file's path
+
+    def decode(self) -> np.ndarray:
+        import io as _io
+
+        from PIL import Image
+
+        with Image.open(_io.BytesIO(self.data)) as im:
+            return np.asarray(im.convert("RGBA" if im.mode in ("RGBA", "LA", "P") else "RGB"))
+
+
+@dataclass
+class Material:
+    name: str
+    base_color_factor: np.ndarray  # (4,)
+    base_color_texture: int | None = None  # index into GltfData.textures
+    normal_texture: int | None = None
+    normal_scale: float = 1.0
+
+
+@dataclass
+class GltfData:
+    path: Path
+    meshes: list[Mesh]
+    nodes: list[Node]
+    scene_roots: list[int]
+    skins: list[Skin]
+    animations: list[Animation]
+    materials: list[Material]
+    textures: list[Texture]
+    parents: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # (N,) -1 for roots
+
+    def node_names(self) -> list[str]:
+        return [n.name for n in self.nodes]
+
+
+def _bad(path: Path, why: str) -> WrinklesError:
+    return WrinklesError(f"glTF file {str(path)!r}: {why}")
+
+
+def _check_container(path: Path) -> None:
+    if not path.exists():
+        raise _bad(path, "no such file")
+    if path.is_dir():
+        raise _bad(path, "is a folder")
+    size = path.stat().st_size
+    with open(path, "rb") as f:
+        head = f.read(12)
+    if head[:4] == GLB_MAGIC:
+        if len(head) < 12:
+            raise _bad(path, "truncated glb (no complete header)")
+        version, length = struct.unpack("<II", head[4:12])
+        if version != 2:
+            raise _bad(path, f"glb version {version}; only glTF 2.0 is supported")
+        if length > size:
+            raise _bad(path, f"truncated glb: the header says {length} bytes, the file has {size}")
+        return
+    if path.suffix.lower() == ".glb":
+        raise _bad(path, "not a glTF file (a .glb must start with 'glTF')")
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise _bad(path, f"not a glTF file (not glb and not JSON: {str(e)[:60]})") from None
+    if not isinstance(doc, dict) or "asset" not in doc:
+        raise _bad(path, "not a glTF file (JSON without an 'asset' object)")
+    version = str(doc["asset"].get("version", "")) if isinstance(doc["asset"], dict) else ""
+    if not version.startswith("2"):
+        raise _bad(path, f"glTF version {version or '?'}; only glTF 2.0 is supported")
+
+
+class _Reader:
+    def __init__(self, gltf, path: Path):
+        self.g, self.path = gltf, path
+        self._buffers: dict[int, bytes] = {}
+
+    def _uri_bytes(self, uri: str, what: str) -> tuple[bytes, str]:
+        if uri.startswith("data:"):
+            try:
+                header, payload = uri.split(",", 1)
+            except ValueError:
+                raise _bad(self.path, f"{what}: malformed data URI") from None
+            if ";base64" in header:
+                try:
+                    return base64.b64decode(payload), "embedded"
+                except ValueError:
+                    raise _bad(self.path, f"{what}: bad base64 in data URI") from None
+            return urllib.parse.unquote_to_bytes(payload), "embedded"
+        file = self.path.parent / urllib.parse.unquote(uri)
+        if not file.is_file():
+            raise _bad(self.path, f"{what} {uri!r} is missing (looked for {str(file)!r})")
+        return file.read_bytes(), str(file)
+
+    def buffer(self, i: int) -> bytes:
+        if i not in self._buffers:
+            b = self.g.buffers[i]
+            if b.uri is None:
+                blob = self.g.binary_blob()
+                if blob is None:
+                    raise _bad(self.path, f"buffer {i} has no uri and the file has no binary chunk")
+                data = blob
+            else:
+                data, _ = self._uri_bytes(b.uri, f"buffer {i}")
+            if len(data) < (b.byteLength or 0):
+                raise _bad(self.path, f"buffer {i} holds {len(data)} bytes, expected {b.byteLength} (truncated?)")
+            self._buffers[i] = data
+        return self._buffers[i]
+
+    def view_bytes(self, view_index: int) -> tuple[bytes, int, int, int | None]:
+        v = self.g.bufferViews[view_index]
+        data = self.buffer(v.buffer)
+        off = v.byteOffset or 0
+        if off + v.byteLength > len(data):
+            raise _bad(self.path, f"bufferView {view_index} runs past the end of buffer {v.buffer} (truncated?)")
+        return data, off, v.byteLength, v.byteStride
+
+    def _raw(self, view_index: int, offset: int, count: int, dtype, ncomp: int) -> np.ndarray:
+        data, voff, vlen, stride = self.view_bytes(view_index)
+        itemsize = np.dtype(dtype).itemsize * ncomp
+        stride = stride or itemsize
+        start = voff + offset
+        need = stride * (count - 1) + itemsize if count else 0
+        if offset + need > vlen:
+            raise _bad(self.path, f"an accessor runs past the end of bufferView {view_index}")
+        if count == 0:
+            return np.zeros((0, ncomp), dtype)
+        if stride == itemsize:
+            return np.frombuffer(data, dtype=dtype, count=count * ncomp, offset=start).reshape(count, ncomp).copy()
+        rows = np.lib.stride_tricks.as_strided(
+            np.frombuffer(data, dtype=np.uint8, count=need, offset=start),
+            shape=(count, itemsize), strides=(stride, 1),
+        )
+        return np.ascontiguousarray(rows).view(dtype).reshape(count, ncomp).copy()
+
+    def accessor(self, index: int, *, as_float: bool = True) -> np.ndarray:
+        """An accessor's elements, ``(count, components)``; normalised integers become floats."""
+        a = self.g.accessors[index]
+        dtype = COMPONENT_DTYPES.get(a.componentType)
+        if dtype is None or a.type not in TYPE_SIZES:
+            raise _bad(self.path, f"accessor {index} has an unknown component type or type")
+        n = TYPE_SIZES[a.type]
+        if a.bufferView is not None:
+            out = self._raw(a.bufferView, a.byteOffset or 0, a.count, dtype, n)
+        else:
+            out = np.zeros((a.count, n), dtype)
+        if a.sparse is not None and a.sparse.count:
+            sp = a.sparse
+            idt = COMPONENT_DTYPES[sp.indices.componentType]
+            idx = self._raw(sp.indices.bufferView, sp.indices.byteOffset or 0, sp.count, idt, 1)[:, 0].astype(np.int64)
+            vals = self._raw(sp.values.bufferView, sp.values.byteOffset or 0, sp.count, dtype, n)
+            if idx.size and (idx.max() >= a.count or idx.min() < 0):
+                raise _bad(self.path, f"accessor {index}: sparse index out of range")
+            out = out.copy()
+            out[idx] = vals
+        if a.normalized and as_float and dtype != np.float32:
+            out = _normalised(out)
+        return out
+
+
+def _normalised(a: np.ndarray) -> np.ndarray:
+    """glTF normalised integers to floats (spec 3.11): unsigned c / max, signed max(c / max, -1)."""
+    info = np.iinfo(a.dtype)
+    f = a.astype(np.float32) / np.float32(info.max)
+    return np.maximum(f, -1.0) if info.min < 0 else f
+
+
+def _triangles(indices: np.ndarray, mode: int) -> np.ndarray:
+    if mode == TRIANGLES:
+        return indices[: len(indices) // 3 * 3].reshape(-1, 3)
+    if mode == TRIANGLE_STRIP and len(indices) >= 3:
+        i = np.arange(len(indices) - 2)
+        tri = np.stack([indices[i], indices[i + 1], indices[i + 2]], axis=1)
+        tri[1::2] = tri[1::2][:, [1, 0, 2]]  # keep the winding
+        return tri
+    if mode == TRIANGLE_FAN and len(indices) >= 3:
+        i = np.arange(1, len(indices) - 1)
+        return np.stack([np.full_like(i, indices[0]), indices[i], indices[i + 1]], axis=1)
+    return np.zeros((0, 3), np.int64)
+
+
+def top4(joints: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Keep each vertex's four largest weights, renormalised to sum 1 (zero rows stay zero)."""
+    joints, weights = np.asarray(joints), np.asarray(weights, dtype=np.float32)
+    if joints.shape[1] > 4:
+        order = np.argsort(-weights, axis=1, kind="stable")[:, :4]
+        joints = np.take_along_axis(joints, order, axis=1)
+        weights = np.take_along_axis(weights, order, axis=1)
+    total = weights.sum(axis=1, keepdims=True)
+    weights = np.where(total > 0, weights / np.where(total > 0, total, 1), 0).astype(np.float32)
+    return joints.astype(np.int64), weights
+
+
+def _primitive(r: _Reader, p, path: Path) -> Primitive:
+    attrs = p.attributes
+    if attrs.POSITION is None:
+        raise _bad(path, "a primitive has no POSITION")
+    pos = r.accessor(attrs.POSITION).astype(np.float32)
+    mode = TRIANGLES if p.mode is None else int(p.mode)
+    idx = r.accessor(p.indices)[:, 0].astype(np.int64) if p.indices is not None else np.arange(len(pos))
+    if idx.size and (idx.max() >= len(pos) or idx.min() < 0):
+        raise _bad(path, "a primitive's indices point past its vertices")
+    prim = Primitive(positions=pos, triangles=_triangles(idx, mode), material=p.material, mode=mode)
+    if attrs.NORMAL is not None:
+        prim.normals = r.accessor(attrs.NORMAL).astype(np.float32)
+    if attrs.TANGENT is not None:
+        prim.tangents = r.accessor(attrs.TANGENT).astype(np.float32)
+    if attrs.TEXCOORD_0 is not None:
+        prim.uvs = r.accessor(attrs.TEXCOORD_0).astype(np.float32)
+    sets = []
+    for js, ws in (("JOINTS_0", "WEIGHTS_0"), ("JOINTS_1", "WEIGHTS_1")):
+        ja, wa = getattr(attrs, js, None), getattr(attrs, ws, None)
+        if ja is not None and wa is not None:
+            sets.append((r.accessor(ja, as_float=False), r.accessor(wa).astype(np.float32)))
+    if sets:
+        joints = np.concatenate([s[0] for s in sets], axis=1)
+        weights = np.concatenate([s[1] for s in sets], axis=1)
+        prim.joints, prim.weights = top4(joints, weights)
+    return prim
+
+
+def _texture(r: _Reader, tex_index: int | None, cache: dict, textures: list) -> int | None:
+    if tex_index is None:
+        return None
+    g = r.g
+    if tex_index >= len(g.textures or []) or g.textures[tex_index].source is None:
+        return None
+    src = g.textures[tex_index].source
+    if src in cache:
+        return cache[src]
+    img = g.images[src]
+    if img.bufferView is not None:
+        data, off, length, _ = r.view_bytes(img.bufferView)
+        tex = Texture(bytes(data[off : off + length]), img.mimeType, "embedded")
+    elif img.uri:
+        data, where = r._uri_bytes(img.uri, f"texture image {src}")
+        mime = img.mimeType
+        if mime is None and img.uri.startswith("data:"):
+            mime = img.uri[5:].split(";", 1)[0].split(",", 1)[0] or None
+        tex = Texture(data, mime, where)
+    else:
+        return None
+    textures.append(tex)
+    cache[src] = len(textures) - 1
+    return cache[src]
+
+
+def load_gltf(path: str | os.PathLike) -> GltfData:
+    """Read a ``.gltf`` or ``.glb`` file; raises :class:`WrinklesError` on a bad file."""
+    import pygltflib
+
+    path = Path(path)
+    _check_container(path)
+    try:
+        g = pygltflib.GLTF2().load(str(path))
+    except Exception as e:  # pygltflib raises many kinds on a broken file
+        raise _bad(path, f"cannot be parsed ({type(e).__name__}: {str(e)[:80]})") from None
+    if g is None:
+        raise _bad(path, "cannot be parsed")
+    r = _Reader(g, path)
+    try:
+        meshes = [Mesh(m.name or f"mesh{i}", [_primitive(r, p, path) for p in m.primitives]) for i, m in enumerate(g.meshes)]
+        nodes = []
+        for i, n in enumerate(g.nodes):
+            node = Node(
+                name=n.name or f"node{i}",
+                children=list(n.children or []),
+                translation=np.array(n.translation if n.translation is not None else [0, 0, 0], np.float64),
+                rotation=np.array(n.rotation if n.rotation is not None else [0, 0, 0, 1], np.float64),
+                scale=np.array(n.scale if n.scale is not None else [1, 1, 1], np.float64),
+                mesh=n.mesh,
+                skin=n.skin,
+            )
+            if n.matrix is not None and not np.allclose(n.matrix, np.eye(4).ravel()):
+                node.matrix = np.array(n.matrix, np.float64).reshape(4, 4).T  # column-major in the file
+            nodes.append(node)
+        parents = np.full(len(nodes), -1, dtype=np.int64)
+        for i, n in enumerate(nodes):
+            for c in n.children:
+                if not 0 <= c < len(nodes) or parents[c] != -1:
+                    raise _bad(path, f"node {i} has a bad or shared child {c}")
+                parents[c] = i
+        skins = []
+        for i, s in enumerate(g.skins):
+            joints = np.array(s.joints, np.int64)
+            if s.inverseBindMatrices is not None:
+                ibm = r.accessor(s.inverseBindMatrices).reshape(-1, 4, 4).transpose(0, 2, 1).astype(np.float64)
+            else:
+                ibm = np.tile(np.eye(4), (len(joints), 1, 1))
+            if len(ibm) != len(joints):
+                raise _bad(path, f"skin {i} has {len(joints)} joints but {len(ibm)} inverse bind matrices")
+            skins.append(Skin(s.name or f"skin{i}", joints, ibm, s.skeleton))
+        animations = []
+        for i, a in enumerate(g.animations):
+            chans = []
+            for c in a.channels:
+                smp = a.samplers[c.sampler]
+                if c.target.node is None:
+                    continue
+                times = r.accessor(smp.input)[:, 0].astype(np.float64)
+                vals = r.accessor(smp.output).astype(np.float64)
+                interp = smp.interpolation or "LINEAR"
+                if interp == "CUBICSPLINE":
+                    vals = vals.reshape(len(times), 3, -1) if c.target.path != "weights" else vals.reshape(len(times), 3, -1)
+                elif c.target.path == "weights":
+                    vals = vals.reshape(len(times), -1)
+                chans.append(Channel(c.target.node, c.target.path, times, vals, interp))
+            animations.append(Animation(a.name or f"animation{i}", chans))
+        textures: list[Texture] = []
+        cache: dict = {}
+        materials = []
+        for i, m in enumerate(g.materials):
+            pbr = m.pbrMetallicRoughness
+            factor = np.array(pbr.baseColorFactor if pbr and pbr.baseColorFactor else [1, 1, 1, 1], np.float32)
+            base = _texture(r, pbr.baseColorTexture.index if pbr and pbr.baseColorTexture else None, cache, textures)
+            normal = _texture(r, m.normalTexture.index if m.normalTexture else None, cache, textures)
+            scale = float(m.normalTexture.scale) if m.normalTexture and m.normalTexture.scale is not None else 1.0
+            materials.append(Material(m.name or f"material{i}", factor, base, normal, scale))
+    except WrinklesError:
+        raise
+    except (IndexError, AttributeError, TypeError, ValueError, KeyError) as e:
+        raise _bad(path, f"is malformed ({type(e).__name__}: {str(e)[:80]})") from None
+    roots = list(g.scenes[g.scene or 0].nodes) if g.scenes else [i for i in range(len(nodes)) if parents[i] < 0]
+    return GltfData(path, meshes, nodes, roots, skins, animations, materials, textures, parents)

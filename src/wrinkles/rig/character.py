@@ -1,0 +1,164 @@
+"""A skinned character from a glTF file: skeleton, skinned primitives, linear blend skinning.
+
+This NumPy skinning is the reference the GPU renderer is tested against.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import WrinklesError
+from ..io.gltf import Animation, GltfData, Material, Skin, Texture, load_gltf
+from .animation import sample_animation
+from .skeleton import Pose, Skeleton
+from .transforms import transform_points
+
+HEAD_NAMES = ("head",)
+
+
+@dataclass
+class SkinnedPrimitive:
+    """One primitive of a skinned mesh, with its joints as skeleton (node) indices."""
+
+    mesh: str
+    node: int
+    skin: int
+    positions: np.ndarray  # (V, 3) bind-space positions
+    triangles: np.ndarray  # (T, 3)
+    joints: np.ndarray  # (V, 4) indices into the skin's joint list
+    weights: np.ndarray  # (V, 4)
+    node_joints: np.ndarray  # (V, 4) skeleton node indices
+    normals: np.ndarray | None = None
+    tangents: np.ndarray | None = None
+    uvs: np.ndarray | None = None
+    material: int | None = None
+
+
+@dataclass
+class Character:
+    path: Path
+    skeleton: Skeleton
+    skins: list[Skin]
+    primitives: list[SkinnedPrimitive]
+    animations: list[Animation]
+    materials: list[Material]
+    textures: list[Texture]
+    data: GltfData = field(repr=False, default=None)
+
+    @property
+    def joint_nodes(self) -> np.ndarray:
+        """Skeleton indices of every node used as a joint by some skin, sorted."""
+        if not self.skins:
+            return np.zeros(0, np.int64)
+        return np.unique(np.concatenate([s.joints for s in self.skins]))
+
+    def animation(self, name: str) -> Animation:
+        for a in self.animations:
+            if a.name == name:
+                return a
+        names = ", ".join(a.name for a in self.animations) or "none"
+        raise WrinklesError(f"{self.path.name} has no animation {name!r} (it has: {names})")
+
+    def pose_at(self, animation: str, time: float) -> Pose:
+        return sample_animation(self.animation(animation), float(time), self.skeleton.rest_pose())
+
+    def require_skin(self) -> "Character":
+        if not self.primitives:
+            raise WrinklesError(f"{self.path.name} has no skinned mesh (no skin with joints and weights)")
+        return self
+
+    def find_head(self, name: str | None = None) -> int:
+        """The head bone: by name when given, else the joint whose name says head."""
+        sk = self.skeleton
+        if name is not None:
+            return sk.index(name)
+        joints = set(self.joint_nodes.tolist()) or set(range(len(sk)))
+        cands = [i for i in joints if any(h in sk.names[i].lower() for h in HEAD_NAMES)]
+        # prefer the plainest name ("Head", "Bip01 Head") over "HeadTop_End" and the like
+        cands.sort(key=lambda i: (not sk.names[i].lower().rstrip("_").endswith("head"), len(sk.names[i]), i))
+        if not cands:
+            raise WrinklesError(f"{self.path.name}: no joint is named like a head; give --head-bone NAME")
+        return cands[0]
+
+    def bind_pose(self, skin: int = 0) -> Pose:
+        """The pose the skin was bound in, from its inverse bind matrices.
+
+        Joints get world transforms ``G @ inv(IBM_j)``, with ``G`` chosen so that the skin's first
+        root joint keeps its rest transform; skinning this pose gives ``G`` applied to the bind
+        positions. Many files' rest pose already is the bind pose; some (RobotExpressive) are not.
+        """
+        from .transforms import matrix_to_trs
+
+        s = self.skins[skin]
+        sk = self.skeleton
+        rest_world = sk.rest_pose().world()
+        joint_set = set(s.joints.tolist())
+        roots = [k for k, j in enumerate(s.joints) if sk.parents[j] not in joint_set]
+        g = rest_world[s.joints[roots[0]]] @ s.inverse_bind[roots[0]]
+        bind_world = rest_world.copy()
+        bind_world[s.joints] = g @ np.linalg.inv(s.inverse_bind)
+        pose = sk.rest_pose()
+        for k, j in enumerate(s.joints):
+            p = sk.parents[j]
+            parent = bind_world[p] if p >= 0 else np.eye(4)
+            t, r, sc, _ = matrix_to_trs(np.linalg.inv(parent) @ bind_world[j])
+            pose.set(int(j), translation=t, rotation=r, scale=sc)
+        return pose
+
+    def skin_matrices(self, world: np.ndarray, skin: int) -> np.ndarray:
+        s = self.skins[skin]
+        return world[s.joints] @ s.inverse_bind
+
+    def skinned_positions(self, pose: Pose) -> list[np.ndarray]:
+        """Linear blend skinning of every skinned primitive, ``(V, 3)`` each, in world space."""
+        world = pose.world()
+        mats = {i: self.skin_matrices(world, i) for i in {p.skin for p in self.primitives}}
+        return [lbs(p.positions, p.joints, p.weights, mats[p.skin]) for p in self.primitives]
+
+    def all_joints_weights(self) -> tuple[np.ndarray, np.ndarray]:
+        """Node joints and weights of every skinned vertex, concatenated over the primitives."""
+        if not self.primitives:
+            return np.zeros((0, 4), np.int64), np.zeros((0, 4), np.float32)
+        return (np.concatenate([p.node_joints for p in self.primitives]),
+                np.concatenate([p.weights for p in self.primitives]))
+
+
+def lbs(positions: np.ndarray, joints: np.ndarray, weights: np.ndarray, matrices: np.ndarray) -> np.ndarray:
+    """Linear blend skinning: ``sum_k w_k * M[j_k] @ p``.
+
+    Parameters
+    ----------
+    positions : (V, 3) float
+    joints : (V, 4) int, indices into ``matrices``
+    weights : (V, 4) float
+    matrices : (J, 4, 4) float, joint world transform times inverse bind matrix
+    """
+    blended = np.einsum("vk,vkij->vij", weights.astype(np.float64), matrices[joints])
+    return transform_points(blended, positions)
+
+
+def load_character(path: str | os.PathLike) -> Character:
+    """Read a glTF character. Meshes without a skin are left out of :attr:`Character.primitives`."""
+    data = load_gltf(path)
+    skeleton = Skeleton.from_nodes(data.nodes, data.parents)
+    prims = []
+    for ni, node in enumerate(data.nodes):
+        if node.mesh is None or node.skin is None:
+            continue
+        skin = data.skins[node.skin]
+        for p in data.meshes[node.mesh].primitives:
+            if p.joints is None or p.weights is None:
+                continue
+            if p.joints.size and p.joints.max() >= len(skin.joints):
+                raise WrinklesError(f"glTF file {str(data.path)!r}: a vertex names joint {int(p.joints.max())}, "
+                                    f"the skin has {len(skin.joints)}")
+            prims.append(SkinnedPrimitive(
+                mesh=data.meshes[node.mesh].name, node=ni, skin=node.skin, positions=p.positions,
+                triangles=p.triangles, joints=p.joints, weights=p.weights, node_joints=skin.joints[p.joints],
+                normals=p.normals, tangents=p.tangents, uvs=p.uvs, material=p.material,
+            ))
+    return Character(Path(path), skeleton, data.skins, prims, data.animations, data.materials, data.textures, data)

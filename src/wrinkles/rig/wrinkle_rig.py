@@ -1,0 +1,51 @@
+"""A character with its reference poses: per frame, forward kinematics and Eq. 4 on the CPU;
+Eq. 5 per vertex (here in NumPy, the reference for the GPU path)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..animate import bone_influence, theta, vertex_coefficients
+from .bones import bone_positions, tail_offsets
+from .character import Character
+from .poses import PosesFile
+from .skeleton import Pose
+
+
+@dataclass
+class WrinkleRig:
+    character: Character
+    poses: PosesFile
+    head: int
+    bone_position: str
+    reference_names: list[str]
+    reference_local: list[Pose]
+    neutral_positions: np.ndarray  # (N, 3) in the head frame
+    reference_positions: np.ndarray  # (K, N, 3)
+    tails: np.ndarray | None = field(default=None, repr=False)
+
+    @classmethod
+    def build(cls, character: Character, poses: PosesFile, head_bone: str | None = None,
+              bone_position: str | None = None) -> "WrinkleRig":
+        head = character.find_head(head_bone or poses.head_bone)
+        mode = bone_position or poses.bone_position
+        tails = tail_offsets(character.skeleton) if mode == "tail" else None
+        rest = character.skeleton.rest_pose()
+        refs = [r.pose.resolve(character, f"reference pose {r.name!r}") for r in poses.reference_poses]
+        neutral = bone_positions(rest.world(), head, mode, tails)
+        ref_pos = np.stack([bone_positions(p.world(), head, mode, tails) for p in refs]) if refs else np.zeros((0,) + neutral.shape)
+        return cls(character, poses, head, mode, [r.name for r in poses.reference_poses], refs, neutral, ref_pos, tails)
+
+    def positions(self, pose: Pose) -> np.ndarray:
+        return bone_positions(pose.world(), self.head, self.bone_position, self.tails)
+
+    def alpha(self, pose: Pose) -> np.ndarray:
+        """Eq. 4 for every node and reference pose, ``(K, N)``."""
+        return bone_influence(self.neutral_positions, self.positions(pose), self.reference_positions)
+
+    def coefficients(self, pose: Pose, mode: str = "paper", curve=theta) -> np.ndarray:
+        """Eq. 5 for every skinned vertex (all primitives, concatenated), ``(V, K)``."""
+        joints, weights = self.character.all_joints_weights()
+        return vertex_coefficients(self.alpha(pose), joints, weights, mode=mode, curve=curve)
