@@ -2,7 +2,7 @@
 
 from .blend import METHODS as BLEND_METHODS
 from .blend import blend_normals, rnm, weighted_wrinkle
-from .coefficients import MODES, bone_influence, theta, vertex_coefficients
+from .coefficients import MODES, VertexCoefficients, bone_influence, theta, vertex_coefficients
 from .curves import ANALYTIC, TABLE_SIZE, SampledCurve, bake, load_curve
 
 __all__ = [
@@ -10,6 +10,7 @@ __all__ = [
     "BLEND_METHODS",
     "MODES",
     "TABLE_SIZE",
+    "VertexCoefficients",
     "SampledCurve",
     "bake",
     "blend_normals",

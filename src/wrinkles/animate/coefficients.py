@@ -47,12 +47,44 @@ def bone_influence(neutral, current, reference) -> np.ndarray:
     return np.clip(alpha, 0.0, 1.0)
 
 
+class VertexCoefficients:
+    """Eq. 5 with the per-mesh part done once: the slots' joints and their lambda (or weights).
+
+    ``VertexCoefficients(joints, weights, mode)(alpha, curve)`` equals
+    :func:`vertex_coefficients`; per frame it costs four row gathers and a clip.
+    """
+
+    def __init__(self, joints, weights, mode: str = "paper"):
+        if mode not in MODES:
+            raise ValueError(f"unknown mode {mode!r} (use one of: {', '.join(MODES)})")
+        self.mode = mode
+        self.joints = np.ascontiguousarray(np.asarray(joints).T)  # (4, V), slots contiguous
+        wt = np.ascontiguousarray(np.asarray(weights, dtype=np.float64).T)
+        if mode == "paper":
+            lam = wt > 0
+            # a joint listed twice counts once
+            for s in range(1, self.joints.shape[0]):
+                for t in range(s):
+                    lam[s] &= (self.joints[s] != self.joints[t]) | ~lam[t]
+            wt = lam.astype(np.float64)
+        # float32, as the GPU path: half the memory traffic, and NumPy's broadcast multiply is
+        # several times faster on it than on float64
+        self.factors = [np.ascontiguousarray(wt[s][:, None], dtype=np.float32) for s in range(wt.shape[0])]
+
+    def __call__(self, alpha, curve: Callable = theta) -> np.ndarray:
+        at = np.ascontiguousarray(np.asarray(curve(np.asarray(alpha, dtype=np.float64)), dtype=np.float32).T)
+        out = at.take(self.joints[0], axis=0) * self.factors[0]
+        for s in range(1, len(self.factors)):
+            out += at.take(self.joints[s], axis=0) * self.factors[s]
+        return np.clip(out, 0.0, 1.0, out=out)
+
+
 def vertex_coefficients(alpha, joints, weights, mode: str = "paper", curve: Callable = theta) -> np.ndarray:
     """Eq. 5: each vertex's coefficient for each reference pose, from its skinning joints.
 
     ``mode="paper"``: ``beta_ik = sum over the joints j with w_ij > 0 of curve(alpha_kj)``;
     ``mode="weighted"``: each term weighted by ``w_ij``. Clamped to [0, 1]. The curve is applied
-    once, to alpha (Eq. 5), not again to beta.
+    once, to alpha (Eq. 5), not again to beta. A joint listed in two slots counts once.
 
     Parameters
     ----------
@@ -62,19 +94,6 @@ def vertex_coefficients(alpha, joints, weights, mode: str = "paper", curve: Call
 
     Returns
     -------
-    (V, K) float64 in [0, 1]
+    (V, K) float32 in [0, 1]
     """
-    if mode not in MODES:
-        raise ValueError(f"unknown mode {mode!r} (use one of: {', '.join(MODES)})")
-    a = np.asarray(curve(np.asarray(alpha, dtype=np.float64)), dtype=np.float64)  # (K, J)
-    j = np.asarray(joints, dtype=np.int64)
-    w = np.asarray(weights, dtype=np.float64)
-    if mode == "paper":
-        lam = w > 0
-        # a joint listed twice counts once
-        for s in range(1, j.shape[1]):
-            for t in range(s):
-                lam[:, s] &= ~((j[:, s] == j[:, t]) & lam[:, t])
-        w = lam.astype(np.float64)
-    terms = a[:, j] * w[None]  # (K, V, 4)
-    return np.clip(terms.sum(axis=2).T, 0.0, 1.0)
+    return VertexCoefficients(joints, weights, mode)(alpha, curve)

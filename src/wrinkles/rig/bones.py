@@ -39,9 +39,10 @@ def bone_positions(world: np.ndarray, head: int, mode: str = "origin", tails: np
     if mode not in MODES:
         raise WrinklesError(f"unknown bone position {mode!r} (use one of: {', '.join(MODES)})")
     to_head = np.linalg.inv(world[head])
-    rel = to_head @ world  # (N, 4, 4)
     if mode == "origin":
-        return rel[:, :3, 3].copy()
-    if tails is None:
+        points = world[:, :3, 3]
+    elif tails is None:
         raise ValueError("tail positions need tail offsets (tail_offsets(skeleton))")
-    return np.einsum("nij,nj->ni", rel[:, :3, :3], tails) + rel[:, :3, 3]
+    else:
+        points = np.einsum("nij,nj->ni", world[:, :3, :3], tails) + world[:, :3, 3]
+    return points @ to_head[:3, :3].T + to_head[:3, 3]

@@ -13,7 +13,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import WrinklesError
-from .transforms import matrix_to_trs, quat_normalize, trs_to_matrix
+from .transforms import _QUAD, matrix_to_trs, quat_normalize, trs_to_matrix
+
+_EYE4 = np.eye(4)
 
 
 @dataclass
@@ -39,6 +41,7 @@ class Skeleton:
                 depth[i] = d
             self.levels = [np.flatnonzero(depth == d) for d in range(depth.max() + 1 if len(depth) else 0)]
         self._index = {n: i for i, n in enumerate(self.names)}
+        self._jumps = None
 
     @classmethod
     def from_nodes(cls, nodes, parents) -> "Skeleton":
@@ -73,15 +76,49 @@ class Skeleton:
         return Pose(self, self.rest_translation.copy(), self.rest_rotation.copy(), self.rest_scale.copy(),
                     self.matrix_only.copy())
 
+    def _plan(self):
+        """Index arrays for :meth:`world`: the jumps over the inner nodes, then the leaves.
+
+        Row N of the extended local array is an identity that stands above the roots.
+        """
+        n = len(self.names)
+        has_child = np.zeros(n, bool)
+        has_child[self.parents[self.parents >= 0]] = True
+        inner = np.flatnonzero(has_child)
+        leaves = np.flatnonzero(~has_child)
+        pos = np.full(n, len(inner), np.int64)  # position among the inner nodes; len(inner) = identity
+        pos[inner] = np.arange(len(inner))
+        anc = np.append(np.where(self.parents[inner] < 0, len(inner), pos[np.maximum(self.parents[inner], 0)]), len(inner))
+        depth = max(len(self.levels) - 1, 1)
+        jumps = []
+        for _ in range(int(np.ceil(np.log2(depth + 1)))):
+            jumps.append(anc)
+            anc = anc[anc]
+        leaf_parent = np.where(self.parents[leaves] < 0, len(inner), pos[np.maximum(self.parents[leaves], 0)])
+        self._jumps = (np.append(inner, n), inner, leaves, jumps, leaf_parent)
+
     def world(self, local: np.ndarray) -> np.ndarray:
-        """Forward kinematics: local ``(N, 4, 4)`` to world ``(N, 4, 4)``."""
-        world = np.empty_like(local)
-        if not self.levels:
-            return world
-        world[self.levels[0]] = local[self.levels[0]]
-        for lv in self.levels[1:]:
-            world[lv] = world[self.parents[lv]] @ local[lv]
-        return world
+        """Forward kinematics: local ``(N, 4, 4)`` (or ``(N + 1, 4, 4)`` ending in an identity) to
+        world ``(N, 4, 4)``.
+
+        Pointer jumping over the nodes that have children: each pass multiplies every such node by
+        the product accumulated at its ``2^s``-th ancestor, so a tree of depth D takes
+        ``ceil(log2 D)`` batched products instead of D level-by-level ones; the leaves then take one
+        more. Per-frame cost is a fixed two dozen NumPy calls.
+        """
+        n = len(self.names)
+        if self._jumps is None:
+            self._plan()
+        inner_ext, inner, leaves, jumps, leaf_parent = self._jumps
+        if len(local) == n:
+            local = np.concatenate([local, np.eye(4)[None]])
+        w = local.take(inner_ext, axis=0)
+        for anc in jumps:
+            w = np.matmul(w.take(anc, axis=0), w)
+        out = np.empty((n, 4, 4))
+        out[inner] = w[:-1]
+        out[leaves] = np.matmul(w.take(leaf_parent, axis=0), local.take(leaves, axis=0))
+        return out
 
 
 @dataclass
@@ -90,7 +127,7 @@ class Pose:
 
     skeleton: Skeleton
     translation: np.ndarray  # (N, 3)
-    rotation: np.ndarray  # (N, 4)
+    rotation: np.ndarray  # (N, 4) unit quaternions (normalise what you write here directly)
     scale: np.ndarray  # (N, 3)
     use_rest_matrix: np.ndarray  # (N,) bool
 
@@ -110,12 +147,20 @@ class Pose:
         self.use_rest_matrix[i] = False
         return self
 
-    def local_matrices(self) -> np.ndarray:
-        m = trs_to_matrix(self.translation, self.rotation, self.scale)
+    def local_matrices(self, extended: bool = False) -> np.ndarray:
+        """Local transforms ``(N, 4, 4)``; ``extended`` appends an identity row (for FK)."""
+        n = len(self.translation)
+        q = self.rotation  # kept unit by set(), sampling and rest_pose()
+        rot = ((q[:, :, None] * q[:, None, :]).reshape(n, 16) @ _QUAD).reshape(n, 3, 3)
+        m = np.empty((n + 1, 4, 4))
+        m[:n, :3, :3] = rot * self.scale[:, None, :]
+        m[:n, :3, 3] = self.translation
+        m[:, 3] = (0.0, 0.0, 0.0, 1.0)
+        m[n] = _EYE4
         if self.use_rest_matrix.any():
-            m[self.use_rest_matrix] = self.skeleton.rest_matrix[self.use_rest_matrix]
-        return m
+            m[:n][self.use_rest_matrix] = self.skeleton.rest_matrix[self.use_rest_matrix]
+        return m if extended else m[:n]
 
     def world(self) -> np.ndarray:
         """World transforms ``(N, 4, 4)`` of every node (forward kinematics)."""
-        return self.skeleton.world(self.local_matrices())
+        return self.skeleton.world(self.local_matrices(extended=True))

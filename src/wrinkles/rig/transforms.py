@@ -10,26 +10,42 @@ import numpy as np
 
 def quat_normalize(q: np.ndarray) -> np.ndarray:
     q = np.asarray(q, dtype=np.float64)
-    n = np.linalg.norm(q, axis=-1, keepdims=True)
+    n = np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
+    if np.all(n > 0):
+        return q / n
     return np.where(n > 0, q / np.where(n > 0, n, 1), np.array([0, 0, 0, 1.0]))
 
 
-def quat_to_matrix(q: np.ndarray) -> np.ndarray:
-    """Unit quaternions ``(..., 4)`` (x, y, z, w) to rotation matrices ``(..., 3, 3)``."""
-    q = quat_normalize(q)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    xx, yy, zz, xy, xz, yz, wx, wy, wz = x * x, y * y, z * z, x * y, x * z, y * z, w * x, w * y, w * z
-    m = np.empty(q.shape[:-1] + (3, 3))
-    m[..., 0, 0] = 1 - 2 * (yy + zz)
-    m[..., 0, 1] = 2 * (xy - wz)
-    m[..., 0, 2] = 2 * (xz + wy)
-    m[..., 1, 0] = 2 * (xy + wz)
-    m[..., 1, 1] = 1 - 2 * (xx + zz)
-    m[..., 1, 2] = 2 * (yz - wx)
-    m[..., 2, 0] = 2 * (xz - wy)
-    m[..., 2, 1] = 2 * (yz + wx)
-    m[..., 2, 2] = 1 - 2 * (xx + yy)
-    return m
+def _quadratic_form() -> np.ndarray:
+    """``T`` with ``R(q)[i, j] = sum_ab q_a q_b T[a, b, i, j]`` for a unit quaternion (x, y, z, w)."""
+    t = np.zeros((4, 4, 3, 3))
+    x, y, z, w = range(4)
+    terms = {
+        (0, 0): [(w, w, 1), (x, x, 1), (y, y, -1), (z, z, -1)],
+        (1, 1): [(w, w, 1), (x, x, -1), (y, y, 1), (z, z, -1)],
+        (2, 2): [(w, w, 1), (x, x, -1), (y, y, -1), (z, z, 1)],
+        (0, 1): [(x, y, 2), (w, z, -2)], (1, 0): [(x, y, 2), (w, z, 2)],
+        (0, 2): [(x, z, 2), (w, y, 2)], (2, 0): [(x, z, 2), (w, y, -2)],
+        (1, 2): [(y, z, 2), (w, x, -2)], (2, 1): [(y, z, 2), (w, x, 2)],
+    }
+    for (i, j), ts in terms.items():
+        for a, b, c in ts:
+            t[a, b, i, j] += c
+    return t.reshape(16, 9)
+
+
+_QUAD = _quadratic_form()
+
+
+def quat_to_matrix(q: np.ndarray, unit: bool = False) -> np.ndarray:
+    """Quaternions ``(..., 4)`` (x, y, z, w) to rotation matrices ``(..., 3, 3)``.
+
+    Written as one quadratic form (``q q^T`` times a constant table): two NumPy calls, which is
+    what makes per-frame forward kinematics cheap. ``unit=True`` skips the normalisation.
+    """
+    q = np.asarray(q, dtype=np.float64) if unit else quat_normalize(q)
+    outer = (q[..., :, None] * q[..., None, :]).reshape(q.shape[:-1] + (16,))
+    return (outer @ _QUAD).reshape(q.shape[:-1] + (3, 3))
 
 
 def matrix_to_quat(m: np.ndarray) -> np.ndarray:
@@ -76,10 +92,10 @@ def axis_angle_quat(axis, degrees) -> np.ndarray:
     return np.concatenate([axis * np.sin(half), np.cos(half)], axis=-1)
 
 
-def trs_to_matrix(t: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """``T * R * S`` (glTF's order) as ``(..., 4, 4)`` matrices."""
+def trs_to_matrix(t: np.ndarray, r: np.ndarray, s: np.ndarray, unit: bool = False) -> np.ndarray:
+    """``T * R * S`` (glTF's order) as ``(..., 4, 4)`` matrices (``unit``: r is already unit)."""
     t, s = np.asarray(t, np.float64), np.asarray(s, np.float64)
-    rot = quat_to_matrix(r)
+    rot = quat_to_matrix(r, unit)
     m = np.zeros(rot.shape[:-2] + (4, 4))
     m[..., :3, :3] = rot * s[..., None, :]
     m[..., :3, 3] = t

@@ -7,7 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..animate import bone_influence, theta, vertex_coefficients
+from ..animate import VertexCoefficients, theta
+from ..animate.coefficients import SMALL
 from .bones import bone_positions, tail_offsets
 from .character import Character
 from .poses import PosesFile
@@ -41,11 +42,21 @@ class WrinkleRig:
     def positions(self, pose: Pose) -> np.ndarray:
         return bone_positions(pose.world(), self.head, self.bone_position, self.tails)
 
+    def __post_init__(self):
+        # Eq. 4's constant part, once: AC and 1 / |AC|^2 (0 where the bone does not move)
+        self._ac = self.reference_positions - self.neutral_positions[None]
+        len2 = np.einsum("kjc,kjc->kj", self._ac, self._ac)
+        self._inv_len2 = np.where(len2 > SMALL, 1.0 / np.where(len2 > SMALL, len2, 1.0), 0.0)
+        self._vc: dict = {}
+
     def alpha(self, pose: Pose) -> np.ndarray:
-        """Eq. 4 for every node and reference pose, ``(K, N)``."""
-        return bone_influence(self.neutral_positions, self.positions(pose), self.reference_positions)
+        """Eq. 4 for every node and reference pose, ``(K, N)``; equal to :func:`bone_influence`
+        with the constant terms precomputed."""
+        ab = self.positions(pose) - self.neutral_positions
+        return np.clip(np.einsum("jc,kjc->kj", ab, self._ac) * self._inv_len2, 0.0, 1.0)
 
     def coefficients(self, pose: Pose, mode: str = "paper", curve=theta) -> np.ndarray:
         """Eq. 5 for every skinned vertex (all primitives, concatenated), ``(V, K)``."""
-        joints, weights = self.character.all_joints_weights()
-        return vertex_coefficients(self.alpha(pose), joints, weights, mode=mode, curve=curve)
+        if mode not in self._vc:
+            self._vc[mode] = VertexCoefficients(*self.character.all_joints_weights(), mode=mode)
+        return self._vc[mode](self.alpha(pose), curve)
