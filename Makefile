@@ -29,6 +29,7 @@ test: sysdeps $(STAMP)
 
 bench: sysdeps $(STAMP)
 	$(PY) benchmarks/acquire.py
+	$(PY) benchmarks/runtime.py
 
 clean:
 	rm -rf demo-out .pytest_cache benchmarks/out

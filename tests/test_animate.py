@@ -156,7 +156,7 @@ def test_bake_gives_a_256_entry_table():
 
 
 @pytest.mark.parametrize("content, words", [
-    ("{", "unreadable JSON"), ('{"x": [0, 1], "y": [0]}', "at least two"), ('{"x": [1, 0], "y": [0, 1]}', "increase"),
+    ("{", "malformed JSON"), ('{"x": [0, 1], "y": [0]}', "at least two"), ('{"x": [1, 0], "y": [0, 1]}', "increase"),
     ('{"values": [1]}', "expected"),
 ])
 def test_bad_curve_files(tmp_path, content, words):

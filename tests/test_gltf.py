@@ -211,3 +211,16 @@ def test_animation_sampling_on_the_fox(data):
     assert np.allclose(np.linalg.norm(a.rotation, axis=1), 1)
     with pytest.raises(WrinklesError, match="no animation 'Dance'"):
         ch.animation("Dance")
+
+
+def test_nodes_given_as_matrices_take_part_in_fk(tmp_path):
+    b = two_bone_strip()
+    # put the whole rig under a node given as a matrix: scale 2, then shift by (1, 2, 3)
+    b.doc["nodes"].append({"name": "placed", "matrix": [2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 1, 2, 3, 1], "children": [0]})
+    b.doc["scenes"][0]["nodes"] = [3, 2]
+    ch = load_character(b.write_glb(tmp_path / "m.glb"))
+    world = ch.skeleton.rest_pose().world()
+    assert np.allclose(world[1][:3, 3], [1, 4, 3])  # the child joint at (0, 1, 0) under the matrix
+    pos = ch.skinned_positions(ch.skeleton.rest_pose())[0]
+    # the IBMs were made for the unplaced rig, so skinning carries the vertices with the placement
+    assert np.allclose(pos[5], np.array([0.5, 2, 0]) * 2 + [1, 2, 3])

@@ -3,7 +3,6 @@ table from a JSON file; any of them bakes into a 256-entry table for the GPU."""
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import WrinklesError
+from ..io.jsonfile import read_json
 from .coefficients import theta
 
 TABLE_SIZE = 256
@@ -49,12 +49,7 @@ def load_curve(spec: str | os.PathLike):
     path = Path(spec)
     if path.suffix.lower() != ".json":
         raise WrinklesError(f"unknown curve {str(spec)!r} (use one of: {', '.join(ANALYTIC)}, or a .json table)")
-    if not path.is_file():
-        raise WrinklesError(f"curve file {str(path)!r}: no such file")
-    try:
-        data = json.loads(path.read_text())
-    except json.JSONDecodeError as e:
-        raise WrinklesError(f"curve file {str(path)!r}: unreadable JSON ({e.msg})") from None
+    data = read_json(path, "curve file")
     if isinstance(data, dict) and "samples" in data:
         y = np.asarray(data["samples"], dtype=np.float64)
         x = np.linspace(0.0, 1.0, len(y))

@@ -38,6 +38,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ..animate import load_curve
     from ..io import atomic_write_bytes, check_output_path
+    from ..io.jsonfile import read_json
     from ..rig import WrinkleRig, load_character, load_poses
     from ..rig.poses import parse_pose_spec
 
@@ -56,12 +57,7 @@ def run(args) -> int:
         pose = poses.expression(args.expression).resolve(character, f"expression {args.expression!r}")
     elif args.pose:
         path = Path(args.pose)
-        if not path.is_file():
-            raise WrinklesError(f"pose file {str(path)!r}: no such file")
-        try:
-            doc = json.loads(path.read_text())
-        except json.JSONDecodeError as e:
-            raise WrinklesError(f"pose file {str(path)!r}: malformed JSON ({e.msg})") from None
+        doc = read_json(path, "pose file")
         pose = parse_pose_spec(path, "pose", doc).resolve(character, f"pose file {str(path)!r}")
     else:
         pose = character.pose_at(args.animation, args.time)

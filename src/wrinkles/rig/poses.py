@@ -3,7 +3,6 @@ named expressions, in JSON. The format is documented in the README."""
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import WrinklesError
+from ..io.jsonfile import read_json
 from .bones import MODES as BONE_MODES
 from .transforms import axis_angle_quat, quat_multiply
 
@@ -116,12 +116,7 @@ def parse_pose_spec(path: Path, where: str, obj) -> PoseSpec:
 def load_poses(path: str | os.PathLike, *, check_maps: bool = True) -> PosesFile:
     """Read and validate a poses file (wrinkle maps are checked to exist and be normal maps)."""
     path = Path(path)
-    if not path.is_file():
-        raise _bad(path, "no such file")
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise _bad(path, f"malformed JSON ({getattr(e, 'msg', e)})") from None
+    doc = read_json(path, "poses file")
     if not isinstance(doc, dict):
         raise _bad(path, "must be a JSON object")
     unknown = set(doc) - {"head_bone", "bone_position", "reference_poses", "expressions", "comment"}
