@@ -1,0 +1,44 @@
+"""GLSL programs from ``.glsl`` files in package data, with ``#define``s filled in strictly.
+
+Each file holds one program with ``#if defined VERTEX_SHADER`` / ``FRAGMENT_SHADER`` sections
+(moderngl-window's layout). A missing define or a compile error raises an error naming the file
+and line.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+from importlib import resources
+
+from ..errors import WrinklesError
+
+
+@lru_cache(maxsize=None)
+def shader_source(name: str) -> str:
+    return resources.files("wrinkles.render").joinpath("shaders", name).read_text(encoding="utf-8")
+
+
+def assemble(name: str, stage: str, defines: dict) -> str:
+    src = shader_source(name)
+    required = set(re.findall(r"#ifndef (\w+)\s*\n#error", src))
+    missing = required - set(defines)
+    if missing:
+        raise ValueError(f"{name}: define {sorted(missing)[0]} is required (see its #error line)")
+    head = "#version 330 core\n" + f"#define {stage}\n" + "".join(f"#define {k} {v}\n" for k, v in defines.items())
+    # keep the file's line numbers in the driver's messages: the header is line 0
+    return head + "#line 1\n" + src
+
+
+def program(ctx, name: str, defines: dict, varyings: tuple[str, ...] = (), fragment: bool = True):
+    """Compile and link ``name`` (a file in render/shaders) for ``ctx``."""
+    import moderngl
+
+    try:
+        return ctx.program(
+            vertex_shader=assemble(name, "VERTEX_SHADER", defines),
+            fragment_shader=assemble(name, "FRAGMENT_SHADER", defines) if fragment else None,
+            varyings=varyings,
+        )
+    except moderngl.Error as e:
+        raise WrinklesError(f"shader {name}: {str(e).strip().splitlines()[-1] if str(e).strip() else e}") from None

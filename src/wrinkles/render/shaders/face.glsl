@@ -1,0 +1,195 @@
+// The face program: linear blend skinning and Eq. 5 per vertex; Eq. 7-8 per fragment.
+// Sections are selected with VERTEX_SHADER / FRAGMENT_SHADER; MAX_JOINTS and MAX_POSES come from
+// the loader (render/shaders.py), which refuses to build without them.
+// Mirrors wrinkles.animate (theta via the curve table, vertex_coefficients, blend_normals) and
+// wrinkles.rig.character.lbs; tests hold the two together.
+
+#ifndef MAX_JOINTS
+#error MAX_JOINTS must be defined
+#endif
+#ifndef MAX_POSES
+#error MAX_POSES must be defined
+#endif
+
+#if defined VERTEX_SHADER
+
+layout(std140) uniform Joints { mat4 u_joints[MAX_JOINTS]; };
+layout(std140) uniform Alphas { vec4 u_alpha[MAX_JOINTS]; };  // per joint: alpha of poses 1..4
+
+uniform mat4 u_view_proj;
+uniform int u_mode;            // 0: paper (lambda = 1 where w > 0), 1: weighted
+uniform sampler2D u_curve;     // 256 x 1, R32F: the modulation curve, baked
+uniform int u_weight_joint;    // weights:BONE view: the skin-local joint index, or -1
+uniform int u_point_grid;      // tests: draw vertex i as a point at pixel (i % W, i / W)
+uniform vec2 u_viewport;
+
+in vec3 in_position;
+in vec3 in_normal;
+in vec4 in_tangent;
+in vec2 in_uv;
+in ivec4 in_joints;
+in vec4 in_weights;
+
+out vec3 v_world;
+out vec3 v_normal;
+out vec4 v_tangent;
+out vec2 v_uv;
+out vec4 v_beta;
+out float v_weight;
+
+float curve(float a) {
+    // linear interpolation between the 256 table entries, exact at x = i / 255
+    return texture(u_curve, vec2((clamp(a, 0.0, 1.0) * 255.0 + 0.5) / 256.0, 0.5)).r;
+}
+
+vec4 curve4(vec4 a) { return vec4(curve(a.x), curve(a.y), curve(a.z), curve(a.w)); }
+
+void main() {
+    mat4 skin = in_weights.x * u_joints[in_joints.x] + in_weights.y * u_joints[in_joints.y]
+              + in_weights.z * u_joints[in_joints.z] + in_weights.w * u_joints[in_joints.w];
+    vec4 world = skin * vec4(in_position, 1.0);
+    mat3 m = mat3(skin);
+    v_world = world.xyz;
+    v_normal = m * in_normal;
+    v_tangent = vec4(m * in_tangent.xyz, in_tangent.w);
+    v_uv = in_uv;
+
+    // Eq. 5: beta_k = clamp(sum over the vertex's joints of lambda * theta(alpha_kj), 0, 1)
+    vec4 beta = vec4(0.0);
+    float wsel = 0.0;
+    for (int s = 0; s < 4; ++s) {
+        float w = in_weights[s];
+        int j = in_joints[s];
+        if (j == u_weight_joint) wsel += w;
+        if (w <= 0.0) continue;
+        bool repeated = false;
+        for (int t = 0; t < s; ++t) {
+            if (in_joints[t] == j && in_weights[t] > 0.0) repeated = true;
+        }
+        float lambda = (u_mode == 0) ? (repeated ? 0.0 : 1.0) : w;
+        beta += lambda * curve4(u_alpha[j]);
+    }
+    v_beta = clamp(beta, 0.0, 1.0);
+    v_weight = wsel;
+
+    if (u_point_grid == 1) {
+        vec2 px = vec2(float(gl_VertexID % int(u_viewport.x)), float(gl_VertexID / int(u_viewport.x))) + 0.5;
+        gl_Position = vec4(px / u_viewport * 2.0 - 1.0, 0.0, 1.0);
+        gl_PointSize = 1.0;
+    } else {
+        gl_Position = u_view_proj * world;
+    }
+}
+
+#elif defined FRAGMENT_SHADER
+
+uniform sampler2D u_base_color;      // sRGB texture: sampled in linear light
+uniform vec4 u_base_factor;
+uniform sampler2D u_normal_map;      // neutral tangent-space normal map, OpenGL convention
+uniform float u_normal_scale;
+uniform sampler2DArray u_wrinkles;   // wrinkle maps, two per layer: layer L holds poses 2L+1 (rg), 2L+2 (ba)
+uniform int u_num_poses;             // 0 .. MAX_POSES
+uniform int u_wrinkles_on;
+uniform int u_blend;                 // 0: whiteout (Eq. 8), 1: reoriented normal mapping
+uniform int u_view;                  // 0 shaded, 1 normals, 2 influence, 3 weights, 4 coefficients, 5 flash photo
+uniform int u_view_pose;             // coefficients:K
+uniform vec4 u_beta_override;        // components >= 0 replace beta (the demo's photos)
+uniform vec3 u_eye;
+uniform vec3 u_key_dir;
+uniform vec3 u_key_color;
+uniform vec3 u_fill_dir;
+uniform vec3 u_fill_color;
+uniform vec3 u_ambient;
+uniform float u_specular;
+uniform float u_shininess;
+
+in vec3 v_world;
+in vec3 v_normal;
+in vec4 v_tangent;
+in vec2 v_uv;
+in vec4 v_beta;
+in float v_weight;
+
+out vec4 f_color;
+
+vec3 to_srgb(vec3 c) {
+    c = clamp(c, 0.0, 1.0);
+    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+
+vec3 unpack_xy(vec2 rg) {
+    // a two-channel tangent-space normal: z from the unit length
+    vec2 xy = rg * 2.0 - 1.0;
+    return vec3(xy, sqrt(max(1.0 - dot(xy, xy), 0.0)));
+}
+
+vec3 rnm(vec3 base, vec3 detail) {
+    vec3 t = base + vec3(0.0, 0.0, 1.0);
+    vec3 u = detail * vec3(-1.0, -1.0, 1.0);
+    return normalize(t * dot(t, u) / t.z - u);
+}
+
+vec3 heat(float x) {
+    x = clamp(x, 0.0, 1.0);
+    return clamp(vec3(1.5 * x - 0.2, 1.8 - abs(3.0 * x - 1.5) * 1.2, 1.2 - 2.0 * x), 0.0, 1.0);
+}
+
+void main() {
+    vec4 beta = mix(v_beta, u_beta_override, step(vec4(0.0), u_beta_override));
+    if (u_view == 4) {  // coefficients:K, the raw value
+        float b = u_view_pose == 0 ? beta.x : u_view_pose == 1 ? beta.y : u_view_pose == 2 ? beta.z : beta.w;
+        f_color = vec4(vec3(b), 1.0);
+        return;
+    }
+    vec3 n = texture(u_normal_map, v_uv).xyz * 2.0 - 1.0;
+    n = normalize(vec3(n.xy * u_normal_scale, n.z));
+    // Eq. 7-8, only where some coefficient is above zero: elsewhere the wrinkle maps are not read,
+    // which is what keeps the wrinkled frame close to the plain one in cost
+    if (u_wrinkles_on == 1 && u_num_poses > 0 && max(max(beta.x, beta.y), max(beta.z, beta.w)) > 0.0) {
+        vec3 acc = n;
+        for (int layer = 0; layer < (u_num_poses + 1) / 2; ++layer) {
+            vec4 texel = texture(u_wrinkles, vec3(v_uv, float(layer)));
+            for (int h = 0; h < 2; ++h) {
+                int k = 2 * layer + h;
+                if (k >= u_num_poses) break;
+                float w = beta[k];
+                if (w <= 0.0) continue;
+                vec3 wn = unpack_xy(h == 0 ? texel.rg : texel.ba);
+                vec3 eta = vec3(0.0, 0.0, 1.0) + w * (wn - vec3(0.0, 0.0, 1.0));  // Eq. 7
+                if (u_blend == 0) {
+                    acc = vec3(acc.xy + eta.xy, acc.z * eta.z);  // Eq. 8 (normalised below)
+                } else {
+                    acc = rnm(normalize(acc), normalize(eta));
+                }
+            }
+        }
+        n = normalize(acc);
+    }
+    vec3 N = normalize(v_normal);
+    vec3 T = normalize(v_tangent.xyz - N * dot(N, v_tangent.xyz));
+    vec3 B = cross(N, T) * (v_tangent.w < 0.0 ? -1.0 : 1.0);
+    vec3 nw = normalize(T * n.x + B * n.y + N * n.z);
+    if (!gl_FrontFacing) nw = -nw;
+
+    if (u_view == 1) { f_color = vec4(nw * 0.5 + 0.5, 1.0); return; }
+
+    vec3 albedo = texture(u_base_color, v_uv).rgb * u_base_factor.rgb;
+    vec3 V = normalize(u_eye - v_world);
+    if (u_view == 5) {  // flash photo: the light at the camera, Lambertian
+        f_color = vec4(to_srgb(albedo * max(dot(nw, V), 0.0)), 1.0);
+        return;
+    }
+    if (u_view == 3) { albedo = heat(v_weight); }
+    if (u_view == 2) { albedo = vec3(0.55) * (1.0 - min(beta.x + beta.y, 1.0)) + vec3(beta.x, beta.y, 0.0); }
+    vec3 color = u_ambient * albedo;
+    float nk = max(dot(nw, u_key_dir), 0.0);
+    color += u_key_color * albedo * nk;
+    color += u_fill_color * albedo * max(dot(nw, u_fill_dir), 0.0);
+    if (u_view == 0 && nk > 0.0) {
+        vec3 H = normalize(u_key_dir + V);
+        color += u_key_color * u_specular * pow(max(dot(nw, H), 0.0), u_shininess);
+    }
+    f_color = vec4(to_srgb(color), 1.0);
+}
+
+#endif
