@@ -60,12 +60,15 @@ def frame_points(points: np.ndarray, aspect: float = 1.0, yaw_deg: float = 0.0, 
     """A perspective camera on the +Z side of the points' centre (turned by ``yaw``), fitting them."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     centre = (lo + hi) / 2
-    radius = float(np.linalg.norm(hi - lo) / 2) * margin
-    fov = math.radians(fovy_deg) / 2
-    dist = radius / math.sin(min(fov, math.atan(math.tan(fov) * aspect)))
+    half = (hi - lo) / 2
+    # fit the larger of the box's width and height (turned boxes: its diagonal in x and z)
     yaw = math.radians(yaw_deg)
+    width = abs(math.cos(yaw)) * half[0] + abs(math.sin(yaw)) * half[2]
+    depth = abs(math.sin(yaw)) * half[0] + abs(math.cos(yaw)) * half[2]
+    tan = math.tan(math.radians(fovy_deg) / 2)
+    dist = max(half[1] * margin / tan, width * margin / (tan * aspect)) + depth
     eye = centre + dist * np.array([math.sin(yaw), 0.0, math.cos(yaw)])
-    return Camera(look_at(eye, centre), perspective(fovy_deg, aspect, dist * 0.1, dist * 3), eye)
+    return Camera(look_at(eye, centre), perspective(fovy_deg, aspect, dist * 0.05, dist * 4), eye)
 
 
 def ortho_front(lo: np.ndarray, hi: np.ndarray) -> Camera:

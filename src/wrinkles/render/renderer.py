@@ -241,8 +241,11 @@ class Renderer:
         else:
             self.resolve = self.fbo
 
-    def set_camera(self, yaw_deg: float = 0.0, camera: Camera | None = None) -> None:
-        self.camera = camera or frame_points(self._focus_points(), self.size[0] / self.size[1], yaw_deg)
+    def set_camera(self, yaw_deg: float = 0.0, camera: Camera | None = None, points: np.ndarray | None = None,
+                   margin: float = 1.15) -> None:
+        """Frame the head (or ``points``) from the front, turned by ``yaw_deg``; or use ``camera``."""
+        pts = self._focus_points() if points is None else points
+        self.camera = camera or frame_points(pts, self.size[0] / self.size[1], yaw_deg, margin=margin)
 
     # -- per frame ---------------------------------------------------------------------------
     def _upload(self, world: np.ndarray, alpha: np.ndarray | None, skin: int) -> None:

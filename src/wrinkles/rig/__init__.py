@@ -4,7 +4,7 @@ from .animation import sample_animation, sample_channel
 from .bones import bone_positions, tail_offsets
 from .character import Character, SkinnedPrimitive, lbs, load_character
 from .poses import MAX_REFERENCE_POSES, PosesFile, PoseSpec, ReferencePose, load_poses
-from .skeleton import Pose, Skeleton
+from .skeleton import Pose, Skeleton, mix_poses
 from .wrinkle_rig import WrinkleRig
 
 __all__ = [
@@ -21,6 +21,7 @@ __all__ = [
     "lbs",
     "load_character",
     "load_poses",
+    "mix_poses",
     "sample_animation",
     "sample_channel",
     "tail_offsets",

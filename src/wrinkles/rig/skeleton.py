@@ -164,3 +164,15 @@ class Pose:
     def world(self) -> np.ndarray:
         """World transforms ``(N, 4, 4)`` of every node (forward kinematics)."""
         return self.skeleton.world(self.local_matrices(extended=True))
+
+
+def mix_poses(a: Pose, b: Pose, t: float) -> Pose:
+    """The pose a fraction ``t`` of the way from ``a`` to ``b`` (lerp, quaternion slerp)."""
+    from .transforms import slerp
+
+    out = a.copy()
+    out.translation = (1 - t) * a.translation + t * b.translation
+    out.scale = (1 - t) * a.scale + t * b.scale
+    out.rotation = slerp(a.rotation, b.rotation, np.full(len(a.rotation), float(t)))
+    out.use_rest_matrix = a.use_rest_matrix & b.use_rest_matrix
+    return out
