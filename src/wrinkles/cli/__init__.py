@@ -14,6 +14,8 @@ from . import acquire as _acquire
 from . import coefficients as _coefficients
 from . import demo as _demo
 from . import info as _info
+from . import render as _render
+from . import view as _view
 
 PROG = "wrinkles"
 
@@ -38,6 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
     _acquire.add_parser(sub)
     _info.add_parser(sub)
     _coefficients.add_parser(sub)
+    _render.add_parser(sub)
+    _view.add_parser(sub)
     _demo.add_parser(sub)
     return parser
 

@@ -113,6 +113,7 @@ class Material:
     base_color_texture: int | None = None  # index into GltfData.textures
     normal_texture: int | None = None
     normal_scale: float = 1.0
+    double_sided: bool = False
 
 
 @dataclass
@@ -410,7 +411,7 @@ def load_gltf(path: str | os.PathLike) -> GltfData:
             base = _texture(r, pbr.baseColorTexture.index if pbr and pbr.baseColorTexture else None, cache, textures)
             normal = _texture(r, m.normalTexture.index if m.normalTexture else None, cache, textures)
             scale = float(m.normalTexture.scale) if m.normalTexture and m.normalTexture.scale is not None else 1.0
-            materials.append(Material(m.name or f"material{i}", factor, base, normal, scale))
+            materials.append(Material(m.name or f"material{i}", factor, base, normal, scale, bool(m.doubleSided)))
     except WrinklesError:
         raise
     except (IndexError, AttributeError, TypeError, ValueError, KeyError) as e:

@@ -28,6 +28,7 @@ SHADER = "face.glsl"
 VIEWS = {"shaded": 0, "normals": 1, "influence": 2, "weights": 3, "coefficients": 4, "photo": 5}
 BLENDS = {"whiteout": 0, "rnm": 1}
 GL_SRGB8_ALPHA8 = 0x8C43
+GL_FRAMEBUFFER_SRGB = 0x8DB9
 FLAT_RGB = np.array([[[128, 128, 255]]], np.uint8)
 
 
@@ -73,12 +74,24 @@ def _set(prog, name: str, value, raw: bool = False) -> None:
         member.value = value
 
 
-def _texture_rgba(ctx, rgba: np.ndarray, srgb: bool, mipmaps: bool = True):
+def software_rasterizer(ctx) -> bool:
+    """Mesa's CPU rasterizers, where anisotropic filtering costs several times the whole shader."""
+    name = str(ctx.info.get("GL_RENDERER", "")).lower()
+    return any(k in name for k in ("llvmpipe", "softpipe", "swrast", "lavapipe"))
+
+
+def _filtering(tex, anisotropy: float, trilinear: bool) -> None:
+    import moderngl
+
+    tex.build_mipmaps()
+    tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR if trilinear else moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
+    tex.anisotropy = anisotropy
+
+
+def _texture_rgba(ctx, rgba: np.ndarray, srgb: bool, anisotropy: float, trilinear: bool):
     img = np.ascontiguousarray(rgba)
     tex = ctx.texture((img.shape[1], img.shape[0]), 4, img.tobytes(), internal_format=GL_SRGB8_ALPHA8 if srgb else None)
-    if mipmaps:
-        tex.build_mipmaps()
-        tex.anisotropy = 8.0
+    _filtering(tex, anisotropy, trilinear)
     return tex
 
 
@@ -120,11 +133,18 @@ class Renderer:
     mode : "paper" or "weighted" (Eq. 5)
     curve : the modulation curve (baked into a 256-entry table)
     samples : multisampling (1 = off)
+    anisotropy : anisotropic filtering of the textures; default 8, or 1 on a software rasterizer
+        (llvmpipe), where it costs more than the rest of the frame
+    trilinear : blend between mipmap levels; default on, off on a software rasterizer (the
+        nearest level, bilinear within it: half the texel reads)
     """
 
     def __init__(self, ctx, character, rig=None, wrinkle_maps=None, size=(512, 512), mode="paper", curve=theta,
-                 samples: int = 4):
+                 samples: int = 4, anisotropy: float | None = None, trilinear: bool | None = None):
         self.ctx, self.character, self.rig = ctx, character, rig
+        soft = software_rasterizer(ctx)
+        self.anisotropy = float(anisotropy if anisotropy is not None else (1.0 if soft else 8.0))
+        self.trilinear = not soft if trilinear is None else bool(trilinear)
         if not character.primitives:
             raise WrinklesError(f"{character.path.name} has no skinned mesh to render")
         for s in character.skins:
@@ -139,14 +159,16 @@ class Renderer:
         if mode not in ("paper", "weighted"):
             raise WrinklesError(f"unknown mode {mode!r} (use paper or weighted)")
         self.n_poses, self.mode = n_poses, mode
-        defines = {"MAX_JOINTS": MAX_JOINTS, "MAX_POSES": MAX_POSES}
-        self.prog = shaders.program(ctx, SHADER, defines)
-        self.prog_tf = shaders.program(ctx, SHADER, defines, varyings=("v_world", "v_beta"), fragment=False)
+        self._defines = {"MAX_JOINTS": MAX_JOINTS, "MAX_POSES": MAX_POSES, "NUM_POSES": n_poses}
+        self._programs: dict = {}
+        self.prog = self._program(View("shaded"), True, "whiteout")
+        self.prog_tf = shaders.program(ctx, SHADER, {**self._defines, "VIEW": 0, "WRINKLES": 0, "BLEND": 0},
+                                       varyings=("v_world", "v_beta"), fragment=False)
         self.ubo_joints = ctx.buffer(reserve=MAX_JOINTS * 64)
         self.ubo_alpha = ctx.buffer(reserve=MAX_JOINTS * 16)
-        for p in (self.prog, self.prog_tf):
-            p["Joints"].binding = 0
-            p["Alphas"].binding = 1
+        self.prog_tf["Joints"].binding = 0
+        self.prog_tf["Alphas"].binding = 1
+        self._programs_vaos: dict = {}
         curve_table = bake(curve)
         self.curve_tex = ctx.texture((len(curve_table), 1), 1, curve_table.tobytes(), dtype="f4")
         self.curve_tex.repeat_x = self.curve_tex.repeat_y = False
@@ -158,8 +180,7 @@ class Renderer:
             self.wrinkle_tex = ctx.texture_array((layers.shape[2], layers.shape[1], layers.shape[0]), 4, layers.tobytes())
         else:
             self.wrinkle_tex = ctx.texture_array((1, 1, 1), 4, bytes([128, 128, 128, 128]))
-        self.wrinkle_tex.build_mipmaps()
-        self.wrinkle_tex.anisotropy = 8.0
+        _filtering(self.wrinkle_tex, self.anisotropy, self.trilinear)
         self._textures: dict = {}
         self.draws = [self._primitive(p) for p in character.primitives]
         self.size = (0, 0)
@@ -169,6 +190,29 @@ class Renderer:
         self.camera = frame_points(self._focus_points(), self.size[0] / self.size[1])
 
     # -- set-up -------------------------------------------------------------------------------
+    def _program(self, view: View, wrinkles: bool, blend: str):
+        """The program variant for a view, wrinkles on or off, and a blend (compiled once)."""
+        key = (VIEWS[view.name], bool(wrinkles and self.n_poses), BLENDS[blend])
+        if key not in self._programs:
+            prog = shaders.program(self.ctx, SHADER, {**self._defines, "VIEW": key[0], "WRINKLES": int(key[1]),
+                                                      "BLEND": key[2]})
+            prog["Joints"].binding = 0
+            prog["Alphas"].binding = 1
+            self._programs[key] = (prog, {})
+        return self._programs[key][0]
+
+    def _pts_vao(self, prog, d):
+        content = [(b, f, n) for b, f, n in d["bufs"] if prog.get(n, None) is not None]
+        return self.ctx.vertex_array(prog, content)
+
+    def _vao(self, prog, d):
+        """The primitive's vertex array for ``prog`` (one per program variant)."""
+        cache = self._programs_vaos.setdefault(id(prog), {})
+        if id(d["prim"]) not in cache:
+            content = [(b, f, n) for b, f, n in d["bufs"] if prog.get(n, None) is not None]
+            cache[id(d["prim"])] = self.ctx.vertex_array(prog, content, index_buffer=d["ibo"], index_element_size=4)
+        return cache[id(d["prim"])]
+
     def _texture(self, index, srgb: bool, fallback: np.ndarray):
         key = (index, srgb)
         if key not in self._textures:
@@ -176,7 +220,7 @@ class Renderer:
                 img = fallback
             else:
                 img = self.character.textures[index].decode()
-            self._textures[key] = _texture_rgba(self.ctx, _rgba(img), srgb)
+            self._textures[key] = _texture_rgba(self.ctx, _rgba(img), srgb, self.anisotropy, self.trilinear)
         return self._textures[key]
 
     def _primitive(self, p):
@@ -197,14 +241,12 @@ class Renderer:
         def content(prog):  # the driver drops attributes a program does not use
             return [(b, f, n) for b, f, n in bufs if prog.get(n, None) is not None]
 
-        vao = ctx.vertex_array(self.prog, content(self.prog), index_buffer=ibo, index_element_size=4)
         tf_vao = ctx.vertex_array(self.prog_tf, content(self.prog_tf))
-        pts_vao = ctx.vertex_array(self.prog, content(self.prog))
         mat = self.character.materials[p.material] if p.material is not None and p.material < len(self.character.materials) else None
         base = self._texture(mat.base_color_texture if mat else None, True, np.full((1, 1, 3), 255, np.uint8))
         normal = self._texture(mat.normal_texture if mat else None, False, FLAT_RGB)
         factor = tuple(float(v) for v in (mat.base_color_factor if mat else (1, 1, 1, 1)))
-        return {"prim": p, "vao": vao, "tf_vao": tf_vao, "pts_vao": pts_vao, "base": base, "normal": normal, "factor": factor,
+        return {"prim": p, "tf_vao": tf_vao, "bufs": bufs, "ibo": ibo, "double_sided": bool(mat.double_sided) if mat else False, "base": base, "normal": normal, "factor": factor,
                 "normal_scale": float(mat.normal_scale) if mat else 1.0, "count": len(p.positions)}
 
     def _focus_points(self) -> np.ndarray:
@@ -233,13 +275,16 @@ class Renderer:
         ctx = self.ctx
         self.size = (w, h)
         samples = self.samples if self.samples > 1 else 0
-        self.color_rb = ctx.renderbuffer((w, h), 4, samples=samples)
+        # sRGB colour targets: the shader writes linear light, the blend stage encodes it
+        self.color_tex = ctx.texture((w, h), 4, samples=samples, internal_format=GL_SRGB8_ALPHA8)
         self.depth_rb = ctx.depth_renderbuffer((w, h), samples=samples)
-        self.fbo = ctx.framebuffer([self.color_rb], self.depth_rb)
+        self.fbo = ctx.framebuffer([self.color_tex], self.depth_rb)
         if samples:
-            self.resolve = ctx.framebuffer([ctx.renderbuffer((w, h), 4)])
+            self.resolve = ctx.framebuffer([ctx.texture((w, h), 4, internal_format=GL_SRGB8_ALPHA8)])
         else:
             self.resolve = self.fbo
+        # a linear target for exact values (the coefficients view read back by the tests)
+        self.linear_fbo = ctx.framebuffer([ctx.renderbuffer((w, h), 4)])
 
     def set_camera(self, yaw_deg: float = 0.0, camera: Camera | None = None, points: np.ndarray | None = None,
                    margin: float = 1.15) -> None:
@@ -258,21 +303,12 @@ class Renderer:
             al[: len(s.joints), : alpha.shape[0]] = alpha[:, s.joints].T
         self.ubo_alpha.write(al.tobytes())
 
-    def _uniforms(self, view: View, wrinkles: bool, blend: str, beta_override=None) -> None:
-        import moderngl  # noqa: F401
-
-        p = self.prog
+    def _uniforms(self, p, view: View, wrinkles: bool, blend: str, beta_override=None) -> None:
         cam = self.camera
         _set(p, "u_view_proj", cam.view_proj.T.astype("f4").tobytes(), raw=True)
         _set(p, "u_mode", 0 if self.mode == "paper" else 1)
         _set(p, "u_point_grid", 0)
         _set(p, "u_viewport", self.size)
-        _set(p, "u_num_poses", self.n_poses)
-        _set(p, "u_wrinkles_on", 1 if wrinkles else 0)
-        if blend not in BLENDS:
-            raise WrinklesError(f"unknown blend {blend!r} (use whiteout or rnm)")
-        _set(p, "u_blend", BLENDS[blend])
-        _set(p, "u_view", VIEWS[view.name])
         _set(p, "u_view_pose", view.pose)
         _set(p, "u_beta_override", tuple(beta_override) if beta_override is not None else (-1.0, -1.0, -1.0, -1.0))
         rot = cam.view[:3, :3].T  # camera-to-world rotation
@@ -285,26 +321,26 @@ class Renderer:
         _set(p, "u_fill_color", (0.28, 0.32, 0.4))
         _set(p, "u_ambient", (0.08, 0.08, 0.09))
         _set(p, "u_specular", 0.18)
-        _set(p, "u_shininess", 40.0)
         _set(p, "u_curve", 2)
         _set(p, "u_base_color", 3)
         _set(p, "u_normal_map", 4)
         _set(p, "u_wrinkles", 5)
 
     def draw(self, pose, view: View | str = "shaded", wrinkles: bool = True, blend: str = "whiteout",
-             beta_override=None, background=(0.16, 0.17, 0.19)) -> None:
+             beta_override=None, background=(0.02, 0.022, 0.027)) -> None:
         """Render ``pose`` into the framebuffer (see :meth:`read`)."""
         import moderngl
 
         view = parse_view(view, self.character.skeleton.names, self.n_poses) if isinstance(view, str) else view
         world = pose.world()
         alpha = self.rig.alpha(pose) if self.rig is not None and self.n_poses else None
-        self._uniforms(view, wrinkles, blend, beta_override)
+        prog = self._program(view, wrinkles, blend)
+        self._uniforms(prog, view, wrinkles, blend, beta_override)
         ctx = self.ctx
         self.fbo.use()
+        ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
         ctx.viewport = (0, 0) + self.size
         ctx.enable(moderngl.DEPTH_TEST)
-        ctx.disable(moderngl.CULL_FACE)
         self.fbo.clear(*background, 1.0)
         self.ubo_joints.bind_to_uniform_block(0)
         self.ubo_alpha.bind_to_uniform_block(1)
@@ -318,14 +354,20 @@ class Renderer:
             if view.name == "weights":
                 idx = np.flatnonzero(skin.joints == self.character.skeleton.index(view.bone))
                 wj = int(idx[0]) if len(idx) else -1
-            _set(self.prog, "u_weight_joint", wj)
+            _set(prog, "u_weight_joint", wj)
             d["base"].use(3)
             d["normal"].use(4)
-            _set(self.prog, "u_base_factor", d["factor"])
-            _set(self.prog, "u_normal_scale", d["normal_scale"])
-            d["vao"].render(moderngl.TRIANGLES)
+            if d["double_sided"]:
+                ctx.disable(moderngl.CULL_FACE)
+            else:
+                ctx.enable(moderngl.CULL_FACE)
+                ctx.front_face = "ccw"
+            _set(prog, "u_base_factor", d["factor"])
+            _set(prog, "u_normal_scale", d["normal_scale"])
+            self._vao(prog, d).render(moderngl.TRIANGLES)
         if self.resolve is not self.fbo:
             ctx.copy_framebuffer(self.resolve, self.fbo)
+        ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
 
     def read(self) -> np.ndarray:
         """The last frame, ``(H, W, 3)`` uint8 sRGB, top row first."""
@@ -369,9 +411,10 @@ class Renderer:
         view = View("coefficients", pose=k)
         world = pose.world()
         alpha = self.rig.alpha(pose) if self.rig is not None and self.n_poses else None
-        self._uniforms(view, True, "whiteout")
-        _set(self.prog, "u_point_grid", 1)
-        _set(self.prog, "u_weight_joint", -1)
+        prog = self._program(view, True, "whiteout")
+        self._uniforms(prog, view, True, "whiteout")
+        _set(prog, "u_point_grid", 1)
+        _set(prog, "u_weight_joint", -1)
         self.ubo_joints.bind_to_uniform_block(0)
         self.ubo_alpha.bind_to_uniform_block(1)
         self.curve_tex.use(2)
@@ -381,13 +424,13 @@ class Renderer:
             n = d["count"]
             if n > w * h:
                 raise ValueError("the framebuffer is too small for one pixel per vertex")
-            self.resolve.use()
+            self.linear_fbo.use()
             self.ctx.viewport = (0, 0, w, h)
             self.ctx.disable(moderngl.DEPTH_TEST)
-            self.resolve.clear(0, 0, 0, 1)
+            self.linear_fbo.clear(0, 0, 0, 1)
             self._upload(world, alpha, d["prim"].skin)
-            d["pts_vao"].render(moderngl.POINTS, vertices=n)
-            img = np.frombuffer(self.resolve.read(components=3, alignment=1), np.uint8).reshape(h, w, 3)
+            self._pts_vao(prog, d).render(moderngl.POINTS, vertices=n)
+            img = np.frombuffer(self.linear_fbo.read(components=3, alignment=1), np.uint8).reshape(h, w, 3)
             out.append(img[..., 0].reshape(-1)[:n].copy())  # bottom-up rows: pixel i is vertex i
-        _set(self.prog, "u_point_grid", 0)
+        _set(prog, "u_point_grid", 0)
         return out

@@ -28,6 +28,7 @@ def write_mp4(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: int, s
         for f in frames:
             writer.send(np.ascontiguousarray(f))
         writer.close()
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -10,6 +10,9 @@
 #ifndef MAX_POSES
 #error MAX_POSES must be defined
 #endif
+#ifndef NUM_POSES
+#error NUM_POSES must be defined
+#endif
 
 #if defined VERTEX_SHADER
 
@@ -38,11 +41,17 @@ out vec4 v_beta;
 out float v_weight;
 
 float curve(float a) {
-    // linear interpolation between the 256 table entries, exact at x = i / 255
-    return texture(u_curve, vec2((clamp(a, 0.0, 1.0) * 255.0 + 0.5) / 256.0, 0.5)).r;
+    // linear interpolation between the 256 table entries, exact at x = i / 255 (two texel reads)
+    float x = clamp(a, 0.0, 1.0) * 255.0;
+    int i = min(int(x), 254);
+    return mix(texelFetch(u_curve, ivec2(i, 0), 0).r, texelFetch(u_curve, ivec2(i + 1, 0), 0).r, x - float(i));
 }
 
-vec4 curve4(vec4 a) { return vec4(curve(a.x), curve(a.y), curve(a.z), curve(a.w)); }
+vec4 curve4(vec4 a) {
+    // NUM_POSES is compiled in: a 2-pose rig reads the table twice per slot, not four times
+    return vec4(curve(a.x), NUM_POSES > 1 ? curve(a.y) : 0.0, NUM_POSES > 2 ? curve(a.z) : 0.0,
+                NUM_POSES > 3 ? curve(a.w) : 0.0);
+}
 
 void main() {
     mat4 skin = in_weights.x * u_joints[in_joints.x] + in_weights.y * u_joints[in_joints.y]
@@ -83,15 +92,19 @@ void main() {
 
 #elif defined FRAGMENT_SHADER
 
+// Compile-time variants (the loader defines them): VIEW 0 shaded, 1 normals, 2 influence,
+// 3 weights, 4 coefficients, 5 flash photo; WRINKLES 0/1; BLEND 0 whiteout (Eq. 8), 1 RNM.
+// One program per variant keeps each lean: a software rasterizer runs every instruction of a
+// shader, taken branch or not.
+#ifndef VIEW
+#error VIEW must be defined
+#endif
+
 uniform sampler2D u_base_color;      // sRGB texture: sampled in linear light
 uniform vec4 u_base_factor;
 uniform sampler2D u_normal_map;      // neutral tangent-space normal map, OpenGL convention
 uniform float u_normal_scale;
 uniform sampler2DArray u_wrinkles;   // wrinkle maps, two per layer: layer L holds poses 2L+1 (rg), 2L+2 (ba)
-uniform int u_num_poses;             // 0 .. MAX_POSES
-uniform int u_wrinkles_on;
-uniform int u_blend;                 // 0: whiteout (Eq. 8), 1: reoriented normal mapping
-uniform int u_view;                  // 0 shaded, 1 normals, 2 influence, 3 weights, 4 coefficients, 5 flash photo
 uniform int u_view_pose;             // coefficients:K
 uniform vec4 u_beta_override;        // components >= 0 replace beta (the demo's photos)
 uniform vec3 u_eye;
@@ -101,7 +114,6 @@ uniform vec3 u_fill_dir;
 uniform vec3 u_fill_color;
 uniform vec3 u_ambient;
 uniform float u_specular;
-uniform float u_shininess;
 
 in vec3 v_world;
 in vec3 v_normal;
@@ -112,10 +124,8 @@ in float v_weight;
 
 out vec4 f_color;
 
-vec3 to_srgb(vec3 c) {
-    c = clamp(c, 0.0, 1.0);
-    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
-}
+// Colours are written in linear light: the framebuffer is sRGB (GL_FRAMEBUFFER_SRGB encodes them).
+vec3 to_srgb(vec3 c) { return clamp(c, 0.0, 1.0); }
 
 vec3 unpack_xy(vec2 rg) {
     // a two-channel tangent-space normal: z from the unit length
@@ -134,62 +144,72 @@ vec3 heat(float x) {
     return clamp(vec3(1.5 * x - 0.2, 1.8 - abs(3.0 * x - 1.5) * 1.2, 1.2 - 2.0 * x), 0.0, 1.0);
 }
 
+vec3 blend_pose(vec3 acc, vec2 rg, float w) {
+    vec3 eta = vec3(0.0, 0.0, 1.0) + w * (unpack_xy(rg) - vec3(0.0, 0.0, 1.0));  // Eq. 7
+#if BLEND == 0
+    return vec3(acc.xy + eta.xy, acc.z * eta.z);  // Eq. 8 (normalised by the caller)
+#else
+    return rnm(normalize(acc), normalize(eta));
+#endif
+}
+
 void main() {
     vec4 beta = mix(v_beta, u_beta_override, step(vec4(0.0), u_beta_override));
-    if (u_view == 4) {  // coefficients:K, the raw value
-        float b = u_view_pose == 0 ? beta.x : u_view_pose == 1 ? beta.y : u_view_pose == 2 ? beta.z : beta.w;
-        f_color = vec4(vec3(b), 1.0);
-        return;
-    }
+#if VIEW == 4
+    float b = u_view_pose == 0 ? beta.x : u_view_pose == 1 ? beta.y : u_view_pose == 2 ? beta.z : beta.w;
+    f_color = vec4(vec3(b), 1.0);  // written to a linear target by the tests (see Renderer)
+#else
     vec3 n = texture(u_normal_map, v_uv).xyz * 2.0 - 1.0;
-    n = normalize(vec3(n.xy * u_normal_scale, n.z));
-    // Eq. 7-8, only where some coefficient is above zero: elsewhere the wrinkle maps are not read,
-    // which is what keeps the wrinkled frame close to the plain one in cost
-    if (u_wrinkles_on == 1 && u_num_poses > 0 && max(max(beta.x, beta.y), max(beta.z, beta.w)) > 0.0) {
-        vec3 acc = n;
-        for (int layer = 0; layer < (u_num_poses + 1) / 2; ++layer) {
-            vec4 texel = texture(u_wrinkles, vec3(v_uv, float(layer)));
-            for (int h = 0; h < 2; ++h) {
-                int k = 2 * layer + h;
-                if (k >= u_num_poses) break;
-                float w = beta[k];
-                if (w <= 0.0) continue;
-                vec3 wn = unpack_xy(h == 0 ? texel.rg : texel.ba);
-                vec3 eta = vec3(0.0, 0.0, 1.0) + w * (wn - vec3(0.0, 0.0, 1.0));  // Eq. 7
-                if (u_blend == 0) {
-                    acc = vec3(acc.xy + eta.xy, acc.z * eta.z);  // Eq. 8 (normalised below)
-                } else {
-                    acc = rnm(normalize(acc), normalize(eta));
-                }
-            }
-        }
-        n = normalize(acc);
-    }
+    n = vec3(n.xy * u_normal_scale, n.z);
+#if WRINKLES
+    // Eq. 7-8 for up to four poses, two per texture layer; a pose with beta = 0 leaves n as is
+    vec4 t0 = texture(u_wrinkles, vec3(v_uv, 0.0));
+    n = blend_pose(n, t0.rg, beta.x);
+#if NUM_POSES > 1
+    n = blend_pose(n, t0.ba, beta.y);
+#endif
+#if NUM_POSES > 2
+    vec4 t1 = texture(u_wrinkles, vec3(v_uv, 1.0));
+    n = blend_pose(n, t1.rg, beta.z);
+#endif
+#if NUM_POSES > 3
+    n = blend_pose(n, t1.ba, beta.w);
+#endif
+#endif
+    n = normalize(n);
     vec3 N = normalize(v_normal);
     vec3 T = normalize(v_tangent.xyz - N * dot(N, v_tangent.xyz));
     vec3 B = cross(N, T) * (v_tangent.w < 0.0 ? -1.0 : 1.0);
     vec3 nw = normalize(T * n.x + B * n.y + N * n.z);
     if (!gl_FrontFacing) nw = -nw;
-
-    if (u_view == 1) { f_color = vec4(nw * 0.5 + 0.5, 1.0); return; }
-
-    vec3 albedo = texture(u_base_color, v_uv).rgb * u_base_factor.rgb;
+#if VIEW == 1
+    f_color = vec4(nw * 0.5 + 0.5, 1.0);
+#else
     vec3 V = normalize(u_eye - v_world);
-    if (u_view == 5) {  // flash photo: the light at the camera, Lambertian
-        f_color = vec4(to_srgb(albedo * max(dot(nw, V), 0.0)), 1.0);
-        return;
-    }
-    if (u_view == 3) { albedo = heat(v_weight); }
-    if (u_view == 2) { albedo = vec3(0.55) * (1.0 - min(beta.x + beta.y, 1.0)) + vec3(beta.x, beta.y, 0.0); }
-    vec3 color = u_ambient * albedo;
+#if VIEW == 3
+    vec3 albedo = heat(v_weight);
+#elif VIEW == 2
+    vec3 albedo = vec3(0.55) * (1.0 - min(beta.x + beta.y, 1.0)) + vec3(beta.x, beta.y, 0.0);
+#else
+    vec3 albedo = texture(u_base_color, v_uv).rgb * u_base_factor.rgb;
+#endif
+#if VIEW == 5
+    // flash photo: the light at the camera, Lambertian
+    f_color = vec4(to_srgb(albedo * max(dot(nw, V), 0.0)), 1.0);
+#else
     float nk = max(dot(nw, u_key_dir), 0.0);
-    color += u_key_color * albedo * nk;
-    color += u_fill_color * albedo * max(dot(nw, u_fill_dir), 0.0);
-    if (u_view == 0 && nk > 0.0) {
-        vec3 H = normalize(u_key_dir + V);
-        color += u_key_color * u_specular * pow(max(dot(nw, H), 0.0), u_shininess);
-    }
+    vec3 color = albedo * (u_ambient + u_key_color * nk + u_fill_color * max(dot(nw, u_fill_dir), 0.0));
+#if VIEW == 0
+    vec3 H = normalize(u_key_dir + V);
+    // Blinn-Phong with exponent 32 by five squarings (a pow costs a log and an exp per pixel)
+    float sp = max(dot(nw, H), 0.0);
+    sp *= sp; sp *= sp; sp *= sp; sp *= sp; sp *= sp;
+    color += u_key_color * (u_specular * sp * step(0.0, nk));
+#endif
     f_color = vec4(to_srgb(color), 1.0);
+#endif
+#endif
+#endif
 }
 
 #endif

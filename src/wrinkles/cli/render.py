@@ -1,0 +1,146 @@
+"""``wrinkles render``: a still (PNG) or the expressions animated (MP4), offscreen."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from ..errors import WrinklesError
+from .common import Progress
+
+HELP = "render a skinned character with its dynamic wrinkles to a PNG, or --animate to an MP4"
+EXAMPLE = """\
+examples:
+  wrinkles render demo-out/demo-face.glb --poses demo-out/demo-poses.json --expression surprise -o s.png
+  wrinkles render face.glb --poses poses.json --expression angry --view influence --size 1024 -o a.png
+  wrinkles render face.glb --poses poses.json --animate 12 -o expressions.mp4
+
+views: shaded, normals, influence (pose 1 red, pose 2 green), weights:BONE, coefficients:K
+"""
+
+
+def add_pose_args(p) -> None:
+    p.add_argument("character", metavar="CHARACTER", help="a skinned .gltf or .glb with UVs")
+    p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
+    p.add_argument("--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)")
+    p.add_argument("--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail")
+    p.add_argument("--mode", choices=("paper", "weighted"), default="paper", help="Eq. 5 as in the paper (default), or weighted")
+    p.add_argument("--curve", default="theta", metavar="NAME|FILE", help="modulation curve (default theta, Eq. 6)")
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("render", help=HELP, description=HELP + ".", epilog=EXAMPLE,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_pose_args(p)
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--expression", metavar="NAME", help="a named expression of the poses file")
+    which.add_argument("--pose", metavar="FILE", help="a JSON pose: {joint name: {translation, rotation, scale, offset, rotate}}")
+    which.add_argument("--animation", metavar="NAME", help="an animation of the character (with --time)")
+    which.add_argument("--animate", type=float, metavar="SECONDS", help="go through the expressions (neutral -> each -> neutral) into an MP4")
+    p.add_argument("--time", type=float, metavar="T", help="seconds into --animation")
+    p.add_argument("--no-wrinkles", action="store_true", help="the neutral normal map alone")
+    p.add_argument("--view", default="shaded", help="shaded (default), normals, influence, weights:BONE, coefficients:K")
+    p.add_argument("--blend", choices=("whiteout", "rnm"), default="whiteout", help="Eq. 8 whiteout (default) or reoriented normal mapping")
+    p.add_argument("--size", default="768", metavar="N|WxH", help="image size (default 768)")
+    p.add_argument("--yaw", type=float, default=0.0, metavar="DEG", help="turn the camera about the vertical (default 0: from the front)")
+    p.add_argument("--fps", type=int, default=30, help="frames per second with --animate (default 30)")
+    p.add_argument("--samples", type=int, default=4, choices=(1, 2, 4, 8), help="multisampling (default 4)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.mp4")
+    p.add_argument("-q", "--quiet", action="store_true")
+    p.set_defaults(run=run)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    try:
+        if "x" in text.lower():
+            w, h = (int(v) for v in text.lower().split("x"))
+        else:
+            w = h = int(text)
+    except ValueError:
+        raise WrinklesError(f"--size {text!r}: give N or WxH") from None
+    if not (16 <= w <= 8192 and 16 <= h <= 8192):
+        raise WrinklesError(f"--size {text!r}: each side must be 16 to 8192 pixels")
+    return w, h
+
+
+def load_scene(args):
+    """Character, poses, rig and wrinkle maps from the common arguments."""
+    from ..animate import load_curve
+    from ..io import read_normal_map
+    from ..rig import WrinkleRig, load_character, load_poses
+
+    curve = load_curve(args.curve)
+    character = load_character(args.character).require_skin()
+    poses = load_poses(args.poses)
+    rig = WrinkleRig.build(character, poses, args.head_bone, args.bone_position)
+    maps = [read_normal_map(r.wrinkle_map) for r in poses.reference_poses]
+    return character, poses, rig, maps, curve
+
+
+def check_writable(path: Path) -> None:
+    parent = path.parent if str(path.parent) else Path(".")
+    if not os.access(parent, os.W_OK):
+        raise WrinklesError(f"output {str(path)!r}: folder {str(parent)!r} is not writable")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise WrinklesError(f"output {str(path)!r} is not writable")
+
+
+def run(args) -> int:
+    from ..io import check_output_path, write_png
+    from ..render import Renderer, offscreen_context, parse_view
+
+    out = check_output_path(args.output, extensions=[".mp4"] if args.animate is not None else [".png"],
+                            inputs=[args.character, args.poses, args.pose], what="output")
+    check_writable(out)
+    size = parse_size(args.size)
+    if args.animate is None and not (args.expression or args.pose or args.animation):
+        raise WrinklesError("give the pose: --expression NAME, --pose FILE, --animation NAME --time T, or --animate SECONDS")
+    if (args.animation is None) != (args.time is None):
+        raise WrinklesError("--animation and --time go together")
+    if args.animate is not None and not (0 < args.animate <= 600):
+        raise WrinklesError("--animate takes 0 to 600 seconds")
+    say = Progress("render", args.quiet)
+    character, poses, rig, maps, curve = load_scene(args)
+    view = parse_view(args.view, character.skeleton.names, len(rig.reference_names))
+    if args.animate is not None and not poses.expressions:
+        raise WrinklesError(f"poses file {args.poses!r} has no expressions to animate")
+    pose = None
+    if args.expression:
+        pose = poses.expression(args.expression).resolve(character, f"expression {args.expression!r}")
+    elif args.pose:
+        from ..io.jsonfile import read_json
+        from ..rig.poses import parse_pose_spec
+
+        pose = parse_pose_spec(Path(args.pose), "pose", read_json(args.pose, "pose file")).resolve(character, "pose file")
+    elif args.animation:
+        pose = character.pose_at(args.animation, args.time)
+    ctx = offscreen_context()
+    r = Renderer(ctx, character, rig, maps, size=size, mode=args.mode, curve=curve, samples=args.samples)
+    r.set_camera(args.yaw)
+    if pose is not None:
+        img = r.render(pose, view, wrinkles=not args.no_wrinkles, blend=args.blend)
+        write_png(out, img)
+        say(f"wrote {out} ({size[0]}x{size[1]}, {args.view}, wrinkles {'off' if args.no_wrinkles else 'on'})")
+        return 0
+    import numpy as np
+
+    from ..render.video import write_mp4
+    from ..rig import mix_poses
+
+    rest = character.skeleton.rest_pose()
+    exprs = [(n, s.resolve(character, n)) for n, s in poses.expressions.items()]
+    n = max(1, int(round(args.animate * args.fps)))
+
+    def frames():
+        for i in range(n):
+            x = i / n * len(exprs)
+            k = int(x)
+            w = 0.5 - 0.5 * np.cos(2 * np.pi * (x - k))
+            if i % max(1, n // 10) == 0:
+                say(f"frame {i + 1}/{n}: {exprs[k][0]}")
+            yield r.render(mix_poses(rest, exprs[k][1], w), view, wrinkles=not args.no_wrinkles, blend=args.blend)
+
+    write_mp4(out, frames(), args.fps, size)
+    say(f"wrote {out} ({n} frames at {args.fps} fps, {size[0]}x{size[1]})")
+    return 0
