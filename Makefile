@@ -1,11 +1,12 @@
 # Two commands do all the set-up on a fresh machine: `make demo` and `make test`.
 PY      := .venv/bin/python
 STAMP   := .venv/.installed
-SYSPKGS := libgl1 libglib2.0-0
+SYSPKGS := libgl1 libglib2.0-0 libegl1 libgl1-mesa-dri libegl-mesa0 libgbm1 xvfb xauth
 
 .PHONY: demo test bench sysdeps clean
 
-# System libraries that the OpenCV wheel loads (libGL, GLib). Installed only when missing.
+# System libraries: OpenCV's (libGL, GLib), OpenGL through EGL with Mesa's llvmpipe for headless
+# rendering, and Xvfb for the window test. Installed only when missing.
 sysdeps:
 	@missing=""; for p in $(SYSPKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	if [ -n "$$missing" ]; then \
@@ -30,6 +31,7 @@ test: sysdeps $(STAMP)
 bench: sysdeps $(STAMP)
 	$(PY) benchmarks/acquire.py
 	$(PY) benchmarks/runtime.py
+	$(PY) benchmarks/render.py
 
 clean:
 	rm -rf demo-out .pytest_cache benchmarks/out

@@ -7,18 +7,21 @@ from pathlib import Path
 from ..errors import WrinklesError
 from .common import Progress
 
-HELP = "build the demo (a rendered photo pair with known creases, acquired) into a folder"
+HELP = ("build the demo into a folder: a photo pair with known creases acquired; a face of our own, its "
+        "wrinkle maps acquired from its photos, the paper's figures and a video")
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("demo", help=HELP, description=HELP + ".")
     p.add_argument("-o", "--output", metavar="DIR", default="demo-out", help="folder to write (default demo-out)")
+    p.add_argument("--video", type=float, default=12.0, metavar="SECONDS", help="length of expressions.mp4 (default 12)")
+    p.add_argument("--skip-face", action="store_true", help="only the acquisition demo")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
-    from ..demo import build_acquisition_demo
+    from ..demo import build_acquisition_demo, build_face_demo
 
     out = Path(args.output)
     if out.exists() and not out.is_dir():
@@ -27,5 +30,7 @@ def run(args) -> int:
         raise WrinklesError(f"output {str(out)!r}: folder {str(out.parent)!r} does not exist")
     say = Progress("demo", args.quiet)
     build_acquisition_demo(out, say)
-    say(f"demo written to {out}/ (open preview.png)")
+    if not args.skip_face:
+        build_face_demo(out, say, video_seconds=args.video)
+    say(f"demo written to {out}/ (open preview.png, figure6.png, figure7.png, expressions.mp4)")
     return 0

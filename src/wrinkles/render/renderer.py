@@ -393,6 +393,7 @@ class Renderer:
         self.ubo_joints.bind_to_uniform_block(0)
         self.ubo_alpha.bind_to_uniform_block(1)
         self.curve_tex.use(2)
+        self.fbo.use()  # a complete framebuffer must be bound, even with rasterization discarded
         out = []
         for d in self.draws:
             self._upload(world, alpha, d["prim"].skin)

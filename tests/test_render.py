@@ -1,0 +1,252 @@
+"""The renderer against the NumPy reference, its invariants, golden images, and the demo."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from test_rig import ROCKETBOX
+from wrinkles import WrinklesError
+from wrinkles.cli import main
+from wrinkles.demo import face as F
+from wrinkles.demo.build import write_face
+from wrinkles.io import read_image, read_normal_map, write_normal_map, write_png
+from wrinkles.render import Renderer, offscreen_context
+from wrinkles.rig import WrinkleRig, load_character, load_poses
+
+GOLDEN = Path(__file__).parent / "golden"
+ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
+
+
+@pytest.fixture(scope="module")
+def ctx():
+    c = offscreen_context()
+    yield c
+    c.release()
+
+
+@pytest.fixture(autouse=True)
+def gl_errors(request):
+    yield
+    if "ctx" in request.fixturenames:
+        err = request.getfixturevalue("ctx").error
+        assert err == "GL_NO_ERROR", f"OpenGL error after the test: {err}"
+
+
+@pytest.fixture(scope="module")
+def face(tmp_path_factory):
+    """The demo face with its true crease maps as wrinkle maps (no acquisition: fast)."""
+    d = tmp_path_factory.mktemp("face")
+    glb = write_face(d)
+    maps = {"brows_up": "forehead", "frown": "glabella"}
+    for name, kind in maps.items():
+        write_normal_map(d / f"w-{name}.png", F.crease_normals(kind, 256))
+    doc = {"head_bone": "head",
+           "reference_poses": [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()],
+           "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()}}
+    (d / "poses.json").write_text(json.dumps(doc))
+    ch = load_character(glb)
+    poses = load_poses(d / "poses.json")
+    rig = WrinkleRig.build(ch, poses)
+    wmaps = [read_normal_map(r.wrinkle_map) for r in poses.reference_poses]
+    return d, ch, poses, rig, wmaps
+
+
+def test_gpu_skinning_matches_numpy(ctx, face, data):
+    _, ch, poses, rig, maps = face
+    r = Renderer(ctx, ch, rig, maps, size=(64, 64), samples=1)
+    for name in ("surprise", "angry"):
+        pose = poses.expression(name).resolve(ch, name)
+        (gpu, _), = r.transform_feedback(pose)
+        assert np.abs(gpu - ch.skinned_positions(pose)[0]).max() < 1e-5
+    # a production rig: three primitives, 80 joints, a random pose
+    rb = load_character(data(*ROCKETBOX))
+    pose = rb.skeleton.rest_pose()
+    rng = np.random.default_rng(0)
+    from wrinkles.rig.transforms import axis_angle_quat
+
+    for j in rb.joint_nodes:
+        pose.set(int(j), rotation=axis_angle_quat(rng.normal(size=3), rng.uniform(-15, 15)))
+    r2 = Renderer(ctx, rb, size=(64, 64), samples=1)
+    for (gpu, _), ref in zip(r2.transform_feedback(pose), rb.skinned_positions(pose)):
+        assert np.abs(gpu - ref).max() < 1e-5 * max(1.0, np.abs(ref).max())
+
+
+@pytest.mark.parametrize("mode", ["paper", "weighted"])
+def test_gpu_coefficients_match_vertex_coefficients(ctx, face, mode):
+    _, ch, poses, rig, maps = face
+    r = Renderer(ctx, ch, rig, maps, size=(128, 64), samples=1, mode=mode)
+    for name in ("surprise", "angry", "sad"):
+        pose = poses.expression(name).resolve(ch, name)
+        ref = rig.coefficients(pose, mode=mode)  # (V, 2)
+        (_, beta), = r.transform_feedback(pose)
+        assert np.abs(beta[:, :2] - ref).max() < 1e-4
+        assert np.all(beta[:, 2:] == 0)
+        for k in range(2):
+            view = r.coefficient_points(pose, k)[0]  # uint8 per vertex, one primitive
+            assert np.abs(view / 255.0 - ref[:, k]).max() <= 1 / 255 + 1e-6
+
+
+def test_all_alpha_zero_renders_as_no_wrinkles(ctx, face):
+    _, ch, _, rig, maps = face
+    r = Renderer(ctx, ch, rig, maps, size=(160, 160), samples=1)
+    rest = ch.skeleton.rest_pose()
+    assert np.abs(rig.alpha(rest)).max() == 0
+    assert np.array_equal(r.render(rest), r.render(rest, wrinkles=False))
+
+
+def test_wrinkles_change_pixels_only_where_coefficients_are_above_zero(ctx, face):
+    _, ch, poses, rig, maps = face
+    r = Renderer(ctx, ch, rig, maps, size=(256, 256), samples=1)
+    pose = poses.expression("surprise").resolve(ch, "surprise")
+    on, off = r.render(pose), r.render(pose, wrinkles=False)
+    changed = np.abs(on.astype(int) - off.astype(int)).max(axis=2) > 0
+    assert changed.sum() > 200  # the forehead lines are there
+    covered = (r.render(pose, "coefficients:1")[..., 0] > 0) | (r.render(pose, "coefficients:2")[..., 0] > 0)
+    covered = cv2.dilate(covered.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0  # edge pixels
+    assert not (changed & ~covered).any()
+
+
+def _golden(name: str, img: np.ndarray, mean_tol=1.5, big_tol=48, big_frac=0.002):
+    path = GOLDEN / f"{name}.png"
+    if os.environ.get("WRINKLES_UPDATE_GOLDEN") == "1":
+        write_png(path, img)
+        pytest.skip(f"golden image {path.name} regenerated")
+    ref = read_image(path)
+    diff = np.abs(ref.astype(int) - img.astype(int))
+    ok = diff.mean() <= mean_tol and (diff.max(axis=2) > big_tol).mean() <= big_frac
+    if not ok:
+        ARTIFACTS.mkdir(exist_ok=True)
+        write_png(ARTIFACTS / f"{name}-got.png", img)
+        write_png(ARTIFACTS / f"{name}-diff.png", np.clip(diff * 4, 0, 255).astype(np.uint8))
+    assert ok, f"{name}: mean diff {diff.mean():.2f}, see {ARTIFACTS}"
+
+
+@pytest.mark.parametrize("name, expr, view, wrinkles", [
+    ("surprise-shaded", "surprise", "shaded", True),
+    ("angry-shaded", "angry", "shaded", True),
+    ("angry-influence", "angry", "influence", True),
+    ("joy-normals", "joy", "normals", False),
+])
+def test_golden_images(ctx, face, name, expr, view, wrinkles):
+    _, ch, poses, rig, maps = face
+    r = Renderer(ctx, ch, rig, maps, size=(160, 160), samples=4)
+    img = r.render(poses.expression(expr).resolve(ch, expr), view, wrinkles=wrinkles)
+    _golden(name, img)
+
+
+def test_rnm_and_whiteout_differ_only_on_wrinkles(ctx, face):
+    _, ch, poses, rig, maps = face
+    r = Renderer(ctx, ch, rig, maps, size=(160, 160), samples=1)
+    pose = poses.expression("angry").resolve(ch, "angry")
+    a, b = r.render(pose, blend="whiteout"), r.render(pose, blend="rnm")
+    off = r.render(pose, wrinkles=False)
+    d = np.abs(a.astype(int) - b.astype(int)).max(axis=2) > 0
+    covered = (r.render(pose, "coefficients:1")[..., 0] > 0) | (r.render(pose, "coefficients:2")[..., 0] > 0)
+    covered = cv2.dilate(covered.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    assert d.sum() > 20 and not (d & ~covered).any()
+    assert (np.abs(a.astype(int) - off.astype(int)).max(axis=2) > 0).sum() > 20
+
+
+# --- the command line ---------------------------------------------------------------------
+
+def _args(face, *more):
+    d = face[0]
+    return ["render", str(d / "demo-face.glb"), "--poses", str(d / "poses.json"), *more, "-q"]
+
+
+def _one_line(capsys, argv, words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert words.lower() in err.lower(), err
+
+
+def test_render_png_and_mp4(face, tmp_path):
+    assert main(_args(face, "--expression", "surprise", "--size", "96x64", "--yaw", "25", "-o", str(tmp_path / "a.png"))) == 0
+    assert read_image(tmp_path / "a.png").shape == (64, 96, 3)
+    assert main(_args(face, "--expression", "angry", "--view", "weights:brow_inner_L", "--size", "64",
+                      "-o", str(tmp_path / "w.png"))) == 0
+    assert main(_args(face, "--animate", "0.5", "--fps", "10", "--size", "64", "-o", str(tmp_path / "a.mp4"))) == 0
+    data = (tmp_path / "a.mp4").read_bytes()
+    assert len(data) > 1000 and data[4:8] == b"ftyp"
+
+
+def test_render_bad_inputs(face, tmp_path, capsys, data, monkeypatch):
+    out = str(tmp_path / "x.png")
+    _one_line(capsys, _args(face, "--expression", "smirk", "-o", out), "unknown expression 'smirk'")
+    _one_line(capsys, _args(face, "--expression", "joy", "--view", "sepia", "-o", out), "unknown view")
+    _one_line(capsys, _args(face, "--expression", "joy", "--view", "weights:tail", "-o", out), "unknown bone 'tail'")
+    _one_line(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "no" / "x.png")), "does not exist")
+    (tmp_path / "dir.png").mkdir()
+    _one_line(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "dir.png")), "is a folder")
+    _one_line(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "x.mp4")), "unknown extension")
+    # more reference poses than the shader holds
+    doc = json.loads((face[0] / "poses.json").read_text())
+    ref = doc["reference_poses"][0]
+    doc["reference_poses"] = [dict(ref, name=f"p{i}") for i in range(5)]
+    (tmp_path / "five.json").write_text(json.dumps(doc))
+    shutil.copy(face[0] / "w-brows_up.png", tmp_path / "w-brows_up.png")
+    _one_line(capsys, ["render", str(face[0] / "demo-face.glb"), "--poses", str(tmp_path / "five.json"), "--expression",
+                       "joy", "-o", out], "at most 4")
+    # a character with a skin but no UVs
+    rs = data("khronos_skinned", "RiggedSimple", "RiggedSimple.glb")
+    (tmp_path / "rs.json").write_text(json.dumps({"head_bone": "Bone", "reference_poses": [],
+                                                  "expressions": {"bend": {"pose": {"Bone.001": {"rotate": [1, 0, 0, 30]}}}}}))
+    _one_line(capsys, ["render", str(rs), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out], "no UVs")
+    # a character with no skin
+    lee = data("leeperrysmith_head", "LeePerrySmith.glb")
+    _one_line(capsys, ["render", str(lee), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out],
+              "no skinned mesh")
+    # no usable OpenGL
+    import moderngl
+
+    def broken(*a, **k):
+        raise moderngl.Error("eglInitialize failed")
+
+    monkeypatch.setattr(moderngl, "create_context", broken)
+    _one_line(capsys, _args(face, "--expression", "joy", "-o", out), "apt-get install libegl1")
+    assert not Path(out).exists()
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run is not installed (make test installs it)")
+def test_view_opens_a_window_under_xvfb(face):
+    d = face[0]
+    r = subprocess.run(["xvfb-run", "-a", sys.executable, "-m", "wrinkles", "view", str(d / "demo-face.glb"), "--poses",
+                        str(d / "poses.json"), "--frames", "5", "--size", "160x160"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+
+
+def test_view_without_a_display(face, capsys, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    d = face[0]
+    _one_line(capsys, ["view", str(d / "demo-face.glb"), "--poses", str(d / "poses.json")], "no display")
+
+
+def test_the_demo_files_exist_and_load_back(tmp_path):
+    from wrinkles.demo import build_face_demo
+
+    summary = build_face_demo(tmp_path, progress=lambda m: None, video_seconds=0.5)
+    for f in ("demo-face.glb", "demo-poses.json", "figure3.png", "figure6.png", "figure7.png", "expressions.mp4"):
+        assert (tmp_path / f).stat().st_size > 0, f
+    ch = load_character(tmp_path / "demo-face.glb")
+    assert 9000 <= len(ch.primitives[0].triangles) <= 11000 and len(ch.joint_nodes) == 21
+    poses = load_poses(tmp_path / "demo-poses.json")  # checks the acquired wrinkle maps are normal maps
+    assert [r.name for r in poses.reference_poses] == ["brows_up", "frown"]
+    assert sorted(poses.expressions) == sorted(["joy", "sad", "disgust", "surprise", "fear", "angry"])
+    # the acquired forehead map has its detail on the forehead
+    m = read_normal_map(tmp_path / "wrinkles-brows_up.png")
+    tilt = np.degrees(np.arccos(np.clip(m[..., 2], -1, 1)))
+    t, p = F.tp_of_uv(*np.meshgrid((np.arange(m.shape[1]) + 0.5) / m.shape[1], (np.arange(m.shape[0]) + 0.5) / m.shape[0]))
+    forehead = (t > 0.38) & (t < 0.64) & (np.abs(p) < 0.35)
+    assert tilt[forehead].mean() > 3 * tilt[~forehead].mean()
+    assert summary["max_coefficient_per_expression"]["surprise"][0] > 0.9
+    assert summary["max_coefficient_per_expression"]["joy"] == [0.0, 0.0]
+    assert read_image(tmp_path / "figure7.png").shape[1] > read_image(tmp_path / "figure6.png").shape[1]
