@@ -17,9 +17,11 @@ sysdeps:
 .venv:
 	python3 -m venv .venv
 
-$(STAMP): pyproject.toml | .venv
+$(STAMP): pyproject.toml requirements-landmarks.txt | .venv
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e ".[test]"
+	$(PY) -m pip install -q -r requirements-landmarks.txt
+	$(PY) -m pip install -q --no-deps mediapipe==0.10.14
 	touch $(STAMP)
 
 demo: sysdeps $(STAMP)

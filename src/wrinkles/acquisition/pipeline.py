@@ -31,6 +31,7 @@ DEFAULT_BLUR = 1.0
 DEFAULT_DIRECTION_BLUR = 6.0
 DEFAULT_FLATTEN = 32.0
 DEFAULT_GRADIENT_FLOOR = 3e-4
+DETECTED_SMOOTHING = 0.1  # lowest leave-one-out residual on real pairs (benchmarks/real_pairs.py)
 NOISE_SHRINK = 1.5  # in units of the ratio noise (robust spread), measured on the ground truth
 
 ImageLike = "np.ndarray | str | os.PathLike"
@@ -116,16 +117,17 @@ def _load_plane(x, what: str, shape: tuple[int, int]) -> np.ndarray:
 def acquire(
     neutral,
     expression,
-    landmarks_neutral,
-    landmarks_expression,
+    landmarks_neutral=None,
+    landmarks_expression=None,
     *,
     mask=None,
+    regions=None,
     blur: float | None = None,
     nz: float | np.ndarray | str | os.PathLike = 1.0,
     sign: str = "valley",
     linear: bool = False,
     normalize: bool = True,
-    smoothing: float = 0.0,
+    smoothing: float | None = None,
     method: str = "robust",
     direction_blur: float | None = None,
     specular: bool | None = None,
@@ -141,10 +143,15 @@ def acquire(
     neutral, expression : (H, W, 3) or (H, W) array, or a path
         The photos (uint8 / uint16 code values or floats in [0, 1]); they may differ in size. The
         output has the neutral's size.
-    landmarks_neutral, landmarks_expression : (N, 2) array of (x, y), or a landmark file path
-        Corresponding points on the two photos (JSON, ``.pts``, ``.tem`` or CSV files).
+    landmarks_neutral, landmarks_expression : (N, 2) array of (x, y), a landmark file path, or None
+        Corresponding points on the two photos (JSON, ``.pts``, ``.tem`` or CSV files). Both None:
+        detected on both photos (MediaPipe's 478-point face mesh).
     mask : (H, W) array in [0, 1], a grey image path, or None
-        Where details are extracted (feathered). None: the neutral landmarks' convex hull.
+        Where details are extracted (feathered). None: the wrinkle regions when the landmarks were
+        detected, else the neutral landmarks' convex hull.
+    regions : "all", a list or comma-separated names of wrinkle regions, or None
+        Build the mask from these regions of the face mesh (needs detected or 478-point landmarks);
+        the ratio is then also normalised by its median in each region.
     blur : float
         Gaussian sigma in pixels applied to the ratio before the tilt is read from it.
     nz : float, (H, W) array or grey image path
@@ -156,7 +163,8 @@ def acquire(
     normalize : bool
         Divide the ratio by its median over the mask (exposure differences between the shots).
     smoothing : float
-        Thin-plate regularisation (0 interpolates the landmarks exactly).
+        Thin-plate regularisation (0 interpolates the landmarks exactly); default 0 for given
+        landmarks, 0.1 for detected ones (whose points jitter by a pixel or two between photos).
     method : "robust" or "literal"
         ``literal`` is section 3.1 as written (one blur, the azimuth from the same ratio);
         ``robust`` adds the shading flattening and the two-scale azimuth described in the README.
@@ -197,12 +205,37 @@ def acquire(
     specular = (not literal) if specular is None else bool(specular)
     flatten = 0.0 if literal else (DEFAULT_FLATTEN if flatten is None else float(flatten))
 
+    from ..landmarks.regions import parse_regions
+
+    region_names = parse_regions(regions)
+    if (landmarks_neutral is None) != (landmarks_expression is None):
+        raise WrinklesError("give landmarks for both photos, or for neither (then both are detected)")
+    if mask is not None and region_names:
+        raise WrinklesError("give a mask or regions, not both")
     say("reading photos")
     img_n, src_n = _load_image(neutral, "neutral photo")
     img_e, src_e = _load_image(expression, "expression photo")
-    pts_n = _load_points(landmarks_neutral, "neutral landmarks", img_n, src_n)
-    pts_e = _load_points(landmarks_expression, "expression landmarks", img_e, src_e)
+    detected = landmarks_neutral is None
+    notes: list[str] = []
+    if detected:
+        from ..landmarks import detect_landmarks
+
+        say("detecting face landmarks (MediaPipe face mesh, 478 points)")
+        fn = detect_landmarks(img_n, f"the neutral photo {src_n!r}" if src_n else "the neutral photo")
+        fe = detect_landmarks(img_e, f"the expression photo {src_e!r}" if src_e else "the expression photo")
+        pts_n, pts_e = fn.points, fe.points
+        notes = fn.warnings + fe.warnings
+        for n in notes:
+            say(f"warning: {n}")
+        if mask is None and not region_names:
+            region_names = parse_regions("all")
+    else:
+        pts_n = _load_points(landmarks_neutral, "neutral landmarks", img_n, src_n)
+        pts_e = _load_points(landmarks_expression, "expression landmarks", img_e, src_e)
     pts_n, pts_e = check_landmark_pair(pts_n, pts_e, "neutral landmarks", "expression landmarks")
+    if region_names and len(pts_n) != 478:
+        raise WrinklesError(f"regions need the 478 MediaPipe landmarks, the landmark files have {len(pts_n)} points "
+                            "(leave the landmark files out to detect them)")
     shape = img_n.shape[:2]
     user_mask = None if mask is None else _load_plane(mask, "mask", shape)
     if isinstance(nz, (int, float)):
@@ -213,15 +246,24 @@ def acquire(
         nz_v = np.clip(_load_plane(nz, "nz map", shape), 0.0, 1.0)
     t = lap("read", t0)
 
+    if smoothing is None:
+        smoothing = DETECTED_SMOOTHING if detected else 0.0
     say(f"registering ({len(pts_n)} landmarks, thin-plate spline)")
     tps = fit_tps(pts_n, pts_e, smoothing=smoothing)
     map_x, map_y = dense_map(tps, shape, grid_step)
     valid = inside(map_x, map_y, img_e.shape)
     t = lap("register", t)
 
-    m = user_mask if user_mask is not None else _masks.hull_mask(pts_n, shape, feather)
-    if user_mask is not None:
-        m = _masks.feather_mask(m, feather if feather is not None else 0.01 * min(shape))
+    zones = None
+    if region_names:
+        from ..landmarks.regions import region_masks
+
+        zones = region_masks(pts_n, shape, region_names)
+        m = np.maximum.reduce(list(zones.values())).astype(np.float32)
+    elif user_mask is not None:
+        m = _masks.feather_mask(user_mask, feather if feather is not None else 0.01 * min(shape))
+    else:
+        m = _masks.hull_mask(pts_n, shape, feather)
     m *= valid
     t = lap("mask", t)
 
@@ -247,6 +289,20 @@ def acquire(
     med = weighted_median(r, m) if normalize else 1.0
     if normalize and med > 0:
         r *= np.float32(1.0 / med)
+    region_medians = {}
+    if normalize and zones and not literal:
+        # each region to its own median: skin shading and exposure differ across the face
+        num = np.zeros(shape, np.float32)
+        den = np.zeros(shape, np.float32)
+        for name, z in zones.items():
+            zm = z * valid
+            if (zm > 0.5).sum() < 50:
+                continue
+            region_medians[name] = weighted_median(r, zm)
+            num += zm * np.float32(region_medians[name])
+            den += zm
+        level = np.where(den > 1e-3, num / np.maximum(den, 1e-3), 1.0).astype(np.float32)
+        r /= level
     if flatten > 0:
         r /= np.maximum(shading_lowpass(r, m, flatten), np.float32(1e-3))
     r_tilt = _blur(r, blur)
@@ -290,11 +346,15 @@ def acquire(
             "linear": bool(linear),
             "normalize": bool(normalize),
             "smoothing": float(smoothing),
-            "mask": "user" if user_mask is not None else "landmark hull",
+            "mask": "regions" if region_names else "user" if user_mask is not None else "landmark hull",
+            "regions": region_names,
+            "landmarks": "detected (mediapipe-478)" if detected else "given",
         },
+        "warnings": notes,
         "ratio": {
             "median_before_normalization": med,
             "noise": float(noise),
+            "region_medians": {k: round(v, 5) for k, v in region_medians.items()},
             "masked_fraction": float(np.mean(m > 0.5)),
             "warp_outside_expression_fraction": float(1.0 - valid.mean()),
         },

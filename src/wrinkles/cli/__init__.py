@@ -14,6 +14,7 @@ from . import acquire as _acquire
 from . import coefficients as _coefficients
 from . import demo as _demo
 from . import info as _info
+from . import landmarks as _landmarks
 from . import render as _render
 from . import view as _view
 
@@ -38,6 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     _acquire.add_parser(sub)
+    _landmarks.add_parsers(sub)
     _info.add_parser(sub)
     _coefficients.add_parser(sub)
     _render.add_parser(sub)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from ..errors import WrinklesError
@@ -17,11 +18,14 @@ the ratio of their linear luminances (paper Eq. 1), and turn it into a tangent-s
 photo's size, OpenGL convention (+Y up) unless --convention directx.
 
 Landmark files: JSON {"points": [[x, y], ...]}, iBUG .pts, Psychomorph .tem or CSV x,y; pixels,
-x right, y down. Photos are sRGB unless --linear.
+x right, y down. Without them, the 478 MediaPipe face-mesh landmarks are detected on both photos
+and the mask is made of the wrinkle regions. Photos are sRGB unless --linear.
 """
 
 EXAMPLE = """\
-example:
+examples:
+  wrinkles acquire neutral.jpg smile.jpg -o wrinkles.png
+  wrinkles acquire neutral.jpg smile.jpg --regions crows_feet_left,crows_feet_right -o w.png
   wrinkles acquire neutral.jpg smile.jpg --landmarks-neutral n.pts --landmarks-expression s.pts \\
       -o wrinkles.png --intermediates out/
 """
@@ -34,11 +38,12 @@ def add_parser(sub) -> None:
     )
     p.add_argument("neutral", metavar="NEUTRAL", help="neutral photo (JPEG, PNG, TIFF, ...)")
     p.add_argument("expression", metavar="EXPRESSION", help="expression photo; may differ in size")
-    p.add_argument("--landmarks-neutral", metavar="F", required=True, help="landmarks of the neutral photo")
-    p.add_argument("--landmarks-expression", metavar="F", required=True, help="corresponding landmarks of the expression photo")
+    p.add_argument("--landmarks-neutral", metavar="F", help="landmarks of the neutral photo (default: detected)")
+    p.add_argument("--landmarks-expression", metavar="F", help="corresponding landmarks of the expression photo (default: detected)")
     p.add_argument("-o", "--output", metavar="OUT.png", required=True, help="normal map to write (PNG)")
     g = p.add_argument_group("extraction")
-    g.add_argument("--mask", metavar="F", help="grey PNG, the neutral's size: where details are kept (soft 0..1); default: the landmarks' convex hull")
+    g.add_argument("--mask", metavar="F", help="grey PNG, the neutral's size: where details are kept (soft 0..1); default: the wrinkle regions with detected landmarks, else the landmarks' convex hull")
+    g.add_argument("--regions", metavar="LIST", help="all, or some of: forehead, glabella, crows_feet_left, crows_feet_right, under_eye_left, under_eye_right, nasolabial_left, nasolabial_right, perioral, chin")
     g.add_argument("--feather", type=float, metavar="PX", help="feather width of the mask border in pixels")
     g.add_argument("--blur", type=float, metavar="S", help="Gaussian sigma (pixels) on the ratio before the tilt (default 1.0)")
     g.add_argument("--nz", type=number_or_path, default=1.0, metavar="V|F", help="neutral normal z, a number in (0, 1] or a grey image (default 1)")
@@ -49,7 +54,7 @@ def add_parser(sub) -> None:
     g.add_argument("--direction-blur", type=float, metavar="S", help="(robust) sigma of the ratio whose gradient gives the direction (default 6)")
     g.add_argument("--flatten", type=float, metavar="S", help="(robust) sigma of the shading low-pass the ratio is divided by; 0 = off (default 32)")
     g.add_argument("--no-specular", action="store_true", help="(robust) keep the specular reflection in the luminance")
-    g.add_argument("--smoothing", type=float, default=0.0, metavar="L", help="thin-plate regularisation, 0 = interpolate the landmarks (default)")
+    g.add_argument("--smoothing", type=float, default=None, metavar="L", help="thin-plate regularisation (default 0 = interpolate given landmarks, 0.1 for detected ones)")
     o = p.add_argument_group("output")
     o.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="normal-map convention (default opengl, +Y up)")
     o.add_argument("--bit-depth", type=int, choices=(8, 16), default=8, help="PNG bits per channel (default 8)")
@@ -65,6 +70,12 @@ def run(args) -> int:
     from ..io.images import encode_png
     from ..io.images import read_image
 
+    if (args.landmarks_neutral is None) != (args.landmarks_expression is None):
+        raise WrinklesError("give both --landmarks-neutral and --landmarks-expression, or neither (then they are detected)")
+    if args.regions is not None:
+        from ..landmarks import parse_regions
+
+        parse_regions(args.regions)
     inputs = [args.neutral, args.expression, args.landmarks_neutral, args.landmarks_expression, args.mask]
     if isinstance(args.nz, Path):
         inputs.append(args.nz)
@@ -87,8 +98,10 @@ def run(args) -> int:
         mask=args.mask, blur=args.blur, nz=args.nz, sign=args.sign, linear=args.linear,
         normalize=not args.no_normalize, smoothing=args.smoothing, method=args.method,
         direction_blur=args.direction_blur, flatten=args.flatten,
-        specular=False if args.no_specular else None, feather=args.feather, progress=say,
+        specular=False if args.no_specular else None, feather=args.feather, progress=say, regions=args.regions,
     )
+    for note in res.report.get("warnings", []):
+        print(f"wrinkles acquire: warning: {note}", file=sys.stderr)
     say(f"writing {out}")
     data = encode_png(quantize_normals(res.normals, args.convention, args.bit_depth))
     atomic_write_bytes(out, data)

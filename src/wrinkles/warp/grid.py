@@ -16,9 +16,13 @@ import numpy as np
 CoordMap = Callable[[np.ndarray], np.ndarray]
 
 
-def default_step(height: int, width: int) -> int:
-    """Grid spacing for :func:`dense_map`: about 256 cells along the long side, 4 to 32 pixels."""
-    return int(min(32, max(4, round(max(height, width) / 256))))
+def default_step(height: int, width: int, n_points: int = 0) -> int:
+    """Grid spacing for :func:`dense_map`: about 256 cells along the long side, 4 to 32 pixels, and
+    coarser for splines with many control points (at most about 4 million kernel evaluations)."""
+    step = max(4, round(max(height, width) / 256))
+    if n_points:
+        step = max(step, math.ceil(math.sqrt(height * width * n_points / 4e6)))
+    return int(min(32, step))
 
 
 def dense_map(coord_map: CoordMap, shape: tuple[int, int], step: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -35,7 +39,7 @@ def dense_map(coord_map: CoordMap, shape: tuple[int, int], step: int | None = No
         Where each pixel goes under ``coord_map``.
     """
     h, w = int(shape[0]), int(shape[1])
-    step = int(step or default_step(h, w))
+    step = int(step or default_step(h, w, len(getattr(coord_map, "control", ()))))
     gw, gh = math.ceil(w / step) + 2, math.ceil(h / step) + 2
     # Node i sits at (i - 1) * step + (step - 1) / 2: then cv2.resize by `step` (which maps output
     # pixel X to source (X + 0.5) / step - 0.5) interpolates exactly between nodes, and the crop
