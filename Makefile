@@ -34,6 +34,7 @@ bench: sysdeps $(STAMP)
 	$(PY) benchmarks/acquire.py
 	$(PY) benchmarks/runtime.py
 	$(PY) benchmarks/render.py
+	$(PY) benchmarks/landmarks.py
 
 clean:
 	rm -rf demo-out .pytest_cache benchmarks/out

@@ -27,7 +27,7 @@ from .ratio import luminance, ratio_image, remove_specular, shading_lowpass, ski
 
 METHODS = ("robust", "literal")
 # Defaults chosen by measurement on the ground-truth pairs (benchmarks/ground_truth.py).
-DEFAULT_BLUR = 1.0
+DEFAULT_BLUR = 1.5
 DEFAULT_DIRECTION_BLUR = 6.0
 DEFAULT_FLATTEN = 32.0
 DEFAULT_GRADIENT_FLOOR = 3e-4

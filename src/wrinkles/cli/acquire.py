@@ -45,7 +45,7 @@ def add_parser(sub) -> None:
     g.add_argument("--mask", metavar="F", help="grey PNG, the neutral's size: where details are kept (soft 0..1); default: the wrinkle regions with detected landmarks, else the landmarks' convex hull")
     g.add_argument("--regions", metavar="LIST", help="all, or some of: forehead, glabella, crows_feet_left, crows_feet_right, under_eye_left, under_eye_right, nasolabial_left, nasolabial_right, perioral, chin")
     g.add_argument("--feather", type=float, metavar="PX", help="feather width of the mask border in pixels")
-    g.add_argument("--blur", type=float, metavar="S", help="Gaussian sigma (pixels) on the ratio before the tilt (default 1.0)")
+    g.add_argument("--blur", type=float, metavar="S", help="Gaussian sigma (pixels) on the ratio before the tilt (default 1.5)")
     g.add_argument("--nz", type=number_or_path, default=1.0, metavar="V|F", help="neutral normal z, a number in (0, 1] or a grey image (default 1)")
     g.add_argument("--sign", choices=("valley", "bulge"), default="valley", help="valleys tilt toward the darker side (default)")
     g.add_argument("--linear", action="store_true", help="the photos are linear light, not sRGB")
