@@ -46,6 +46,8 @@ def add_parser(sub) -> None:
     p.add_argument("--yaw", type=float, default=0.0, metavar="DEG", help="turn the camera about the vertical (default 0: from the front)")
     p.add_argument("--fps", type=int, default=30, help="frames per second with --animate (default 30)")
     p.add_argument("--samples", type=int, default=4, choices=(1, 2, 4, 8), help="multisampling (default 4)")
+    p.add_argument("--anisotropy", type=float, default=None, metavar="N",
+                   help="anisotropic texture filtering (default 8 on a GPU, 1 on llvmpipe, where it is slow)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.mp4")
     p.add_argument("-q", "--quiet", action="store_true")
     p.set_defaults(run=run)
@@ -116,7 +118,10 @@ def run(args) -> int:
     elif args.animation:
         pose = character.pose_at(args.animation, args.time)
     ctx = offscreen_context()
-    r = Renderer(ctx, character, rig, maps, size=size, mode=args.mode, curve=curve, samples=args.samples)
+    if args.anisotropy is not None and not 1.0 <= args.anisotropy <= 16.0:
+        raise WrinklesError("--anisotropy takes 1 to 16")
+    r = Renderer(ctx, character, rig, maps, size=size, mode=args.mode, curve=curve, samples=args.samples,
+                 anisotropy=args.anisotropy)
     r.set_camera(args.yaw)
     if pose is not None:
         img = r.render(pose, view, wrinkles=not args.no_wrinkles, blend=args.blend)
