@@ -7,14 +7,8 @@ import pytest
 
 from gltf_builder import Builder, two_bone_strip
 from test_rig import ROCKETBOX, _poses_file
+from helpers import one_line_error
 from wrinkles.cli import main
-
-
-def _one_line_error(capsys, argv, words):
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    assert words.lower() in err.lower(), err
 
 
 def test_info_json_counts(data, capsys):
@@ -73,24 +67,24 @@ def test_bad_inputs(data, tmp_path, capsys):
     poses = _poses_file(tmp_path)
     rb = str(data(*ROCKETBOX))
     (tmp_path / "x.glb").write_text("hello")
-    _one_line_error(capsys, ["info", str(tmp_path / "x.glb")], "not a glTF file")
+    one_line_error(capsys, ["info", str(tmp_path / "x.glb")], "not a glTF file")
     glb = (data(*ROCKETBOX)).read_bytes()
     (tmp_path / "t.glb").write_bytes(glb[: len(glb) // 2])
-    _one_line_error(capsys, ["info", str(tmp_path / "t.glb")], "truncated")
+    one_line_error(capsys, ["info", str(tmp_path / "t.glb")], "truncated")
     b = Builder()
     b.doc["meshes"].append({"primitives": [{"attributes": {"POSITION": b.accessor(np.eye(3, dtype=np.float32))}}]})
     b.node(name="m", mesh=0)
     b.doc["scenes"][0]["nodes"] = [0]
     b.write_glb(tmp_path / "noskin.glb")
-    _one_line_error(capsys, ["coefficients", str(tmp_path / "noskin.glb"), "--poses", str(poses), "--expression", "x"],
+    one_line_error(capsys, ["coefficients", str(tmp_path / "noskin.glb"), "--poses", str(poses), "--expression", "x"],
                     "no skinned mesh")
-    _one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "joy"], "unknown expression 'joy'")
-    _one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--animation", "Walk"], "needs --time")
-    _one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "--head-bone", "Bip01 Hat"],
+    one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "joy"], "unknown expression 'joy'")
+    one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--animation", "Walk"], "needs --time")
+    one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "--head-bone", "Bip01 Hat"],
                     "no joint named 'Bip01 Hat'")
-    _one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "--curve", "wiggly"],
+    one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "--curve", "wiggly"],
                     "unknown curve")
-    _one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "-o", str(poses)],
+    one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "-o", str(poses)],
                     "unknown extension")
     (tmp_path / "bad.json").write_text("{")
-    _one_line_error(capsys, ["coefficients", rb, "--poses", str(tmp_path / "bad.json"), "--expression", "s"], "malformed JSON")
+    one_line_error(capsys, ["coefficients", rb, "--poses", str(tmp_path / "bad.json"), "--expression", "s"], "malformed JSON")

@@ -13,6 +13,7 @@ import pytest
 
 from test_rig import ROCKETBOX
 from wrinkles import WrinklesError
+from helpers import one_line_error
 from wrinkles.cli import main
 from wrinkles.demo import face as F
 from wrinkles.demo.build import write_face
@@ -161,13 +162,6 @@ def _args(face, *more):
     return ["render", str(d / "demo-face.glb"), "--poses", str(d / "poses.json"), *more, "-q"]
 
 
-def _one_line(capsys, argv, words):
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    assert words.lower() in err.lower(), err
-
-
 def test_render_png_and_mp4(face, tmp_path):
     assert main(_args(face, "--expression", "surprise", "--size", "96x64", "--yaw", "25", "-o", str(tmp_path / "a.png"))) == 0
     assert read_image(tmp_path / "a.png").shape == (64, 96, 3)
@@ -180,29 +174,29 @@ def test_render_png_and_mp4(face, tmp_path):
 
 def test_render_bad_inputs(face, tmp_path, capsys, data, monkeypatch):
     out = str(tmp_path / "x.png")
-    _one_line(capsys, _args(face, "--expression", "smirk", "-o", out), "unknown expression 'smirk'")
-    _one_line(capsys, _args(face, "--expression", "joy", "--view", "sepia", "-o", out), "unknown view")
-    _one_line(capsys, _args(face, "--expression", "joy", "--view", "weights:tail", "-o", out), "unknown bone 'tail'")
-    _one_line(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "no" / "x.png")), "does not exist")
+    one_line_error(capsys, _args(face, "--expression", "smirk", "-o", out), "unknown expression 'smirk'")
+    one_line_error(capsys, _args(face, "--expression", "joy", "--view", "sepia", "-o", out), "unknown view")
+    one_line_error(capsys, _args(face, "--expression", "joy", "--view", "weights:tail", "-o", out), "unknown bone 'tail'")
+    one_line_error(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "no" / "x.png")), "does not exist")
     (tmp_path / "dir.png").mkdir()
-    _one_line(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "dir.png")), "is a folder")
-    _one_line(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "x.mp4")), "unknown extension")
+    one_line_error(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "dir.png")), "is a folder")
+    one_line_error(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "x.mp4")), "unknown extension")
     # more reference poses than the shader holds
     doc = json.loads((face[0] / "poses.json").read_text())
     ref = doc["reference_poses"][0]
     doc["reference_poses"] = [dict(ref, name=f"p{i}") for i in range(5)]
     (tmp_path / "five.json").write_text(json.dumps(doc))
     shutil.copy(face[0] / "w-brows_up.png", tmp_path / "w-brows_up.png")
-    _one_line(capsys, ["render", str(face[0] / "demo-face.glb"), "--poses", str(tmp_path / "five.json"), "--expression",
+    one_line_error(capsys, ["render", str(face[0] / "demo-face.glb"), "--poses", str(tmp_path / "five.json"), "--expression",
                        "joy", "-o", out], "at most 4")
     # a character with a skin but no UVs
     rs = data("khronos_skinned", "RiggedSimple", "RiggedSimple.glb")
     (tmp_path / "rs.json").write_text(json.dumps({"head_bone": "Bone", "reference_poses": [],
                                                   "expressions": {"bend": {"pose": {"Bone.001": {"rotate": [1, 0, 0, 30]}}}}}))
-    _one_line(capsys, ["render", str(rs), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out], "no UVs")
+    one_line_error(capsys, ["render", str(rs), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out], "no UVs")
     # a character with no skin
     lee = data("leeperrysmith_head", "LeePerrySmith.glb")
-    _one_line(capsys, ["render", str(lee), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out],
+    one_line_error(capsys, ["render", str(lee), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out],
               "no skinned mesh")
     # no usable OpenGL
     import moderngl
@@ -211,7 +205,7 @@ def test_render_bad_inputs(face, tmp_path, capsys, data, monkeypatch):
         raise moderngl.Error("eglInitialize failed")
 
     monkeypatch.setattr(moderngl, "create_context", broken)
-    _one_line(capsys, _args(face, "--expression", "joy", "-o", out), "apt-get install libegl1")
+    one_line_error(capsys, _args(face, "--expression", "joy", "-o", out), "apt-get install libegl1")
     assert not Path(out).exists()
 
 
@@ -227,7 +221,7 @@ def test_view_without_a_display(face, capsys, monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     d = face[0]
-    _one_line(capsys, ["view", str(d / "demo-face.glb"), "--poses", str(d / "poses.json")], "no display")
+    one_line_error(capsys, ["view", str(d / "demo-face.glb"), "--poses", str(d / "poses.json")], "no display")
 
 
 def test_the_demo_files_exist_and_load_back(tmp_path):
