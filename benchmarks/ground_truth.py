@@ -47,8 +47,8 @@ def main() -> None:
     print(f"{args.seeds} pairs of 512x384 per set; mean angular error in degrees (crease pixels / flat pixels)")
     print(f"{'method':<34}{'clean':>16}{'realistic':>18}")
     rows = [("robust (default)", {}), ("literal section 3.1", {"method": "literal"})]
-    rows += [(f"robust, no specular removal", {"specular": False}), ("robust, no shading flattening", {"flatten": 0})]
-    rows += [(f"robust, azimuth from the tilt ratio", {"direction_blur": 0})]
+    rows += [("robust, no specular removal", {"specular": False}), ("robust, no shading flattening", {"flatten": 0})]
+    rows += [("robust, azimuth from the tilt ratio", {"direction_blur": 0})]
     rows += [(f"robust, blur {b}", {"blur": b}) for b in (0.5, 1.0, 2.0, 3.0)]
     rows += [(f"literal, blur {b}", {"method": "literal", "blur": b}) for b in (0.5, 2.0, 3.0)]
     for name, kw in rows:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wrinkles.animate import VertexCoefficients, bone_influence, vertex_coefficients
+from wrinkles.animate import BoneInfluence, VertexCoefficients, bone_influence, vertex_coefficients
 from wrinkles.rig import Skeleton
 from wrinkles.rig.bones import bone_positions
 from wrinkles.rig.transforms import axis_angle_quat
@@ -77,10 +77,7 @@ def time_fk_eq4(skeleton: Skeleton, head: int, frames: int, k: int = 4) -> tuple
         p.translation += rng.normal(0, 0.005, p.translation.shape)
         refs.append(bone_positions(p.world(), head))
     refs = np.stack(refs)
-    # the per-frame constant part of Eq. 4, as WrinkleRig holds it
-    ac = refs - neutral[None]
-    len2 = np.einsum("kjc,kjc->kj", ac, ac)
-    inv = np.where(len2 > 1e-9, 1.0 / np.where(len2 > 1e-9, len2, 1), 0.0)
+    influence = BoneInfluence(neutral, refs)  # the per-frame constant part, as WrinkleRig holds it
     rots = axis_angle_quat(rng.normal(size=(64, n, 3)), rng.uniform(-20, 20, (64, n)))
     pose = rest.copy()
     times = []
@@ -89,7 +86,7 @@ def time_fk_eq4(skeleton: Skeleton, head: int, frames: int, k: int = 4) -> tuple
         pose.rotation = rots[f % 64]
         t = time.perf_counter()
         cur = bone_positions(pose.world(), head)
-        alpha = np.clip(np.einsum("jc,kjc->kj", cur - neutral, ac) * inv, 0.0, 1.0)
+        alpha = influence(cur)
         times.append(time.perf_counter() - t)
         if f == 0:
             check = np.abs(alpha - bone_influence(neutral, cur, refs)).max()

@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from test_rig import ROCKETBOX
-from wrinkles import WrinklesError
 from helpers import one_line_error
 from wrinkles.cli import main
 from wrinkles.demo import face as F

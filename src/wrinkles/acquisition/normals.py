@@ -86,12 +86,3 @@ def normals_from_ratio(
 
     for_row_blocks(h, block)
     return out
-
-
-def apply_mask(normals: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """Fade normals to flat ``(0, 0, 1)`` outside a soft mask in [0, 1], keeping them unit, in place."""
-    m = mask.astype(np.float32, copy=False)
-    normals[..., 0] *= m
-    normals[..., 1] *= m
-    normals[..., 2] = np.sqrt(np.maximum(1.0 - normals[..., 0] ** 2 - normals[..., 1] ** 2, 0.0))
-    return normals

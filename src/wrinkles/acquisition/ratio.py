@@ -189,22 +189,3 @@ def shading_lowpass(ratio: np.ndarray, weight: np.ndarray, sigma: float, crease_
 def _normalised_blur(image: np.ndarray, weight: np.ndarray, sigma: float) -> np.ndarray:
     num, den = blur(image * weight, sigma), blur(weight, sigma)
     return np.where(den > 1e-3, num / np.maximum(den, 1e-3), blur(image, sigma)).astype(np.float32)
-
-
-def masked_lowpass(image: np.ndarray, weight: np.ndarray, sigma: float) -> np.ndarray:
-    """Normalised convolution: ``blur(image * weight) / blur(weight)`` at a large ``sigma``.
-
-    Computed on a downsampled copy (the result is smooth), so its cost does not grow with sigma.
-    Where the weight vanishes the unweighted low-pass is used.
-    """
-    h, w = image.shape
-    factor = max(1, int(sigma / 4))
-    sh, sw = max(1, h // factor), max(1, w // factor)
-    small = cv2.resize(image * weight, (sw, sh), interpolation=cv2.INTER_AREA)
-    small_w = cv2.resize(weight.astype(np.float32), (sw, sh), interpolation=cv2.INTER_AREA)
-    small_i = cv2.resize(image, (sw, sh), interpolation=cv2.INTER_AREA)
-    s = sigma / factor
-    num, den = blur(small, s), blur(small_w, s)
-    plain = blur(small_i, s)
-    lp = np.where(den > 1e-3, num / np.maximum(den, 1e-3), plain)
-    return cv2.resize(lp.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)

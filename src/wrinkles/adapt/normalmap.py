@@ -8,7 +8,6 @@ into the y-up frame before its rotation is applied.
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 
 from ..warp import dense_map, fit_tps, inside, warp_image

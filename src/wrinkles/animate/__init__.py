@@ -2,12 +2,13 @@
 
 from .blend import METHODS as BLEND_METHODS
 from .blend import blend_normals, rnm, weighted_wrinkle
-from .coefficients import MODES, VertexCoefficients, bone_influence, theta, vertex_coefficients
+from .coefficients import MODES, BoneInfluence, VertexCoefficients, bone_influence, theta, vertex_coefficients
 from .curves import ANALYTIC, TABLE_SIZE, SampledCurve, bake, load_curve
 
 __all__ = [
     "ANALYTIC",
     "BLEND_METHODS",
+    "BoneInfluence",
     "MODES",
     "TABLE_SIZE",
     "VertexCoefficients",

@@ -37,14 +37,25 @@ def bone_influence(neutral, current, reference) -> np.ndarray:
     -------
     (K, J) float64 in [0, 1]
     """
-    p0 = np.asarray(neutral, dtype=np.float64)
-    ab = np.asarray(current, dtype=np.float64) - p0
-    ac = np.asarray(reference, dtype=np.float64) - p0[None]
-    len2 = np.einsum("kjc,kjc->kj", ac, ac)
-    dot = np.einsum("jc,kjc->kj", ab, ac)
-    ok = len2 > SMALL
-    alpha = np.where(ok, dot / np.where(ok, len2, 1.0), 0.0)
-    return np.clip(alpha, 0.0, 1.0)
+    return BoneInfluence(neutral, reference)(current)
+
+
+class BoneInfluence:
+    """Eq. 4 with the constant part done once: ``AC`` and ``1 / |AC|^2`` (0 where the bone does not
+    move). ``BoneInfluence(neutral, reference)(current)`` equals :func:`bone_influence`; per frame
+    it costs a subtraction, one product and a clip.
+    """
+
+    def __init__(self, neutral, reference):
+        self.neutral = np.asarray(neutral, dtype=np.float64)
+        self.ac = np.asarray(reference, dtype=np.float64) - self.neutral[None]
+        len2 = np.einsum("kjc,kjc->kj", self.ac, self.ac)
+        ok = len2 > SMALL
+        self.inv_len2 = np.where(ok, 1.0 / np.where(ok, len2, 1.0), 0.0)
+
+    def __call__(self, current) -> np.ndarray:
+        ab = np.asarray(current, dtype=np.float64) - self.neutral
+        return np.clip(np.einsum("jc,kjc->kj", ab, self.ac) * self.inv_len2, 0.0, 1.0)
 
 
 class VertexCoefficients:

@@ -66,7 +66,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ..acquisition import acquire
     from ..acquisition.preview import normals_picture, ratio_picture, side_by_side
-    from ..io import atomic_write_bytes, check_output_path, quantize_normals, to_uint8, write_png
+    from ..io import atomic_write_bytes, check_output_dir, check_output_path, quantize_normals, to_uint8, write_png
     from ..io.images import encode_png
     from ..io.images import read_image
 
@@ -82,11 +82,7 @@ def run(args) -> int:
     out = check_output_path(args.output, extensions=[".png"], inputs=inputs, what="output")
     inter = None
     if args.intermediates:
-        inter = Path(args.intermediates)
-        if inter.exists() and not inter.is_dir():
-            raise WrinklesError(f"--intermediates {str(inter)!r} exists and is not a folder")
-        if not inter.exists() and not (inter.parent if str(inter.parent) else Path(".")).is_dir():
-            raise WrinklesError(f"--intermediates {str(inter)!r}: folder {str(inter.parent)!r} does not exist")
+        inter = check_output_dir(args.intermediates, what="--intermediates")
         for f in inputs:
             if f is not None and Path(f).resolve().parent == inter.resolve() and Path(f).name in (
                 "registered.png", "ratio.png", "mask.png", "preview.png", "report.json"):

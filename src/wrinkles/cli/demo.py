@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from ..errors import WrinklesError
 from .common import Progress
 
 HELP = ("build the demo into a folder: a photo pair with known creases acquired; a face of our own, its "
@@ -23,11 +20,9 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ..demo import build_acquisition_demo, build_face_demo
 
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise WrinklesError(f"output {str(out)!r} exists and is not a folder")
-    if not out.parent.is_dir():
-        raise WrinklesError(f"output {str(out)!r}: folder {str(out.parent)!r} does not exist")
+    from ..io import check_output_dir
+
+    out = check_output_dir(args.output, what="output")
     say = Progress("demo", args.quiet)
     build_acquisition_demo(out, say)
     if not args.skip_face:

@@ -128,23 +128,18 @@ def run(args) -> int:
         write_png(out, img)
         say(f"wrote {out} ({size[0]}x{size[1]}, {args.view}, wrinkles {'off' if args.no_wrinkles else 'on'})")
         return 0
-    import numpy as np
-
     from ..render.video import write_mp4
-    from ..rig import mix_poses
+    from ..rig import expression_cycle
 
     rest = character.skeleton.rest_pose()
     exprs = [(n, s.resolve(character, n)) for n, s in poses.expressions.items()]
     n = max(1, int(round(args.animate * args.fps)))
 
     def frames():
-        for i in range(n):
-            x = i / n * len(exprs)
-            k = int(x)
-            w = 0.5 - 0.5 * np.cos(2 * np.pi * (x - k))
+        for i, (k, pose) in enumerate(expression_cycle(rest, [p for _, p in exprs], n)):
             if i % max(1, n // 10) == 0:
                 say(f"frame {i + 1}/{n}: {exprs[k][0]}")
-            yield r.render(mix_poses(rest, exprs[k][1], w), view, wrinkles=not args.no_wrinkles, blend=args.blend)
+            yield r.render(pose, view, wrinkles=not args.no_wrinkles, blend=args.blend)
 
     write_mp4(out, frames(), args.fps, size)
     say(f"wrote {out} ({n} frames at {args.fps} fps, {size[0]}x{size[1]})")

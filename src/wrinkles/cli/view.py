@@ -31,8 +31,6 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    import numpy as np
-
     from ..render import Renderer, View
     from ..rig import mix_poses
     from .render import parse_size

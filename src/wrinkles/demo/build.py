@@ -23,7 +23,7 @@ from ..io import atomic_write_bytes, encode_png, write_normal_map, write_png
 from ..io.gltf_write import SkinnedMeshData, write_skinned_glb
 from ..render import Renderer, offscreen_context, ortho_front
 from ..render.geometry import tangents_from_uvs, vertex_normals
-from ..rig import WrinkleRig, load_character, load_poses, mix_poses
+from ..rig import WrinkleRig, expression_cycle, load_character, load_poses
 from ..rig.poses import PosesFile, PoseSpec, ReferencePose
 from . import face as F
 
@@ -175,15 +175,8 @@ def expressions_video(out: Path, ch, poses, rig, maps, seconds: float = 12.0, si
     exprs = [poses.expression(n).resolve(ch, n) for n in F.EXPRESSIONS]
     n = int(seconds * fps)
 
-    def frames():
-        for i in range(n):
-            x = i / n * len(exprs)
-            k = int(x)
-            u = x - k
-            w = 0.5 - 0.5 * np.cos(2 * np.pi * u)  # neutral -> expression -> neutral
-            yield r.render(mix_poses(rest, exprs[k], w))
-
-    path = write_mp4(out / "expressions.mp4", frames(), fps, (size, size))
+    frames = (r.render(pose) for _, pose in expression_cycle(rest, exprs, n))
+    path = write_mp4(out / "expressions.mp4", frames, fps, (size, size))
     ctx.release()
     return path
 

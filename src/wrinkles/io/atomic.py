@@ -66,15 +66,15 @@ def check_output_path(
     return path
 
 
-def check_output_dir(path: str | os.PathLike, *, what: str = "output folder", create: bool = True) -> Path:
-    """An output folder: created if its parent exists, an error otherwise."""
+def check_output_dir(path: str | os.PathLike, *, what: str = "output folder") -> Path:
+    """Validate an output folder before any work: it is a folder, or its parent exists (it is made
+    only when something is written into it)."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise WrinklesError(f"{what} {str(path)!r} exists and is not a folder")
-    if not path.exists():
-        if not create or not (path.parent if str(path.parent) else Path(".")).is_dir():
-            raise WrinklesError(f"{what} {str(path)!r}: folder {str(path.parent)!r} does not exist")
-        path.mkdir()
+    parent = path.parent if str(path.parent) else Path(".")
+    if not path.exists() and not parent.is_dir():
+        raise WrinklesError(f"{what} {str(path)!r}: folder {str(parent)!r} does not exist")
     return path
 
 

@@ -430,7 +430,9 @@ class Renderer:
             self.ctx.disable(moderngl.DEPTH_TEST)
             self.linear_fbo.clear(0, 0, 0, 1)
             self._upload(world, alpha, d["prim"].skin)
-            self._pts_vao(prog, d).render(moderngl.POINTS, vertices=n)
+            vao = self._pts_vao(prog, d)
+            vao.render(moderngl.POINTS, vertices=n)
+            vao.release()
             img = np.frombuffer(self.linear_fbo.read(components=3, alignment=1), np.uint8).reshape(h, w, 3)
             out.append(img[..., 0].reshape(-1)[:n].copy())  # bottom-up rows: pixel i is vertex i
         _set(prog, "u_point_grid", 0)

@@ -4,7 +4,7 @@ from .animation import sample_animation, sample_channel
 from .bones import bone_positions, tail_offsets
 from .character import Character, SkinnedPrimitive, lbs, load_character
 from .poses import MAX_REFERENCE_POSES, PosesFile, PoseSpec, ReferencePose, load_poses
-from .skeleton import Pose, Skeleton, mix_poses
+from .skeleton import Pose, Skeleton, expression_cycle, mix_poses
 from .wrinkle_rig import WrinkleRig
 
 __all__ = [
@@ -18,6 +18,7 @@ __all__ = [
     "SkinnedPrimitive",
     "WrinkleRig",
     "bone_positions",
+    "expression_cycle",
     "lbs",
     "load_character",
     "load_poses",

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import WrinklesError
-from .transforms import _QUAD, matrix_to_trs, quat_normalize, trs_to_matrix
+from .transforms import matrix_to_trs, quat_normalize, quat_to_matrix, trs_to_matrix
 
 _EYE4 = np.eye(4)
 
@@ -150,8 +150,7 @@ class Pose:
     def local_matrices(self, extended: bool = False) -> np.ndarray:
         """Local transforms ``(N, 4, 4)``; ``extended`` appends an identity row (for FK)."""
         n = len(self.translation)
-        q = self.rotation  # kept unit by set(), sampling and rest_pose()
-        rot = ((q[:, :, None] * q[:, None, :]).reshape(n, 16) @ _QUAD).reshape(n, 3, 3)
+        rot = quat_to_matrix(self.rotation, unit=True)  # kept unit by set(), sampling and rest_pose()
         m = np.empty((n + 1, 4, 4))
         m[:n, :3, :3] = rot * self.scale[:, None, :]
         m[:n, :3, 3] = self.translation
@@ -176,3 +175,13 @@ def mix_poses(a: Pose, b: Pose, t: float) -> Pose:
     out.rotation = slerp(a.rotation, b.rotation, np.full(len(a.rotation), float(t)))
     out.use_rest_matrix = a.use_rest_matrix & b.use_rest_matrix
     return out
+
+
+def expression_cycle(rest: Pose, targets: list[Pose], frames: int):
+    """``frames`` poses going from ``rest`` to each target and back in turn (a raised-cosine ease),
+    as ``(index of the target, pose)`` pairs."""
+    for i in range(frames):
+        x = i / frames * len(targets)
+        k = int(x)
+        w = 0.5 - 0.5 * np.cos(2 * np.pi * (x - k))
+        yield k, mix_poses(rest, targets[k], w)

@@ -7,8 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..animate import VertexCoefficients, theta
-from ..animate.coefficients import SMALL
+from ..animate import BoneInfluence, VertexCoefficients, theta
 from .bones import bone_positions, tail_offsets
 from .character import Character
 from .poses import PosesFile
@@ -43,17 +42,12 @@ class WrinkleRig:
         return bone_positions(pose.world(), self.head, self.bone_position, self.tails)
 
     def __post_init__(self):
-        # Eq. 4's constant part, once: AC and 1 / |AC|^2 (0 where the bone does not move)
-        self._ac = self.reference_positions - self.neutral_positions[None]
-        len2 = np.einsum("kjc,kjc->kj", self._ac, self._ac)
-        self._inv_len2 = np.where(len2 > SMALL, 1.0 / np.where(len2 > SMALL, len2, 1.0), 0.0)
+        self._influence = BoneInfluence(self.neutral_positions, self.reference_positions)
         self._vc: dict = {}
 
     def alpha(self, pose: Pose) -> np.ndarray:
-        """Eq. 4 for every node and reference pose, ``(K, N)``; equal to :func:`bone_influence`
-        with the constant terms precomputed."""
-        ab = self.positions(pose) - self.neutral_positions
-        return np.clip(np.einsum("jc,kjc->kj", ab, self._ac) * self._inv_len2, 0.0, 1.0)
+        """Eq. 4 for every node and reference pose, ``(K, N)``."""
+        return self._influence(self.positions(pose))
 
     def coefficients(self, pose: Pose, mode: str = "paper", curve=theta) -> np.ndarray:
         """Eq. 5 for every skinned vertex (all primitives, concatenated), ``(V, K)``."""
