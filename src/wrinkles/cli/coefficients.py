@@ -58,7 +58,7 @@ def run(args) -> int:
     elif args.pose:
         path = Path(args.pose)
         doc = read_json(path, "pose file")
-        pose = parse_pose_spec(path, "pose", doc).resolve(character, f"pose file {str(path)!r}")
+        pose = parse_pose_spec(path, "pose", doc, "pose file").resolve(character, f"pose file {str(path)!r}")
     else:
         pose = character.pose_at(args.animation, args.time)
 

@@ -114,7 +114,7 @@ def run(args) -> int:
         from ..io.jsonfile import read_json
         from ..rig.poses import parse_pose_spec
 
-        pose = parse_pose_spec(Path(args.pose), "pose", read_json(args.pose, "pose file")).resolve(character, "pose file")
+        pose = parse_pose_spec(Path(args.pose), "pose", read_json(args.pose, "pose file"), "pose file").resolve(character, "pose file")
     elif args.animation:
         pose = character.pose_at(args.animation, args.time)
     ctx = offscreen_context()

@@ -65,50 +65,50 @@ class PosesFile:
         return self.expressions[name]
 
 
-def _bad(path: Path, why: str) -> WrinklesError:
-    return WrinklesError(f"poses file {str(path)!r}: {why}")
+def _bad(path: Path, why: str, what: str = "poses file") -> WrinklesError:
+    return WrinklesError(f"{what} {str(path)!r}: {why}")
 
 
-def _vector(path, where, v, n) -> list[float]:
+def _vector(path, where, v, n, what="poses file") -> list[float]:
     if not isinstance(v, (list, tuple)) or len(v) != n or not all(isinstance(x, (int, float)) for x in v):
-        raise _bad(path, f"{where} must be a list of {n} numbers")
+        raise _bad(path, f"{where} must be a list of {n} numbers", what)
     if not all(np.isfinite(v)):
-        raise _bad(path, f"{where} has a non-finite number")
+        raise _bad(path, f"{where} has a non-finite number", what)
     return [float(x) for x in v]
 
 
-def parse_pose_spec(path: Path, where: str, obj) -> PoseSpec:
+def parse_pose_spec(path: Path, where: str, obj, what: str = "poses file") -> PoseSpec:
     """Parse ``{"pose": {joint: {...}}}`` or ``{"animation": name, "time": t}`` (or a bare joint map)."""
     if not isinstance(obj, dict):
-        raise _bad(path, f"{where} must be an object")
+        raise _bad(path, f"{where} must be an object", what)
     if "animation" in obj:
         if not isinstance(obj["animation"], str):
-            raise _bad(path, f"{where}: 'animation' must be a name")
+            raise _bad(path, f"{where}: 'animation' must be a name", what)
         t = obj.get("time", 0.0)
         if not isinstance(t, (int, float)) or not np.isfinite(t):
-            raise _bad(path, f"{where}: 'time' must be a number of seconds")
+            raise _bad(path, f"{where}: 'time' must be a number of seconds", what)
         spec = PoseSpec(animation=obj["animation"], time=float(t))
         joints = obj.get("pose", {})
     else:
         spec = PoseSpec()
         joints = obj.get("pose", obj if not ({"name", "wrinkle_map"} & set(obj)) else {})
     if not isinstance(joints, dict):
-        raise _bad(path, f"{where}: 'pose' must map joint names to transforms")
+        raise _bad(path, f"{where}: 'pose' must map joint names to transforms", what)
     for name, tr in joints.items():
         w = f"{where}, joint {name!r}"
         if not isinstance(tr, dict) or not tr:
-            raise _bad(path, f"{w}: expected an object with translation, rotation, scale, offset or rotate")
+            raise _bad(path, f"{w}: expected an object with translation, rotation, scale, offset or rotate", what)
         unknown = set(tr) - {"translation", "rotation", "scale", "offset", "rotate"}
         if unknown:
-            raise _bad(path, f"{w}: unknown key {sorted(unknown)[0]!r}")
+            raise _bad(path, f"{w}: unknown key {sorted(unknown)[0]!r}", what)
         clean = {}
         for key, n in (("translation", 3), ("rotation", 4), ("scale", 3), ("offset", 3), ("rotate", 4)):
             if key in tr:
-                clean[key] = _vector(path, f"{w} {key}", tr[key], n)
+                clean[key] = _vector(path, f"{w} {key}", tr[key], n, what)
         if "rotation" in clean and np.linalg.norm(clean["rotation"]) < 1e-9:
-            raise _bad(path, f"{w}: rotation is a zero quaternion")
+            raise _bad(path, f"{w}: rotation is a zero quaternion", what)
         if "rotate" in clean and np.linalg.norm(clean["rotate"][:3]) < 1e-9:
-            raise _bad(path, f"{w}: rotate needs a non-zero axis [x, y, z, degrees]")
+            raise _bad(path, f"{w}: rotate needs a non-zero axis [x, y, z, degrees]", what)
         spec.joints[name] = clean
     return spec
 
