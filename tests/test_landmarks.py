@@ -14,8 +14,7 @@ from wrinkles.landmarks import scheme as S
 
 IDS = ("021", "024", "107", "136")
 FRL = "frl_london_neutral_smiling"
-# Stated tolerance (README): MediaPipe's iris centres against the templates' hand-placed pupils.
-IRIS_MEAN_PX, IRIS_MAX_PX = 3.0, 4.5
+IRIS_MAX_PX = 3.0  # issue 5: each iris centre within 3 px of the template's hand-placed pupil
 SMILE = ["crows_feet_left", "crows_feet_right", "nasolabial_left", "nasolabial_right"]
 CALM = ["forehead", "glabella"]
 
@@ -40,7 +39,26 @@ def test_iris_centres_near_the_template_pupils(frl, detected):
         p = detected[i][0].points
         assert p.shape == (478, 2)
         errs += [np.linalg.norm(p[S.IRIS_RIGHT] - tem[0]), np.linalg.norm(p[S.IRIS_LEFT] - tem[1])]
-    assert np.mean(errs) <= IRIS_MEAN_PX and max(errs) <= IRIS_MAX_PX, np.round(errs, 2)
+    assert max(errs) <= IRIS_MAX_PX, np.round(errs, 2)
+
+
+def test_refined_irises_keep_the_mesh_elsewhere_and_a_round_iris(frl, detected):
+    for i, (n, _, _) in frl.items():
+        p = detected[i][0].points
+        mesh = detect_landmarks(n, irises=False).points
+        np.testing.assert_array_equal(p[:468], mesh[:468])  # only the ten iris points change
+        for first, (a, b) in ((S.IRIS_RIGHT, (S.EYE_OUTER_RIGHT, S.EYE_INNER_RIGHT)),
+                              (S.IRIS_LEFT, (S.EYE_INNER_LEFT, S.EYE_OUTER_LEFT))):
+            centre, ring = p[first], p[first + 1 : first + 5]
+            r = np.linalg.norm(ring - centre, axis=1)
+            assert r.max() < 1.15 * r.min()  # four limbus points about the centre
+            # in the same order as the mesh's own (the model's iris is the one the mesh learnt from)
+            assert np.all(np.linalg.norm(ring - mesh[first + 1 : first + 5], axis=1) < 0.5 * r.mean())
+            # the centre lies between the eye's corners, the iris a fair part of their span across
+            span = np.linalg.norm(p[b] - p[a])
+            along = (centre - p[a]) @ (p[b] - p[a]) / span**2
+            assert 0.2 < along < 0.8 and 0.2 * span < 2 * r.mean() < 0.8 * span
+            assert np.linalg.norm(centre - mesh[first]) < 0.5 * r.mean()
 
 
 def test_fully_automatic_acquisition_puts_the_smile_on_the_face(frl, detected):

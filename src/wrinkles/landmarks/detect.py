@@ -2,7 +2,8 @@
 
 Small or off-centre faces: the face detector runs on a reduced copy first; the mesh then runs on a
 crop around the largest face, at a resolution it likes, and its points are mapped back to the full
-photo. A large photo is never run whole at full size.
+photo. A large photo is never run whole at full size. The irises are then found again, closer, by
+MediaPipe's iris network and the limbus (``iris.py``).
 
 Convention: points ``(478, 2)`` in pixels, x right, y down, pixel centres at integers (MediaPipe's
 normalised coordinates span the image edges: ``x_px = x * W - 0.5``).
@@ -10,10 +11,7 @@ normalised coordinates span the image edges: ``x_px = x * W - 0.5``).
 
 from __future__ import annotations
 
-import contextlib
-import os
-import sys
-import warnings
+import time
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -21,6 +19,8 @@ import cv2
 import numpy as np
 
 from ..errors import WrinklesError
+from ._mediapipe import missing, quiet
+from .iris import refine_irises
 from .scheme import COUNT, SCHEME
 
 DETECT_SIZE = 1024  # long side of the copy the face detector sees
@@ -39,34 +39,13 @@ class FaceLandmarks:
     scheme: str = SCHEME
 
 
-@contextlib.contextmanager
-def _quiet():
-    """Silence MediaPipe's C++ logging (it writes to fd 2) and its Python deprecation warnings."""
-    os.environ.setdefault("GLOG_minloglevel", "2")
-    os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
-    sys.stderr.flush()
-    saved = os.dup(2)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 2)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            yield
-    finally:
-        sys.stderr.flush()
-        os.dup2(saved, 2)
-        os.close(saved)
-        os.close(devnull)
-
-
 @lru_cache(maxsize=1)
 def _models():
-    with _quiet():
+    with quiet():
         try:
             from mediapipe.python.solutions import face_detection, face_mesh
         except ImportError as e:
-            raise WrinklesError(f"automatic landmarks need mediapipe==0.10.14 ({e}); run `make demo` or "
-                                "pip install --no-deps mediapipe==0.10.14 -r requirements-landmarks.txt") from None
+            raise missing(e) from None
         det = face_detection.FaceDetection(model_selection=1, min_detection_confidence=0.5)
         mesh = face_mesh.FaceMesh(static_image_mode=True, refine_landmarks=True, max_num_faces=1,
                                   min_detection_confidence=0.3)
@@ -75,8 +54,6 @@ def _models():
         blank = np.zeros((64, 64, 3), np.uint8)
         det.process(blank)
         mesh.process(blank)
-        import time
-
         time.sleep(0.05)
     return det, mesh
 
@@ -93,7 +70,7 @@ def _rgb8(image: np.ndarray) -> np.ndarray:
 
 
 def _mesh_points(mesh, crop: np.ndarray):
-    with _quiet():
+    with quiet():
         res = mesh.process(crop)
     if not res.multi_face_landmarks:
         return None
@@ -104,8 +81,12 @@ def _mesh_points(mesh, crop: np.ndarray):
     return np.array([[p.x * w - 0.5, p.y * h - 0.5] for p in lm], dtype=np.float64)
 
 
-def detect_landmarks(image: np.ndarray, source: str = "the image") -> FaceLandmarks:
-    """The 478 face-mesh landmarks of the largest face in ``image`` (RGB or grey, any size)."""
+def detect_landmarks(image: np.ndarray, source: str = "the image", *, irises: bool = True) -> FaceLandmarks:
+    """The 478 face-mesh landmarks of the largest face in ``image`` (RGB or grey, any size).
+
+    ``irises``: find the ten iris points again with the iris network and the limbus (the default);
+    False keeps the face mesh's own."""
+    finish = refine_irises if irises else (lambda _img, pts: pts)
     img = _rgb8(image)
     h, w = img.shape[:2]
     if min(h, w) < MIN_SIZE:
@@ -113,7 +94,7 @@ def detect_landmarks(image: np.ndarray, source: str = "the image") -> FaceLandma
     det, mesh = _models()
     s = min(1.0, DETECT_SIZE / max(h, w))
     small = cv2.resize(img, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA) if s < 1 else img
-    with _quiet():
+    with quiet():
         found = det.process(small)
     boxes = []
     for d in found.detections or []:
@@ -138,10 +119,10 @@ def detect_landmarks(image: np.ndarray, source: str = "the image") -> FaceLandma
         pts = _mesh_points(mesh, crop_s)
         if pts is not None:
             pts = (pts + 0.5) / k - 0.5 + np.array([x0, y0], float)
-            return FaceLandmarks(pts, (w, h), (bx, by, bw, bh), len(boxes), notes)
+            return FaceLandmarks(finish(img, pts), (w, h), (bx, by, bw, bh), len(boxes), notes)
     # no detection (or no mesh in the crop): the mesh on the reduced photo, as a last try
     pts = _mesh_points(mesh, small)
     if pts is None:
         raise WrinklesError(f"no face found in {source}")
     pts = (pts + 0.5) / s - 0.5
-    return FaceLandmarks(pts, (w, h), None, max(len(boxes), 1), notes)
+    return FaceLandmarks(finish(img, pts), (w, h), None, max(len(boxes), 1), notes)
