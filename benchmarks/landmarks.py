@@ -6,6 +6,10 @@ so the face is small in the frame, as in a user's photo. Models are loaded once 
 long-running process or the second photo of a run); the first call, which loads them, is reported
 apart. Targets (issue 5): detection at most 0.2 s; automatic acquisition at most 2.5 s.
 
+It also prints how far the iris centres fall from the FRL templates' hand-placed pupils (points 0
+and 1 of the neutral photos' .tem files), for the face mesh alone and for each step of the iris
+refinement (issue 5: each within 3 px).
+
     .venv/bin/python benchmarks/landmarks.py [--repeats 5]
 """
 
@@ -57,10 +61,36 @@ def main() -> None:
         assert cli_main(args) == 0
         e2e.append(time.perf_counter() - t)
     auto = statistics.median(e2e)
+    iris_report(detect_landmarks, read_image)
     print(f"detection, 4000x3000 photo, small off-centre face: {det:.3f} s median (target <= 0.2 s); "
           f"first call, loading the models: {first:.2f} s")
     print(f"fully automatic acquisition, 1350x1350 FRL pair, end to end: {auto:.3f} s median (target <= 2.5 s)")
     print("  targets met" if det <= 0.2 and auto <= 2.5 else "  TARGETS NOT MET")
+
+
+def iris_report(detect_landmarks, read_image) -> None:
+    from wrinkles.io import read_landmarks
+    from wrinkles.landmarks import iris as I
+    from wrinkles.landmarks._mediapipe import quiet
+
+    rows = {"face mesh alone (points 468, 473)": [], "iris network, one crop": [],
+            "iris network, 15 jittered crops": [], "... then along the eye axis to the limbus (default)": []}
+    for i in ("021", "024", "107", "136"):
+        img = read_image(FRL / f"{i}_03.jpg")
+        tem = read_landmarks(FRL / f"{i}_03.tem")
+        mesh = detect_landmarks(img, irises=False).points
+        final = detect_landmarks(img).points
+        for (ia, ib, first, mirror), pupil in zip(I.EYES, tem[:2]):
+            one = I.eye_crop_matrix(mesh[ia], mesh[ib], mirror=mirror)
+            crops, mats = I.jittered_crops(img, mesh[ia], mesh[ib], mirror=mirror)
+            with quiet():
+                found = I.iris_network()([I.cut_crops(img, [one]) + crops])[0]
+            jittered = np.mean([I.apply_affine(m, p) for m, p in zip(mats, found[1:])], axis=0)
+            for name, at in zip(rows, (mesh[first], I.apply_affine(one, found[0])[0], jittered[0], final[first])):
+                rows[name].append(float(np.linalg.norm(at - pupil)))
+    print("iris centre to template pupil, 8 FRL eyes (px): mean / worst")
+    for name, e in rows.items():
+        print(f"  {name:55s} {np.mean(e):.2f} / {max(e):.2f}   [{' '.join(f'{x:.1f}' for x in e)}]")
 
 
 if __name__ == "__main__":
