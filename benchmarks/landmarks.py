@@ -52,6 +52,11 @@ def main() -> None:
         detect_landmarks(big)
         times.append(time.perf_counter() - t)
     det = statistics.median(times)
+    mesh_only = []
+    for _ in range(a.repeats):
+        t = time.perf_counter()
+        detect_landmarks(big, irises=False)
+        mesh_only.append(time.perf_counter() - t)
 
     out = Path(tempfile.mkdtemp()) / "auto.png"
     args = ["acquire", str(FRL / "024_03.jpg"), str(FRL / "024_08.jpg"), "-o", str(out), "-q"]
@@ -64,6 +69,8 @@ def main() -> None:
     iris_report(detect_landmarks, read_image)
     print(f"detection, 4000x3000 photo, small off-centre face: {det:.3f} s median (target <= 0.2 s); "
           f"first call, loading the models: {first:.2f} s")
+    print(f"  of which the face detector and mesh: {statistics.median(mesh_only):.3f} s; the irises: "
+          f"{det - statistics.median(mesh_only):.3f} s")
     print(f"fully automatic acquisition, 1350x1350 FRL pair, end to end: {auto:.3f} s median (target <= 2.5 s)")
     print("  targets met" if det <= 0.2 and auto <= 2.5 else "  TARGETS NOT MET")
 
