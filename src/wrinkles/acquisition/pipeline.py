@@ -219,7 +219,7 @@ def acquire(
     if detected:
         from ..landmarks import detect_landmarks
 
-        say("detecting face landmarks (MediaPipe face mesh, 478 points)")
+        say("detecting face landmarks (MediaPipe face mesh, 478 points, and iris network)")
         fn = detect_landmarks(img_n, f"the neutral photo {src_n!r}" if src_n else "the neutral photo")
         fe = detect_landmarks(img_e, f"the expression photo {src_e!r}" if src_e else "the expression photo")
         pts_n, pts_e = fn.points, fe.points

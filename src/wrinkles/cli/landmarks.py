@@ -12,12 +12,13 @@ HELP_MASK = "a soft wrinkle-zone mask of a photo from its face mesh (grey PNG), 
 
 
 def add_parsers(sub) -> None:
-    p = sub.add_parser("landmarks", help=HELP_LM, description=HELP_LM + ". JSON: {\"scheme\": \"mediapipe-478\", "
+    p = sub.add_parser("landmarks", help=HELP_LM, description=HELP_LM + ". The ten iris points (468-477) come from MediaPipe's "
+                       "iris network and the limbus, closer than the mesh's own. JSON: {\"scheme\": \"mediapipe-478\", "
                        "\"image_size\": [W, H], \"points\": [[x, y], ...]} in pixels, x right, y down.")
     p.add_argument("image", metavar="IMAGE")
     p.add_argument("-o", "--output", required=True, metavar="OUT.json")
     p.add_argument("--preview", metavar="PNG", help="the photo with the points and the mesh drawn")
-    p.add_argument("-q", "--quiet", action="store_true")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(run=run_landmarks)
     m = sub.add_parser("mask", help=HELP_MASK, description=HELP_MASK + ".")
     m.add_argument("image", metavar="IMAGE")
@@ -27,7 +28,7 @@ def add_parsers(sub) -> None:
                    "nasolabial_left, nasolabial_right, perioral, chin")
     m.add_argument("-o", "--output", required=True, metavar="MASK.png")
     m.add_argument("--preview", metavar="PNG", help="the regions tinted over the photo")
-    m.add_argument("-q", "--quiet", action="store_true")
+    m.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     m.set_defaults(run=run_mask)
 
 
@@ -36,7 +37,7 @@ def _detect(path, say):
     from ..landmarks import detect_landmarks
 
     img = read_image(path, what="image")
-    say("detecting face landmarks (MediaPipe face mesh)")
+    say("detecting face landmarks (MediaPipe face mesh and iris network)")
     res = detect_landmarks(img, f"{str(path)!r}")
     for n in res.warnings:
         print(f"wrinkles: warning: {n}", file=sys.stderr)

@@ -49,7 +49,7 @@ def add_parser(sub) -> None:
     p.add_argument("--anisotropy", type=float, default=None, metavar="N",
                    help="anisotropic texture filtering (default 8 on a GPU, 1 on llvmpipe, where it is slow)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.mp4")
-    p.add_argument("-q", "--quiet", action="store_true")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(run=run)
 
 

@@ -1,4 +1,4 @@
-"""Automatic landmarks (MediaPipe face mesh, 478 points) and wrinkle-zone masks."""
+"""Automatic landmarks (MediaPipe face mesh, 478 points, irises from its iris network) and wrinkle-zone masks."""
 
 from .detect import FaceLandmarks, detect_landmarks
 from .preview import landmarks_preview, regions_preview
