@@ -23,6 +23,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ..errors import WrinklesError
 from . import _mediapipe
 from . import scheme as S
 
@@ -157,7 +158,8 @@ def refine_to_limbus(grey: np.ndarray, centre, radius: float, axis_angle: float)
 
 class IrisNetwork:
     """MediaPipe's iris network (``graphs/iris_landmark.pbtxt``) as one long-running graph with a
-    branch per eye, so that the two eyes' crops run side by side on two cores."""
+    branch per eye, so that the two eyes' crops run side by side on two cores. One caller at a
+    time: like MediaPipe's solutions, it is not safe to share between threads."""
 
     def __init__(self, branches: int = 2):
         try:
@@ -183,7 +185,6 @@ class IrisNetwork:
                 del copy.input_stream[:], copy.output_stream[:]
                 copy.input_stream.extend(_branch(s, k) for s in node.input_stream)
                 copy.output_stream.extend(_branch(s, k) for s in node.output_stream)
-        self.branches = branches
         self._found: list[list[tuple[int, np.ndarray]]] = [[] for _ in range(branches)]
         self._graph = calculator_graph.CalculatorGraph(graph_config=cfg)
         for k in range(branches):
@@ -207,13 +208,10 @@ class IrisNetwork:
         for k, branch in enumerate(crops):
             pts = np.array([p for _, p in sorted(self._found[k], key=lambda tp: tp[0])]).reshape(-1, 5, 2)
             if len(pts) != len(branch):
-                raise RuntimeError(f"the iris network answered {len(pts)} of {len(branch)} crops")
+                raise WrinklesError(f"the iris network answered {len(pts)} of {len(branch)} eye crops")
             size = np.array([[c.shape[1], c.shape[0]] for c in branch], float)[:, None, :]
             out.append(pts * size - 0.5)
         return out
-
-    def close(self) -> None:
-        self._graph.close()
 
 
 def _branch(stream: str, k: int) -> str:
