@@ -42,6 +42,18 @@ def test_iris_centres_near_the_template_pupils(frl, detected):
     assert max(errs) <= IRIS_MAX_PX, np.round(errs, 2)
 
 
+def test_iris_centres_follow_a_small_off_centre_face(frl):
+    errs = []
+    for i, (n, _, tem) in frl.items():
+        small = cv2.resize(n, (675, 675), interpolation=cv2.INTER_AREA)
+        canvas = np.full((880, 1220, 3), 190, np.uint8)
+        canvas[130:805, 540:1215] = small
+        pupils = (tem[:2] + 0.5) * 0.5 - 0.5 + (540, 130)
+        p = detect_landmarks(canvas).points
+        errs += list(np.linalg.norm(p[[S.IRIS_RIGHT, S.IRIS_LEFT]] - pupils, axis=1) / 0.5)
+    assert max(errs) <= IRIS_MAX_PX, np.round(errs, 2)  # in the full-size photo's pixels
+
+
 def test_refined_irises_keep_the_mesh_elsewhere_and_a_round_iris(frl, detected):
     for i, (n, _, _) in frl.items():
         p = detected[i][0].points
