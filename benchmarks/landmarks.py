@@ -98,6 +98,21 @@ def iris_report(detect_landmarks, read_image) -> None:
     print("iris centre to template pupil, 8 FRL eyes (px): mean / worst")
     for name, e in rows.items():
         print(f"  {name:55s} {np.mean(e):.2f} / {max(e):.2f}   [{' '.join(f'{x:.1f}' for x in e)}]")
+    # the same faces smaller or larger, off-centre on a plain canvas; errors in the original's pixels
+    for scale in (0.5, 1.5):
+        e = []
+        for i in ("021", "024", "107", "136"):
+            img = read_image(FRL / f"{i}_03.jpg")
+            n = round(img.shape[0] * scale)
+            face = cv2.resize(img, (n, n), interpolation=cv2.INTER_AREA if scale < 1 else cv2.INTER_CUBIC)
+            canvas = np.full((int(1.3 * n), int(1.8 * n), 3), 190, np.uint8)
+            x0, y0 = canvas.shape[1] - n - 5, int(0.2 * n)
+            canvas[y0:y0 + n, x0:x0 + n] = face
+            pupils = (read_landmarks(FRL / f"{i}_03.tem")[:2] + 0.5) * (n / img.shape[0]) - 0.5 + (x0, y0)
+            p = detect_landmarks(canvas).points
+            e += list(np.linalg.norm(p[[I.EYES[0][2], I.EYES[1][2]]] - pupils, axis=1) / scale)
+        label = f"the same, the face at {scale}x and off-centre (default)"
+        print(f"  {label:55s} {np.mean(e):.2f} / {max(e):.2f}")
 
 
 if __name__ == "__main__":
