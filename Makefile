@@ -3,7 +3,7 @@ PY      := .venv/bin/python
 STAMP   := .venv/.installed
 SYSPKGS := libgl1 libglib2.0-0 libegl1 libgl1-mesa-dri libegl-mesa0 libgbm1 xvfb xauth
 
-.PHONY: demo test bench sysdeps clean
+.PHONY: demo test test-fast lint fuzz bench sysdeps clean
 
 # System libraries: OpenCV's (libGL, GLib), OpenGL through EGL with Mesa's llvmpipe for headless
 # rendering, and Xvfb for the window test. Installed only when missing.
@@ -19,7 +19,7 @@ sysdeps:
 
 $(STAMP): pyproject.toml requirements-landmarks.txt | .venv
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e ".[test]"
+	$(PY) -m pip install -q -e ".[test,lint]"
 	$(PY) -m pip install -q -r requirements-landmarks.txt
 	$(PY) -m pip install -q --no-deps mediapipe==0.10.14
 	touch $(STAMP)
@@ -29,6 +29,15 @@ demo: sysdeps $(STAMP)
 
 test: sysdeps $(STAMP)
 	$(PY) -m pytest -q
+
+# the inner loop: no demo build, no MediaPipe, no window (markers in pyproject.toml)
+test-fast: sysdeps $(STAMP)
+	$(PY) -m pytest -q -m "not slow and not landmarks"
+
+lint: $(STAMP)
+	.venv/bin/ruff check .
+	.venv/bin/ruff format --check .
+	.venv/bin/mypy
 
 bench: sysdeps $(STAMP)
 	$(PY) benchmarks/acquire.py
