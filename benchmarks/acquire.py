@@ -43,8 +43,18 @@ def prepare() -> Path:
 
 
 def args_for(d: Path) -> list[str]:
-    return ["acquire", str(d / "neutral.jpg"), str(d / "expression.jpg"), "--landmarks-neutral", str(d / "neutral.json"),
-            "--landmarks-expression", str(d / "expression.json"), "-o", str(d / "normal-map.png"), "-q"]
+    return [
+        "acquire",
+        str(d / "neutral.jpg"),
+        str(d / "expression.jpg"),
+        "--landmarks-neutral",
+        str(d / "neutral.json"),
+        "--landmarks-expression",
+        str(d / "expression.json"),
+        "-o",
+        str(d / "normal-map.png"),
+        "-q",
+    ]
 
 
 def child(d: Path) -> None:
@@ -96,17 +106,24 @@ def main() -> None:
         res = acquire(d / "neutral.jpg", d / "expression.jpg", d / "neutral.json", d / "expression.json")
         stages.append(res.report["seconds"])
 
-    mem = json.loads(subprocess.run([sys.executable, __file__, "--child", str(d)], check=True,
-                                    capture_output=True, text=True).stdout.strip().splitlines()[-1])
+    mem = json.loads(
+        subprocess.run([sys.executable, __file__, "--child", str(d)], check=True, capture_output=True, text=True)
+        .stdout.strip()
+        .splitlines()[-1]
+    )
     f, e = statistics.median(floor), statistics.median(e2e)
     print(f"4000x3000 JPEG pair, {a.repeats} runs, medians")
     print(f"  I/O floor (decode 2 JPEGs + encode/write 1 PNG): {f:.3f} s")
     print(f"  end to end (wrinkles acquire in-process):       {e:.3f} s   (target <= 2.0 s)")
     print(f"  ratio end-to-end / floor:                        {e / f:.2f}x   (target <= 3x)")
-    print(f"  peak memory of a fresh process:                  {mem['peak_rss_mb']:.0f} MB "
-          f"({mem['rss_after_imports_mb']:.0f} MB after imports)   (target < 1500 MB)")
+    print(
+        f"  peak memory of a fresh process:                  {mem['peak_rss_mb']:.0f} MB "
+        f"({mem['rss_after_imports_mb']:.0f} MB after imports)   (target < 1500 MB)"
+    )
     keys = [k for k in stages[0] if k != "total"]
-    print("  pipeline stages (median s): " + ", ".join(f"{k} {statistics.median(s[k] for s in stages):.3f}" for k in keys))
+    print(
+        "  pipeline stages (median s): " + ", ".join(f"{k} {statistics.median(s[k] for s in stages):.3f}" for k in keys)
+    )
     ok = e <= 2.0 and e / f <= 3.0 and mem["peak_rss_mb"] < 1500
     print("  targets met" if ok else "  TARGETS NOT MET")
 

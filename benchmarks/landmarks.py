@@ -67,10 +67,14 @@ def main() -> None:
         e2e.append(time.perf_counter() - t)
     auto = statistics.median(e2e)
     iris_report(detect_landmarks, read_image)
-    print(f"detection, 4000x3000 photo, small off-centre face: {det:.3f} s median (target <= 0.2 s); "
-          f"first call, loading the models: {first:.2f} s")
-    print(f"  of which the face detector and mesh: {statistics.median(mesh_only):.3f} s; the irises: "
-          f"{det - statistics.median(mesh_only):.3f} s")
+    print(
+        f"detection, 4000x3000 photo, small off-centre face: {det:.3f} s median (target <= 0.2 s); "
+        f"first call, loading the models: {first:.2f} s"
+    )
+    print(
+        f"  of which the face detector and mesh: {statistics.median(mesh_only):.3f} s; the irises: "
+        f"{det - statistics.median(mesh_only):.3f} s"
+    )
     print(f"fully automatic acquisition, 1350x1350 FRL pair, end to end: {auto:.3f} s median (target <= 2.5 s)")
     print("  targets met" if det <= 0.2 and auto <= 2.5 else "  TARGETS NOT MET")
 
@@ -80,8 +84,12 @@ def iris_report(detect_landmarks, read_image) -> None:
     from wrinkles.landmarks import iris as I
     from wrinkles.landmarks._mediapipe import quiet
 
-    rows = {"face mesh alone (points 468, 473)": [], "iris network, one crop": [],
-            "iris network, 15 jittered crops": [], "... then along the eye axis to the limbus (default)": []}
+    rows = {
+        "face mesh alone (points 468, 473)": [],
+        "iris network, one crop": [],
+        "iris network, 15 jittered crops": [],
+        "... then along the eye axis to the limbus (default)": [],
+    }
     for i in ("021", "024", "107", "136"):
         img = read_image(FRL / f"{i}_03.jpg")
         tem = read_landmarks(FRL / f"{i}_03.tem")
@@ -107,7 +115,7 @@ def iris_report(detect_landmarks, read_image) -> None:
             face = cv2.resize(img, (n, n), interpolation=cv2.INTER_AREA if scale < 1 else cv2.INTER_CUBIC)
             canvas = np.full((int(1.3 * n), int(1.8 * n), 3), 190, np.uint8)
             x0, y0 = canvas.shape[1] - n - 5, int(0.2 * n)
-            canvas[y0:y0 + n, x0:x0 + n] = face
+            canvas[y0 : y0 + n, x0 : x0 + n] = face
             pupils = (read_landmarks(FRL / f"{i}_03.tem")[:2] + 0.5) * (n / img.shape[0]) - 0.5 + (x0, y0)
             p = detect_landmarks(canvas).points
             e += list(np.linalg.norm(p[[I.EYES[0][2], I.EYES[1][2]]] - pupils, axis=1) / scale)

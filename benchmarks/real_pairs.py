@@ -44,8 +44,10 @@ def main() -> None:
             c = np.mean([tilt[zones[z] > 0.5].mean() for z in CALM])
             rows.append((s, c, res.report["landmarks"]["leave_one_out_residual_px"]["mean"]))
         r = np.array(rows)
-        print(f"{label:<44}{r[:, 0].mean():>8.2f}{r[:, 1].mean():>8.2f}{r[:, 0].mean() / max(r[:, 1].mean(), 1e-3):>9.1f}"
-              f"{r[:, 2].mean():>8.2f}")
+        print(
+            f"{label:<44}{r[:, 0].mean():>8.2f}{r[:, 1].mean():>8.2f}{r[:, 0].mean() / max(r[:, 1].mean(), 1e-3):>9.1f}"
+            f"{r[:, 2].mean():>8.2f}"
+        )
 
     print(f"{'':<44}{'smile':>8}{'calm':>8}{'ratio':>9}{'LOO px':>8}")
     run("default (smoothing 0.1 for detected points)", smoothing=0.1)

@@ -46,8 +46,10 @@ def main() -> None:
     rig = WrinkleRig.build(ch, poses)
     maps = [read_normal_map(r.wrinkle_map) for r in poses.reference_poses]
     ctx = offscreen_context()
-    print(f"GL: {describe(ctx)}; {len(ch.primitives[0].triangles)} triangles, {len(ch.joint_nodes)} bones, "
-          f"{len(maps)} reference poses, {a.frames} frames per case, multisampling {a.samples}")
+    print(
+        f"GL: {describe(ctx)}; {len(ch.primitives[0].triangles)} triangles, {len(ch.joint_nodes)} bones, "
+        f"{len(maps)} reference poses, {a.frames} frames per case, multisampling {a.samples}"
+    )
     rest = ch.skeleton.rest_pose()
     surprise = poses.expression("surprise").resolve(ch, "surprise")
     angry = poses.expression("angry").resolve(ch, "angry")
@@ -65,8 +67,10 @@ def main() -> None:
                 if f >= 10:
                     times[wrinkles].append(time.perf_counter() - t)
         w, n = statistics.median(times[True]), statistics.median(times[False])
-        line = (f"{size[0]}x{size[1]}: with wrinkles {w * 1e3:6.2f} ms ({1 / w:6.1f} fps), "
-                f"neutral map alone {n * 1e3:6.2f} ms ({1 / n:6.1f} fps), ratio {w / n:.2f}x")
+        line = (
+            f"{size[0]}x{size[1]}: with wrinkles {w * 1e3:6.2f} ms ({1 / w:6.1f} fps), "
+            f"neutral map alone {n * 1e3:6.2f} ms ({1 / n:6.1f} fps), ratio {w / n:.2f}x"
+        )
         if size == (512, 512):
             line += "   (targets: >= 60 fps, <= 1.4x)"
             ok &= 1 / w >= 60 and w / n <= 1.4

@@ -120,19 +120,25 @@ def main() -> None:
     a = ap.parse_args()
     sk, head = biped_80()
     ms, n = time_fk_eq4(sk, head, a.frames)
-    print(f"FK + Eq. 4, {n}-joint biped (depth {len(sk.levels)}), 4 reference poses: {ms:.3f} ms median (target <= 0.2)")
+    print(
+        f"FK + Eq. 4, {n}-joint biped (depth {len(sk.levels)}), 4 reference poses: {ms:.3f} ms median (target <= 0.2)"
+    )
     ok = ms <= 0.2
     if ROCKETBOX.exists():
         from wrinkles.rig import load_character
 
         ch = load_character(ROCKETBOX)
         ms_r, n_r = time_fk_eq4(ch.skeleton, ch.find_head(), a.frames)
-        print(f"FK + Eq. 4, Rocketbox Female_Adult_01 ({len(ch.joint_nodes)} joints, {n_r} nodes, depth "
-              f"{len(ch.skeleton.levels)}): {ms_r:.3f} ms median")
+        print(
+            f"FK + Eq. 4, Rocketbox Female_Adult_01 ({len(ch.joint_nodes)} joints, {n_r} nodes, depth "
+            f"{len(ch.skeleton.levels)}): {ms_r:.3f} ms median"
+        )
         ok &= ms_r <= 0.2
     pf, os_ = time_eq5(a.frames)
-    print(f"Eq. 5, 10,000 vertices, 4 reference poses: {pf:.3f} ms median per frame (joints and weights "
-          f"prepared once; target <= 1), {os_:.3f} ms as one vertex_coefficients() call")
+    print(
+        f"Eq. 5, 10,000 vertices, 4 reference poses: {pf:.3f} ms median per frame (joints and weights "
+        f"prepared once; target <= 1), {os_:.3f} ms as one vertex_coefficients() call"
+    )
     ok &= pf <= 1.0
     print("  targets met" if ok else "  TARGETS NOT MET")
 

@@ -16,8 +16,16 @@ TYPES = {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4", 16: "MAT4"}
 class Builder:
     def __init__(self):
         self.bin = bytearray()
-        self.doc = {"asset": {"version": "2.0"}, "buffers": [], "bufferViews": [], "accessors": [],
-                    "meshes": [], "nodes": [], "scenes": [{"nodes": []}], "scene": 0}
+        self.doc = {
+            "asset": {"version": "2.0"},
+            "buffers": [],
+            "bufferViews": [],
+            "accessors": [],
+            "meshes": [],
+            "nodes": [],
+            "scenes": [{"nodes": []}],
+            "scene": 0,
+        }
 
     def view(self, data: bytes, stride: int | None = None) -> int:
         while len(self.bin) % 4:
@@ -29,14 +37,22 @@ class Builder:
         self.doc["bufferViews"].append(v)
         return len(self.doc["bufferViews"]) - 1
 
-    def accessor(self, arr: np.ndarray, ctype=FLOAT, normalized=False, view=None, offset=0, count=None,
-                 minmax=False) -> int:
+    def accessor(
+        self, arr: np.ndarray, ctype=FLOAT, normalized=False, view=None, offset=0, count=None, minmax=False
+    ) -> int:
         arr = np.asarray(arr)
         ncomp = 1 if arr.ndim == 1 else arr.shape[1]
         if view is None:
-            view = self.view(arr.astype({FLOAT: np.float32, UBYTE: np.uint8, USHORT: np.uint16, UINT: np.uint32}[ctype]).tobytes())
-        a = {"bufferView": view, "byteOffset": offset, "componentType": ctype, "count": int(count or len(arr)),
-             "type": TYPES[ncomp]}
+            view = self.view(
+                arr.astype({FLOAT: np.float32, UBYTE: np.uint8, USHORT: np.uint16, UINT: np.uint32}[ctype]).tobytes()
+            )
+        a = {
+            "bufferView": view,
+            "byteOffset": offset,
+            "componentType": ctype,
+            "count": int(count or len(arr)),
+            "type": TYPES[ncomp],
+        }
         if normalized:
             a["normalized"] = True
         if minmax:
@@ -67,8 +83,16 @@ class Builder:
         js += b" " * (-len(js) % 4)
         binary = bytes(self.bin) + b"\0" * (-len(self.bin) % 4)
         total = 12 + 8 + len(js) + 8 + len(binary)
-        path.write_bytes(b"glTF" + struct.pack("<II", 2, total) + struct.pack("<I", len(js)) + b"JSON" + js
-                         + struct.pack("<I", len(binary)) + b"BIN\0" + binary)
+        path.write_bytes(
+            b"glTF"
+            + struct.pack("<II", 2, total)
+            + struct.pack("<I", len(js))
+            + b"JSON"
+            + js
+            + struct.pack("<I", len(binary))
+            + b"BIN\0"
+            + binary
+        )
         return path
 
 
@@ -78,14 +102,21 @@ def two_bone_strip(b: Builder | None = None) -> Builder:
     pos = np.array([[-0.5, 0, 0], [0.5, 0, 0], [-0.5, 1, 0], [0.5, 1, 0], [-0.5, 2, 0], [0.5, 2, 0]], np.float32)
     idx = np.array([0, 1, 2, 1, 3, 2, 2, 3, 4, 3, 5, 4], np.uint16)
     joints = np.array([[0, 1, 0, 0]] * 6, np.uint8)
-    weights = np.array([[1, 0, 0, 0], [1, 0, 0, 0], [0.5, 0.5, 0, 0], [0.5, 0.5, 0, 0], [0, 1, 0, 0], [0, 1, 0, 0]], np.float32)
+    weights = np.array(
+        [[1, 0, 0, 0], [1, 0, 0, 0], [0.5, 0.5, 0, 0], [0.5, 0.5, 0, 0], [0, 1, 0, 0], [0, 1, 0, 0]], np.float32
+    )
     a_pos = b.accessor(pos, minmax=True)
     a_idx = b.accessor(idx, USHORT)
     a_j = b.accessor(joints, UBYTE)
     a_w = b.accessor(weights)
     ibm = np.stack([np.eye(4), np.linalg.inv(_translate(0, 1, 0))]).transpose(0, 2, 1).reshape(2, 16)
     a_ibm = b.accessor(ibm.astype(np.float32))
-    b.doc["meshes"].append({"name": "strip", "primitives": [{"attributes": {"POSITION": a_pos, "JOINTS_0": a_j, "WEIGHTS_0": a_w}, "indices": a_idx}]})
+    b.doc["meshes"].append(
+        {
+            "name": "strip",
+            "primitives": [{"attributes": {"POSITION": a_pos, "JOINTS_0": a_j, "WEIGHTS_0": a_w}, "indices": a_idx}],
+        }
+    )
     root = b.node(name="root", children=[1])
     b.node(name="child", translation=[0, 1, 0])
     mesh_node = b.node(name="strip", mesh=0, skin=0)

@@ -8,7 +8,7 @@ def similarity_residual(a: np.ndarray, b: np.ndarray) -> float:
     d = 1.0 if np.linalg.det(u @ vt) > 0 else -1.0
     dm = np.diag([1.0, 1.0, d])
     rot = (u @ dm @ vt).T
-    scale = float((sv * np.diag(dm)).sum() / (a0 ** 2).sum())
+    scale = float((sv * np.diag(dm)).sum() / (a0**2).sum())
     return float(np.abs(scale * a0 @ rot.T - b0).max() / np.ptp(b, axis=0).max())
 
 

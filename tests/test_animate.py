@@ -108,8 +108,14 @@ def test_whiteout_is_eq8():
     maps = np.stack([_random_normals((20,), 0.4) for _ in range(2)])
     w = RNG.uniform(size=(2, 20))
     eta = [np.array([0, 0, 1.0]) + w[i][:, None] * (maps[i] - [0, 0, 1.0]) for i in range(2)]
-    ref = np.stack([base[:, 0] + eta[0][:, 0] + eta[1][:, 0], base[:, 1] + eta[0][:, 1] + eta[1][:, 1],
-                    base[:, 2] * eta[0][:, 2] * eta[1][:, 2]], axis=1)
+    ref = np.stack(
+        [
+            base[:, 0] + eta[0][:, 0] + eta[1][:, 0],
+            base[:, 1] + eta[0][:, 1] + eta[1][:, 1],
+            base[:, 2] * eta[0][:, 2] * eta[1][:, 2],
+        ],
+        axis=1,
+    )
     assert np.allclose(blend_normals(base, maps, w), ref / np.linalg.norm(ref, axis=1, keepdims=True))
 
 
@@ -145,8 +151,9 @@ def test_curves_by_name_and_table(tmp_path):
     (tmp_path / "s.json").write_text(json.dumps({"samples": [0, 0.5, 1]}))
     assert load_curve(str(tmp_path / "s.json"))(0.25) == pytest.approx(0.25)
     alpha = np.array([[0.0, 0.3, 0.9]])
-    assert np.allclose(vertex_coefficients(alpha, np.array([[1, 0, 0, 0]]), np.array([[1.0, 0, 0, 0]]), curve=c),
-                       c(0.3))
+    assert np.allclose(
+        vertex_coefficients(alpha, np.array([[1, 0, 0, 0]]), np.array([[1.0, 0, 0, 0]]), curve=c), c(0.3)
+    )
 
 
 def test_bake_gives_a_256_entry_table():
@@ -155,10 +162,15 @@ def test_bake_gives_a_256_entry_table():
     assert t[0] == 0 and t[-1] == 1 and t[128] == pytest.approx(theta(128 / 255), abs=1e-6)
 
 
-@pytest.mark.parametrize("content, words", [
-    ("{", "malformed JSON"), ('{"x": [0, 1], "y": [0]}', "at least two"), ('{"x": [1, 0], "y": [0, 1]}', "increase"),
-    ('{"values": [1]}', "expected"),
-])
+@pytest.mark.parametrize(
+    "content, words",
+    [
+        ("{", "malformed JSON"),
+        ('{"x": [0, 1], "y": [0]}', "at least two"),
+        ('{"x": [1, 0], "y": [0, 1]}', "increase"),
+        ('{"values": [1]}', "expected"),
+    ],
+)
 def test_bad_curve_files(tmp_path, content, words):
     (tmp_path / "c.json").write_text(content)
     with pytest.raises(WrinklesError, match=words):

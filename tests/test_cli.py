@@ -39,8 +39,18 @@ def _jpeg(img):
 
 
 def base_args(d, out="out.png"):
-    return ["acquire", str(d / "n.png"), str(d / "e.jpg"), "--landmarks-neutral", str(d / "n.json"),
-            "--landmarks-expression", str(d / "e.pts"), "-o", str(d / out), "-q"]
+    return [
+        "acquire",
+        str(d / "n.png"),
+        str(d / "e.jpg"),
+        "--landmarks-neutral",
+        str(d / "n.json"),
+        "--landmarks-expression",
+        str(d / "e.pts"),
+        "-o",
+        str(d / out),
+        "-q",
+    ]
 
 
 def test_acquire_writes_a_normal_map_and_intermediates(files, pair):
@@ -75,8 +85,19 @@ def test_all_landmark_formats_on_the_command_line(files, pair, ext):
 def test_help_lists_the_options(capsys):
     assert main(["acquire", "--help"]) == 0
     out = capsys.readouterr().out
-    for flag in ("--landmarks-neutral", "--mask", "--blur", "--nz", "--sign", "--linear", "--no-normalize",
-                 "--convention", "--bit-depth", "--smoothing", "--intermediates"):
+    for flag in (
+        "--landmarks-neutral",
+        "--mask",
+        "--blur",
+        "--nz",
+        "--sign",
+        "--linear",
+        "--no-normalize",
+        "--convention",
+        "--bit-depth",
+        "--smoothing",
+        "--intermediates",
+    ):
         assert flag in out
 
 
@@ -114,13 +135,28 @@ BAD = {
     "not an image": (lambda d: (d / "n.png").write_text("GIF? no"), "not an image"),
     "empty image": (lambda d: (d / "e.jpg").write_bytes(b""), "is empty"),
     "truncated image": (lambda d: _truncate(d / "e.jpg"), "truncated"),
-    "different lengths": (lambda d: _pts(d / "e.pts", json.loads((d / "n.json").read_text())["points"][:-1]),
-                          "must correspond"),
-    "fewer than 3": (lambda d: (_pts(d / "n.json", [[1, 1], [50, 9]]), _pts(d / "e.pts", [[1, 1], [50, 9]])), "at least 3"),
-    "collinear": (lambda d: (_pts(d / "n.json", [[1, 1], [5, 5], [9, 9], [20, 20]]),
-                             _pts(d / "e.pts", [[1, 2], [5, 6], [9, 9], [20, 25]])), "collinear"),
-    "duplicates": (lambda d: (_pts(d / "n.json", [[1, 1], [50, 9], [30, 60], [50, 9]]),
-                              _pts(d / "e.pts", [[1, 1], [50, 9], [30, 60], [51, 9]])), "duplicates"),
+    "different lengths": (
+        lambda d: _pts(d / "e.pts", json.loads((d / "n.json").read_text())["points"][:-1]),
+        "must correspond",
+    ),
+    "fewer than 3": (
+        lambda d: (_pts(d / "n.json", [[1, 1], [50, 9]]), _pts(d / "e.pts", [[1, 1], [50, 9]])),
+        "at least 3",
+    ),
+    "collinear": (
+        lambda d: (
+            _pts(d / "n.json", [[1, 1], [5, 5], [9, 9], [20, 20]]),
+            _pts(d / "e.pts", [[1, 2], [5, 6], [9, 9], [20, 25]]),
+        ),
+        "collinear",
+    ),
+    "duplicates": (
+        lambda d: (
+            _pts(d / "n.json", [[1, 1], [50, 9], [30, 60], [50, 9]]),
+            _pts(d / "e.pts", [[1, 1], [50, 9], [30, 60], [51, 9]]),
+        ),
+        "duplicates",
+    ),
     "nan": (lambda d: (d / "n.json").write_text('{"points": [[1, 1], [50, 9], [NaN, 60]]}'), "nan"),
     "infinite": (lambda d: (d / "n.json").write_text('{"points": [[1, 1], [50, 9], [Infinity, 60]]}'), "infinite"),
     "unreadable json": (lambda d: (d / "n.json").write_text('{"points": [[1, 1], '), "unreadable json"),

@@ -14,8 +14,13 @@ from wrinkles.cli import main
 def test_info_json_counts(data, capsys):
     assert main(["info", str(data(*ROCKETBOX)), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
-    assert {k: info[k] for k in ("vertices", "triangles", "joints", "skins", "animations")} == \
-        {"vertices": 5438, "triangles": 8732, "joints": 80, "skins": 1, "animations": 0}
+    assert {k: info[k] for k in ("vertices", "triangles", "joints", "skins", "animations")} == {
+        "vertices": 5438,
+        "triangles": 8732,
+        "joints": 80,
+        "skins": 1,
+        "animations": 0,
+    }
     assert "Bip01 Head" in info["joint_names"] and info["materials"] and info["bounding_box"]
 
 
@@ -53,12 +58,41 @@ def test_coefficients_json_and_npy(data, tmp_path, capsys):
 def test_coefficients_from_a_pose_file_and_an_animation(data, tmp_path, capsys):
     poses = _poses_file(tmp_path)
     (tmp_path / "pose.json").write_text(json.dumps({"Bip01 LInnerEyebrow": {"offset": [0.008, 0, 0]}}))
-    assert main(["coefficients", str(data(*ROCKETBOX)), "--poses", str(poses), "--pose", str(tmp_path / "pose.json"), "--json"]) == 0
+    assert (
+        main(
+            [
+                "coefficients",
+                str(data(*ROCKETBOX)),
+                "--poses",
+                str(poses),
+                "--pose",
+                str(tmp_path / "pose.json"),
+                "--json",
+            ]
+        )
+        == 0
+    )
     res = json.loads(capsys.readouterr().out)
     assert res["reference_poses"][0]["alpha"] == {"Bip01 LInnerEyebrow": pytest.approx(1.0)}
-    fox_poses = _poses_file(tmp_path, refs=[{"name": "s", "wrinkle_map": "forehead.png", "animation": "Survey", "time": 1.0}])
-    assert main(["coefficients", str(data("khronos_skinned", "Fox", "Fox.glb")), "--poses", str(fox_poses),
-                 "--animation", "Survey", "--time", "1.0", "--json"]) == 0
+    fox_poses = _poses_file(
+        tmp_path, refs=[{"name": "s", "wrinkle_map": "forehead.png", "animation": "Survey", "time": 1.0}]
+    )
+    assert (
+        main(
+            [
+                "coefficients",
+                str(data("khronos_skinned", "Fox", "Fox.glb")),
+                "--poses",
+                str(fox_poses),
+                "--animation",
+                "Survey",
+                "--time",
+                "1.0",
+                "--json",
+            ]
+        )
+        == 0
+    )
     res = json.loads(capsys.readouterr().out)
     assert max(res["reference_poses"][0]["alpha"].values()) == pytest.approx(1.0)
 
@@ -76,15 +110,31 @@ def test_bad_inputs(data, tmp_path, capsys):
     b.node(name="m", mesh=0)
     b.doc["scenes"][0]["nodes"] = [0]
     b.write_glb(tmp_path / "noskin.glb")
-    one_line_error(capsys, ["coefficients", str(tmp_path / "noskin.glb"), "--poses", str(poses), "--expression", "x"],
-                    "no skinned mesh")
-    one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "joy"], "unknown expression 'joy'")
+    one_line_error(
+        capsys,
+        ["coefficients", str(tmp_path / "noskin.glb"), "--poses", str(poses), "--expression", "x"],
+        "no skinned mesh",
+    )
+    one_line_error(
+        capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "joy"], "unknown expression 'joy'"
+    )
     one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--animation", "Walk"], "needs --time")
-    one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "--head-bone", "Bip01 Hat"],
-                    "no joint named 'Bip01 Hat'")
-    one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "--curve", "wiggly"],
-                    "unknown curve")
-    one_line_error(capsys, ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "-o", str(poses)],
-                    "unknown extension")
+    one_line_error(
+        capsys,
+        ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "--head-bone", "Bip01 Hat"],
+        "no joint named 'Bip01 Hat'",
+    )
+    one_line_error(
+        capsys,
+        ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "--curve", "wiggly"],
+        "unknown curve",
+    )
+    one_line_error(
+        capsys,
+        ["coefficients", rb, "--poses", str(poses), "--expression", "surprise", "-o", str(poses)],
+        "unknown extension",
+    )
     (tmp_path / "bad.json").write_text("{")
-    one_line_error(capsys, ["coefficients", rb, "--poses", str(tmp_path / "bad.json"), "--expression", "s"], "malformed JSON")
+    one_line_error(
+        capsys, ["coefficients", rb, "--poses", str(tmp_path / "bad.json"), "--expression", "s"], "malformed JSON"
+    )

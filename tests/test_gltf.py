@@ -90,16 +90,40 @@ def test_strides_normalised_integers_sparse_second_weight_set_and_strips(tmp_pat
     # a sparse accessor: zeros with element 2 replaced
     idx_view = b.view(np.array([2], np.uint16).tobytes())
     val_view = b.view(np.array([7, 8, 9], np.float32).tobytes())
-    b.doc["accessors"].append({"componentType": FLOAT, "count": 4, "type": "VEC3",
-                               "sparse": {"count": 1, "indices": {"bufferView": idx_view, "componentType": USHORT},
-                                          "values": {"bufferView": val_view}}})
+    b.doc["accessors"].append(
+        {
+            "componentType": FLOAT,
+            "count": 4,
+            "type": "VEC3",
+            "sparse": {
+                "count": 1,
+                "indices": {"bufferView": idx_view, "componentType": USHORT},
+                "values": {"bufferView": val_view},
+            },
+        }
+    )
     a_sparse = len(b.doc["accessors"]) - 1
     strip = b.accessor(np.array([0, 1, 2, 3], np.uint16), USHORT)
-    b.doc["meshes"].append({"primitives": [
-        {"attributes": {"POSITION": a_pos, "NORMAL": a_nrm, "TEXCOORD_0": a_uv, "JOINTS_0": j0, "WEIGHTS_0": w0,
-                        "JOINTS_1": j1, "WEIGHTS_1": w1}, "indices": strip, "mode": 5},
-        {"attributes": {"POSITION": a_sparse}},
-    ]})
+    b.doc["meshes"].append(
+        {
+            "primitives": [
+                {
+                    "attributes": {
+                        "POSITION": a_pos,
+                        "NORMAL": a_nrm,
+                        "TEXCOORD_0": a_uv,
+                        "JOINTS_0": j0,
+                        "WEIGHTS_0": w0,
+                        "JOINTS_1": j1,
+                        "WEIGHTS_1": w1,
+                    },
+                    "indices": strip,
+                    "mode": 5,
+                },
+                {"attributes": {"POSITION": a_sparse}},
+            ]
+        }
+    )
     b.node(name="m", mesh=0, matrix=[2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 5, 6, 7, 1])
     b.doc["scenes"][0]["nodes"] = [0]
     d = load_gltf(b.write_gltf(tmp_path / "t.gltf"))
@@ -124,8 +148,13 @@ def _animated(tmp_path, interpolation, path, times, values):
     b = two_bone_strip()
     a_t = b.accessor(np.asarray(times, np.float32))
     a_v = b.accessor(np.asarray(values, np.float32))
-    b.doc["animations"] = [{"name": "a", "samplers": [{"input": a_t, "output": a_v, "interpolation": interpolation}],
-                            "channels": [{"sampler": 0, "target": {"node": 1, "path": path}}]}]
+    b.doc["animations"] = [
+        {
+            "name": "a",
+            "samplers": [{"input": a_t, "output": a_v, "interpolation": interpolation}],
+            "channels": [{"sampler": 0, "target": {"node": 1, "path": path}}],
+        }
+    ]
     return load_character(b.write_glb(tmp_path / f"{interpolation}-{path}.glb"))
 
 
@@ -167,7 +196,9 @@ def test_cubic_spline(tmp_path):
 
 
 def test_animation_skins_the_strip_as_computed_by_hand(tmp_path):
-    ch = _animated(tmp_path, "LINEAR", "rotation", [0, 1], [axis_angle_quat([0, 0, 1], 0), axis_angle_quat([0, 0, 1], 90)])
+    ch = _animated(
+        tmp_path, "LINEAR", "rotation", [0, 1], [axis_angle_quat([0, 0, 1], 0), axis_angle_quat([0, 0, 1], 90)]
+    )
     pos = ch.skinned_positions(ch.pose_at("a", 1.0))[0]
     # the child turns 90 degrees about z at (0, 1): the top vertices (-0.5, 2) and (0.5, 2) go to (-1, 0.5), (-1, 1.5)
     assert np.allclose(pos[4], [-1, 0.5, 0]) and np.allclose(pos[5], [-1, 1.5, 0])
@@ -216,7 +247,9 @@ def test_animation_sampling_on_the_fox(data):
 def test_nodes_given_as_matrices_take_part_in_fk(tmp_path):
     b = two_bone_strip()
     # put the whole rig under a node given as a matrix: scale 2, then shift by (1, 2, 3)
-    b.doc["nodes"].append({"name": "placed", "matrix": [2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 1, 2, 3, 1], "children": [0]})
+    b.doc["nodes"].append(
+        {"name": "placed", "matrix": [2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 1, 2, 3, 1], "children": [0]}
+    )
     b.doc["scenes"][0]["nodes"] = [3, 2]
     ch = load_character(b.write_glb(tmp_path / "m.glb"))
     world = ch.skeleton.rest_pose().world()

@@ -5,8 +5,14 @@ import pytest
 
 from wrinkles import WrinklesError
 from wrinkles.io import (
-    read_grey, read_image, read_landmark_file, read_landmarks, read_normal_map, write_landmarks,
-    write_normal_map, write_png,
+    read_grey,
+    read_image,
+    read_landmark_file,
+    read_landmarks,
+    read_normal_map,
+    write_landmarks,
+    write_normal_map,
+    write_png,
 )
 from wrinkles.conventions import normalize
 
@@ -59,7 +65,7 @@ def test_json_variants_and_csv_header(tmp_path):
     "name, text, words",
     [
         ("bad.json", "{points: [1, 2]", "unreadable JSON"),
-        ("nopoints.json", '{"pts": []}', "no \"points\""),
+        ("nopoints.json", '{"pts": []}', 'no "points"'),
         ("bad.pts", "version: 1\nn_points: 3\n{\n1 2\n3 4\n}\n", "n_points says 3"),
         ("bad.csv", "1,2\n3,x\n", "line 2"),
         ("bad.tem", "five\n1 2\n", "number of points"),

@@ -4,8 +4,14 @@ import cv2
 import numpy as np
 import pytest
 
-from wrinkles.landmarks.iris import (apply_affine, cut_crops, eye_crop_matrix, fit_centre_along_axis,
-                                     limbus_edges, refine_to_limbus)
+from wrinkles.landmarks.iris import (
+    apply_affine,
+    cut_crops,
+    eye_crop_matrix,
+    fit_centre_along_axis,
+    limbus_edges,
+    refine_to_limbus,
+)
 
 
 @pytest.mark.parametrize("mirror", [False, True])
@@ -51,8 +57,15 @@ def drawn_eye(centre, radius=19.0, tilt_deg=0.0, size=(160, 200), seed=0):
     cv2.ellipse(sclera, mid, (int(3.2 * radius * s), int(0.8 * radius * s)), tilt_deg, 0, 360, 255, -1)
     big[sclera > 0] = 225
     iris = np.zeros_like(big)
-    cv2.circle(iris, (int(round(c[0] * 16)), int(round(c[1] * 16))), int(round(radius * s * 16)), 255, -1,
-               lineType=cv2.LINE_AA, shift=4)
+    cv2.circle(
+        iris,
+        (int(round(c[0] * 16)), int(round(c[1] * 16))),
+        int(round(radius * s * 16)),
+        255,
+        -1,
+        lineType=cv2.LINE_AA,
+        shift=4,
+    )
     inside = (iris > 127) & (sclera > 0)
     big[inside] = 80
     cv2.circle(big, mid, int(0.4 * radius * s), 30, -1)  # the pupil

@@ -24,8 +24,14 @@ def frl():
     from conftest import shared_data
 
     folder = shared_data(FRL)
-    return {i: (read_image(folder / f"{i}_03.jpg"), read_image(folder / f"{i}_08.jpg"),
-                read_landmarks(folder / f"{i}_03.tem")) for i in IDS}
+    return {
+        i: (
+            read_image(folder / f"{i}_03.jpg"),
+            read_image(folder / f"{i}_08.jpg"),
+            read_landmarks(folder / f"{i}_03.tem"),
+        )
+        for i in IDS
+    }
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +65,10 @@ def test_refined_irises_keep_the_mesh_elsewhere_and_a_round_iris(frl, detected):
         p = detected[i][0].points
         mesh = detect_landmarks(n, irises=False).points
         np.testing.assert_array_equal(p[:468], mesh[:468])  # only the ten iris points change
-        for first, (a, b) in ((S.IRIS_RIGHT, (S.EYE_OUTER_RIGHT, S.EYE_INNER_RIGHT)),
-                              (S.IRIS_LEFT, (S.EYE_INNER_LEFT, S.EYE_OUTER_LEFT))):
+        for first, (a, b) in (
+            (S.IRIS_RIGHT, (S.EYE_OUTER_RIGHT, S.EYE_INNER_RIGHT)),
+            (S.IRIS_LEFT, (S.EYE_INNER_LEFT, S.EYE_OUTER_LEFT)),
+        ):
             centre, ring = p[first], p[first + 1 : first + 5]
             r = np.linalg.norm(ring - centre, axis=1)
             assert r.max() < 1.15 * r.min()  # four limbus points about the centre
@@ -166,12 +174,30 @@ def test_landmarks_and_mask_commands(frl, tmp_path):
     from conftest import shared_data
 
     img = shared_data(FRL, "024_08.jpg")
-    assert main(["landmarks", str(img), "-o", str(tmp_path / "l.json"), "--preview", str(tmp_path / "p.png"), "-q"]) == 0
+    assert (
+        main(["landmarks", str(img), "-o", str(tmp_path / "l.json"), "--preview", str(tmp_path / "p.png"), "-q"]) == 0
+    )
     doc = json.loads((tmp_path / "l.json").read_text())
     assert doc["scheme"] == "mediapipe-478" and doc["image_size"] == [1350, 1350] and len(doc["points"]) == 478
     assert read_image(tmp_path / "p.png").shape[0] > 0
-    assert main(["mask", str(img), "--landmarks", str(tmp_path / "l.json"), "--regions", "forehead,chin",
-                 "-o", str(tmp_path / "m.png"), "--preview", str(tmp_path / "mp.png"), "-q"]) == 0
+    assert (
+        main(
+            [
+                "mask",
+                str(img),
+                "--landmarks",
+                str(tmp_path / "l.json"),
+                "--regions",
+                "forehead,chin",
+                "-o",
+                str(tmp_path / "m.png"),
+                "--preview",
+                str(tmp_path / "mp.png"),
+                "-q",
+            ]
+        )
+        == 0
+    )
     m = read_image(tmp_path / "m.png")
     assert m.shape == (1350, 1350) and 0.005 < (m > 128).mean() < 0.2
 
@@ -180,9 +206,34 @@ def test_acquire_with_one_landmark_file_is_an_error(frl, tmp_path, capsys):
     from conftest import shared_data
 
     n, e = shared_data(FRL, "024_03.jpg"), shared_data(FRL, "024_08.jpg")
-    assert main(["acquire", str(n), str(e), "--landmarks-neutral", str(shared_data(FRL, "024_03.tem")),
-                 "-o", str(tmp_path / "o.png")]) == 2
+    assert (
+        main(
+            [
+                "acquire",
+                str(n),
+                str(e),
+                "--landmarks-neutral",
+                str(shared_data(FRL, "024_03.tem")),
+                "-o",
+                str(tmp_path / "o.png"),
+            ]
+        )
+        == 2
+    )
     assert "or neither" in capsys.readouterr().err
-    assert main(["acquire", str(n), str(e), "--regions", "crows_feet_left,crows_feet_right",
-                 "-o", str(tmp_path / "o.png"), "-q"]) == 0
+    assert (
+        main(
+            [
+                "acquire",
+                str(n),
+                str(e),
+                "--regions",
+                "crows_feet_left,crows_feet_right",
+                "-o",
+                str(tmp_path / "o.png"),
+                "-q",
+            ]
+        )
+        == 0
+    )
     assert read_image(tmp_path / "o.png").shape == (1350, 1350, 3)

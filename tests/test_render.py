@@ -47,9 +47,11 @@ def face(tmp_path_factory):
     maps = {"brows_up": "forehead", "frown": "glabella"}
     for name, kind in maps.items():
         write_normal_map(d / f"w-{name}.png", F.crease_normals(kind, 256))
-    doc = {"head_bone": "head",
-           "reference_poses": [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()],
-           "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()}}
+    doc = {
+        "head_bone": "head",
+        "reference_poses": [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()],
+        "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()},
+    }
     (d / "poses.json").write_text(json.dumps(doc))
     ch = load_character(glb)
     poses = load_poses(d / "poses.json")
@@ -63,7 +65,7 @@ def test_gpu_skinning_matches_numpy(ctx, face, data):
     r = Renderer(ctx, ch, rig, maps, size=(64, 64), samples=1)
     for name in ("surprise", "angry"):
         pose = poses.expression(name).resolve(ch, name)
-        (gpu, _), = r.transform_feedback(pose)
+        ((gpu, _),) = r.transform_feedback(pose)
         assert np.abs(gpu - ch.skinned_positions(pose)[0]).max() < 1e-5
     # a production rig: three primitives, 80 joints, a random pose
     rb = load_character(data(*ROCKETBOX))
@@ -85,7 +87,7 @@ def test_gpu_coefficients_match_vertex_coefficients(ctx, face, mode):
     for name in ("surprise", "angry", "sad"):
         pose = poses.expression(name).resolve(ch, name)
         ref = rig.coefficients(pose, mode=mode)  # (V, 2)
-        (_, beta), = r.transform_feedback(pose)
+        ((_, beta),) = r.transform_feedback(pose)
         assert np.abs(beta[:, :2] - ref).max() < 1e-4
         assert np.all(beta[:, 2:] == 0)
         for k in range(2):
@@ -128,12 +130,15 @@ def _golden(name: str, img: np.ndarray, mean_tol=1.5, big_tol=48, big_frac=0.002
     assert ok, f"{name}: mean diff {diff.mean():.2f}, see {ARTIFACTS}"
 
 
-@pytest.mark.parametrize("name, expr, view, wrinkles", [
-    ("surprise-shaded", "surprise", "shaded", True),
-    ("angry-shaded", "angry", "shaded", True),
-    ("angry-influence", "angry", "influence", True),
-    ("joy-normals", "joy", "normals", False),
-])
+@pytest.mark.parametrize(
+    "name, expr, view, wrinkles",
+    [
+        ("surprise-shaded", "surprise", "shaded", True),
+        ("angry-shaded", "angry", "shaded", True),
+        ("angry-influence", "angry", "influence", True),
+        ("joy-normals", "joy", "normals", False),
+    ],
+)
 def test_golden_images(ctx, face, name, expr, view, wrinkles):
     _, ch, poses, rig, maps = face
     r = Renderer(ctx, ch, rig, maps, size=(160, 160), samples=4)
@@ -156,16 +161,34 @@ def test_rnm_and_whiteout_differ_only_on_wrinkles(ctx, face):
 
 # --- the command line ---------------------------------------------------------------------
 
+
 def _args(face, *more):
     d = face[0]
     return ["render", str(d / "demo-face.glb"), "--poses", str(d / "poses.json"), *more, "-q"]
 
 
 def test_render_png_and_mp4(face, tmp_path):
-    assert main(_args(face, "--expression", "surprise", "--size", "96x64", "--yaw", "25", "-o", str(tmp_path / "a.png"))) == 0
+    assert (
+        main(_args(face, "--expression", "surprise", "--size", "96x64", "--yaw", "25", "-o", str(tmp_path / "a.png")))
+        == 0
+    )
     assert read_image(tmp_path / "a.png").shape == (64, 96, 3)
-    assert main(_args(face, "--expression", "angry", "--view", "weights:brow_inner_L", "--size", "64",
-                      "-o", str(tmp_path / "w.png"))) == 0
+    assert (
+        main(
+            _args(
+                face,
+                "--expression",
+                "angry",
+                "--view",
+                "weights:brow_inner_L",
+                "--size",
+                "64",
+                "-o",
+                str(tmp_path / "w.png"),
+            )
+        )
+        == 0
+    )
     assert main(_args(face, "--animate", "0.5", "--fps", "10", "--size", "64", "-o", str(tmp_path / "a.mp4"))) == 0
     data = (tmp_path / "a.mp4").read_bytes()
     assert len(data) > 1000 and data[4:8] == b"ftyp"
@@ -175,7 +198,9 @@ def test_render_bad_inputs(face, tmp_path, capsys, data, monkeypatch):
     out = str(tmp_path / "x.png")
     one_line_error(capsys, _args(face, "--expression", "smirk", "-o", out), "unknown expression 'smirk'")
     one_line_error(capsys, _args(face, "--expression", "joy", "--view", "sepia", "-o", out), "unknown view")
-    one_line_error(capsys, _args(face, "--expression", "joy", "--view", "weights:tail", "-o", out), "unknown bone 'tail'")
+    one_line_error(
+        capsys, _args(face, "--expression", "joy", "--view", "weights:tail", "-o", out), "unknown bone 'tail'"
+    )
     one_line_error(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "no" / "x.png")), "does not exist")
     (tmp_path / "dir.png").mkdir()
     one_line_error(capsys, _args(face, "--expression", "joy", "-o", str(tmp_path / "dir.png")), "is a folder")
@@ -186,17 +211,41 @@ def test_render_bad_inputs(face, tmp_path, capsys, data, monkeypatch):
     doc["reference_poses"] = [dict(ref, name=f"p{i}") for i in range(5)]
     (tmp_path / "five.json").write_text(json.dumps(doc))
     shutil.copy(face[0] / "w-brows_up.png", tmp_path / "w-brows_up.png")
-    one_line_error(capsys, ["render", str(face[0] / "demo-face.glb"), "--poses", str(tmp_path / "five.json"), "--expression",
-                       "joy", "-o", out], "at most 4")
+    one_line_error(
+        capsys,
+        [
+            "render",
+            str(face[0] / "demo-face.glb"),
+            "--poses",
+            str(tmp_path / "five.json"),
+            "--expression",
+            "joy",
+            "-o",
+            out,
+        ],
+        "at most 4",
+    )
     # a character with a skin but no UVs
     rs = data("khronos_skinned", "RiggedSimple", "RiggedSimple.glb")
-    (tmp_path / "rs.json").write_text(json.dumps({"head_bone": "Bone", "reference_poses": [],
-                                                  "expressions": {"bend": {"pose": {"Bone.001": {"rotate": [1, 0, 0, 30]}}}}}))
-    one_line_error(capsys, ["render", str(rs), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out], "no UVs")
+    (tmp_path / "rs.json").write_text(
+        json.dumps(
+            {
+                "head_bone": "Bone",
+                "reference_poses": [],
+                "expressions": {"bend": {"pose": {"Bone.001": {"rotate": [1, 0, 0, 30]}}}},
+            }
+        )
+    )
+    one_line_error(
+        capsys, ["render", str(rs), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out], "no UVs"
+    )
     # a character with no skin
     lee = data("leeperrysmith_head", "LeePerrySmith.glb")
-    one_line_error(capsys, ["render", str(lee), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out],
-              "no skinned mesh")
+    one_line_error(
+        capsys,
+        ["render", str(lee), "--poses", str(tmp_path / "rs.json"), "--expression", "bend", "-o", out],
+        "no skinned mesh",
+    )
     # no usable OpenGL
     import moderngl
 
@@ -211,8 +260,26 @@ def test_render_bad_inputs(face, tmp_path, capsys, data, monkeypatch):
 @pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run is not installed (make test installs it)")
 def test_view_opens_a_window_under_xvfb(face):
     d = face[0]
-    r = subprocess.run(["xvfb-run", "-a", sys.executable, "-m", "wrinkles", "view", str(d / "demo-face.glb"), "--poses",
-                        str(d / "poses.json"), "--frames", "5", "--size", "160x160"], capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [
+            "xvfb-run",
+            "-a",
+            sys.executable,
+            "-m",
+            "wrinkles",
+            "view",
+            str(d / "demo-face.glb"),
+            "--poses",
+            str(d / "poses.json"),
+            "--frames",
+            "5",
+            "--size",
+            "160x160",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 0, r.stderr
 
 
@@ -237,7 +304,9 @@ def test_the_demo_files_exist_and_load_back(tmp_path):
     # the acquired forehead map has its detail on the forehead
     m = read_normal_map(tmp_path / "wrinkles-brows_up.png")
     tilt = np.degrees(np.arccos(np.clip(m[..., 2], -1, 1)))
-    t, p = F.tp_of_uv(*np.meshgrid((np.arange(m.shape[1]) + 0.5) / m.shape[1], (np.arange(m.shape[0]) + 0.5) / m.shape[0]))
+    t, p = F.tp_of_uv(
+        *np.meshgrid((np.arange(m.shape[1]) + 0.5) / m.shape[1], (np.arange(m.shape[0]) + 0.5) / m.shape[0])
+    )
     forehead = (t > 0.38) & (t < 0.64) & (np.abs(p) < 0.35)
     assert tilt[forehead].mean() > 3 * tilt[~forehead].mean()
     assert summary["max_coefficient_per_expression"]["surprise"][0] > 0.9

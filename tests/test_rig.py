@@ -13,7 +13,13 @@ from wrinkles.rig.bones import bone_positions, tail_offsets
 from wrinkles.rig.transforms import axis_angle_quat, quat_to_matrix, trs_to_matrix
 
 ROCKETBOX = ("rocketbox_face_rig", "Female_Adult_01.glb")
-BROWS = ["Bip01 LInnerEyebrow", "Bip01 RInnerEyebrow", "Bip01 MMiddleEyebrow", "Bip01 LOuterEyebrow", "Bip01 ROuterEyebrow"]
+BROWS = [
+    "Bip01 LInnerEyebrow",
+    "Bip01 RInnerEyebrow",
+    "Bip01 MMiddleEyebrow",
+    "Bip01 LOuterEyebrow",
+    "Bip01 ROuterEyebrow",
+]
 
 
 def _fk_recursive(sk, local):
@@ -36,8 +42,11 @@ def _random_pose(ch, rng, degrees=25):
     return pose
 
 
-@pytest.mark.parametrize("parts", [("khronos_skinned", "CesiumMan", "CesiumMan.glb"), ROCKETBOX,
-                                   ("robot_expressive", "RobotExpressive.glb")], ids=lambda p: p[-1])
+@pytest.mark.parametrize(
+    "parts",
+    [("khronos_skinned", "CesiumMan", "CesiumMan.glb"), ROCKETBOX, ("robot_expressive", "RobotExpressive.glb")],
+    ids=lambda p: p[-1],
+)
 def test_fk_and_lbs_against_an_independent_computation(data, parts):
     ch = load_character(data(*parts))
     pose = _random_pose(ch, np.random.default_rng(0))
@@ -82,6 +91,7 @@ def test_tails_follow_the_child_joint(tmp_path):
 
 # --- the Rocketbox face ---------------------------------------------------------------------
 
+
 def _poses_file(tmp_path, refs=None, extra=None):
     flat = np.zeros((8, 8, 3), np.float32)
     flat[..., 2] = 1
@@ -89,15 +99,24 @@ def _poses_file(tmp_path, refs=None, extra=None):
     write_normal_map(tmp_path / "frown.png", flat)
     doc = {
         "head_bone": None,
-        "reference_poses": refs if refs is not None else [
+        "reference_poses": refs
+        if refs is not None
+        else [
             {"name": "neutral"},
             {"name": "brows_up", "wrinkle_map": "forehead.png", "pose": {b: {"offset": [0.008, 0, 0]} for b in BROWS}},
-            {"name": "frown", "wrinkle_map": "frown.png", "pose": {
-                "Bip01 LInnerEyebrow": {"offset": [-0.004, 0, -0.006]},
-                "Bip01 RInnerEyebrow": {"offset": [-0.004, 0, 0.006]}}},
+            {
+                "name": "frown",
+                "wrinkle_map": "frown.png",
+                "pose": {
+                    "Bip01 LInnerEyebrow": {"offset": [-0.004, 0, -0.006]},
+                    "Bip01 RInnerEyebrow": {"offset": [-0.004, 0, 0.006]},
+                },
+            },
         ],
-        "expressions": {"surprise": {"pose": {b: {"offset": [0.004, 0, 0]} for b in BROWS}},
-                        "head_turn": {"pose": {"Bip01 Head": {"rotate": [0, 1, 0, 30]}}}},
+        "expressions": {
+            "surprise": {"pose": {b: {"offset": [0.004, 0, 0]} for b in BROWS}},
+            "head_turn": {"pose": {"Bip01 Head": {"rotate": [0, 1, 0, 30]}}},
+        },
     }
     doc.pop("head_bone")
     doc.update(extra or {})
@@ -162,15 +181,27 @@ def test_weighted_mode_and_tail_positions(rocketbox):
     assert (w <= p + 1e-12).all() and w.max() > 0
 
 
-@pytest.mark.parametrize("change, words", [
-    (lambda d: d["reference_poses"][1]["pose"].update({"Bip01 Nonexistent": {"offset": [0, 0, 0.1]}}), "Nonexistent"),
-    (lambda d: d["reference_poses"].extend([dict(d["reference_poses"][1], name=f"p{i}") for i in range(3)]), "at most 4"),
-    (lambda d: d["reference_poses"][1].update({"wrinkle_map": "missing.png"}), "missing"),
-    (lambda d: d["reference_poses"][1].update({"wrinkle_map": "photo.png"}), "not a normal map"),
-    (lambda d: d["reference_poses"][2]["pose"]["Bip01 LInnerEyebrow"].update({"spin": 1}), "unknown key 'spin'"),
-    (lambda d: d["reference_poses"][2]["pose"]["Bip01 LInnerEyebrow"].update({"offset": [1, 2]}), "list of 3 numbers"),
-    (lambda d: d.update({"bone_position": "middle"}), "bone_position"),
-])
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        (
+            lambda d: d["reference_poses"][1]["pose"].update({"Bip01 Nonexistent": {"offset": [0, 0, 0.1]}}),
+            "Nonexistent",
+        ),
+        (
+            lambda d: d["reference_poses"].extend([dict(d["reference_poses"][1], name=f"p{i}") for i in range(3)]),
+            "at most 4",
+        ),
+        (lambda d: d["reference_poses"][1].update({"wrinkle_map": "missing.png"}), "missing"),
+        (lambda d: d["reference_poses"][1].update({"wrinkle_map": "photo.png"}), "not a normal map"),
+        (lambda d: d["reference_poses"][2]["pose"]["Bip01 LInnerEyebrow"].update({"spin": 1}), "unknown key 'spin'"),
+        (
+            lambda d: d["reference_poses"][2]["pose"]["Bip01 LInnerEyebrow"].update({"offset": [1, 2]}),
+            "list of 3 numbers",
+        ),
+        (lambda d: d.update({"bone_position": "middle"}), "bone_position"),
+    ],
+)
 def test_bad_poses_files(data, tmp_path, change, words):
     from wrinkles.io import write_png
 
@@ -192,8 +223,11 @@ def test_malformed_poses_json(tmp_path):
 
 def test_reference_pose_from_an_animation(data, tmp_path):
     ch = load_character(data("khronos_skinned", "Fox", "Fox.glb"))
-    path = _poses_file(tmp_path, refs=[{"name": "survey", "wrinkle_map": "forehead.png", "animation": "Survey", "time": 1.0}],
-                       extra={"head_bone": "b_Head_05"})
+    path = _poses_file(
+        tmp_path,
+        refs=[{"name": "survey", "wrinkle_map": "forehead.png", "animation": "Survey", "time": 1.0}],
+        extra={"head_bone": "b_Head_05"},
+    )
     rig = WrinkleRig.build(ch, load_poses(path))
     assert ch.skeleton.names[rig.head] == "b_Head_05"
     same = ch.pose_at("Survey", 1.0)

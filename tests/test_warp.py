@@ -9,8 +9,12 @@ from wrinkles.warp import check_landmark_pair, dense_map, fit_tps, warp_image
 
 def _smooth_map(p):
     return np.stack(
-        [1.02 * p[:, 0] + 0.01 * p[:, 1] + 3 + 4 * np.sin(p[:, 1] / 120),
-         0.99 * p[:, 1] - 0.02 * p[:, 0] - 2 + 3 * np.cos(p[:, 0] / 150)], axis=1)
+        [
+            1.02 * p[:, 0] + 0.01 * p[:, 1] + 3 + 4 * np.sin(p[:, 1] / 120),
+            0.99 * p[:, 1] - 0.02 * p[:, 0] - 2 + 3 * np.cos(p[:, 0] / 150),
+        ],
+        axis=1,
+    )
 
 
 def test_tps_interpolates_and_loo_matches_refits():

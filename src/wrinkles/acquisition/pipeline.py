@@ -22,7 +22,16 @@ from ..warp.tps import ThinPlateSpline, check_landmark_pair
 from . import masks as _masks
 from .normals import SIGNS, normals_from_ratio
 from .ratio import blur as _blur
-from .ratio import luminance, ratio_image, remove_specular, shading_lowpass, skin_colour, smooth_blur, spread, weighted_median
+from .ratio import (
+    luminance,
+    ratio_image,
+    remove_specular,
+    shading_lowpass,
+    skin_colour,
+    smooth_blur,
+    spread,
+    weighted_median,
+)
 
 METHODS = ("robust", "literal")
 # Defaults chosen by measurement on the ground-truth pairs (benchmarks/ground_truth.py).
@@ -233,8 +242,10 @@ def acquire(
         pts_e = _load_points(landmarks_expression, "expression landmarks", img_e, src_e)
     pts_n, pts_e = check_landmark_pair(pts_n, pts_e, "neutral landmarks", "expression landmarks")
     if region_names and len(pts_n) != 478:
-        raise WrinklesError(f"regions need the 478 MediaPipe landmarks, the landmark files have {len(pts_n)} points "
-                            "(leave the landmark files out to detect them)")
+        raise WrinklesError(
+            f"regions need the 478 MediaPipe landmarks, the landmark files have {len(pts_n)} points "
+            "(leave the landmark files out to detect them)"
+        )
     shape = img_n.shape[:2]
     user_mask = None if mask is None else _load_plane(mask, "mask", shape)
     if isinstance(nz, (int, float)):
@@ -315,8 +326,9 @@ def acquire(
 
     say("normals")
     floor = 1e-6 if literal else DEFAULT_GRADIENT_FLOOR
-    n = normals_from_ratio(r_tilt, r_dir, nz=nz_v, sign=SIGNS[sign], gradient_floor=floor, mask=m,
-                           shrink=NOISE_SHRINK * noise)
+    n = normals_from_ratio(
+        r_tilt, r_dir, nz=nz_v, sign=SIGNS[sign], gradient_floor=floor, mask=m, shrink=NOISE_SHRINK * noise
+    )
     if noise > 0:
         np.minimum(r_tilt + np.float32(NOISE_SHRINK * noise), np.float32(1.0), out=r_tilt)
     t = lap("normals", t)
@@ -359,4 +371,6 @@ def acquire(
         },
         "seconds": times,
     }
-    return AcquisitionResult(normals=n, ratio=r_tilt, mask=m, report=report, warp=tps, _expression=img_e, _maps=(map_x, map_y))
+    return AcquisitionResult(
+        normals=n, ratio=r_tilt, mask=m, report=report, warp=tps, _expression=img_e, _maps=(map_x, map_y)
+    )

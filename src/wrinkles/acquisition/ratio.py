@@ -82,7 +82,9 @@ def diffuse_luminance(rgb: np.ndarray, colour: np.ndarray) -> np.ndarray:
     return cv2.transform(np.ascontiguousarray(rgb), diffuse_projection(colour).reshape(1, 3))
 
 
-def remove_specular(image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None) -> np.ndarray:
+def remove_specular(
+    image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None
+) -> np.ndarray:
     """Linear luminance of a photo less its (smoothed) white specular part, (H, W) float32.
 
     The specular estimate ``Y - diffuse_luminance`` is noisy, since it comes from the colour
@@ -94,8 +96,11 @@ def remove_specular(image: np.ndarray, colour: np.ndarray, linear: bool = False,
     sigma = SPECULAR_SIGMA if sigma is None else sigma
     row = (LUMA_WEIGHTS - diffuse_projection(colour)).reshape(1, 3).astype(np.float32)
     if sigma >= 4 and min(h, w) >= 4:
-        half = cv2.resize(img if img.shape[2] == 3 else np.ascontiguousarray(img[..., :3]), (w // 2, h // 2),
-                          interpolation=cv2.INTER_AREA)
+        half = cv2.resize(
+            img if img.shape[2] == 3 else np.ascontiguousarray(img[..., :3]),
+            (w // 2, h // 2),
+            interpolation=cv2.INTER_AREA,
+        )
         spec = blur(cv2.transform(linear_rgb(half, linear), row), float(np.sqrt(sigma * sigma - 1.0)) / 2.0)
         np.maximum(spec, 0.0, out=spec)
         spec = cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR)

@@ -43,8 +43,13 @@ def warp_normals(normals: np.ndarray, map_x: np.ndarray, map_y: np.ndarray, rota
     return np.where(n > 1e-6, out / np.maximum(n, 1e-6), np.array([0, 0, 1.0], np.float32)).astype(np.float32)
 
 
-def adapt_normal_map(normals: np.ndarray, points_photo: np.ndarray, points_uv: np.ndarray,
-                     out_size: tuple[int, int], smoothing: float = 0.0) -> np.ndarray:
+def adapt_normal_map(
+    normals: np.ndarray,
+    points_photo: np.ndarray,
+    points_uv: np.ndarray,
+    out_size: tuple[int, int],
+    smoothing: float = 0.0,
+) -> np.ndarray:
     """A photo-frame normal map into the UV frame of a texture of ``out_size`` (W, H).
 
     ``points_photo`` and ``points_uv`` are corresponding pixel positions (x right, y down) in the

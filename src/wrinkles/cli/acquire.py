@@ -33,32 +33,87 @@ examples:
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "acquire", help=HELP, description=DESCRIPTION, epilog=EXAMPLE,
+        "acquire",
+        help=HELP,
+        description=DESCRIPTION,
+        epilog=EXAMPLE,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("neutral", metavar="NEUTRAL", help="neutral photo (JPEG, PNG, TIFF, ...)")
     p.add_argument("expression", metavar="EXPRESSION", help="expression photo; may differ in size")
     p.add_argument("--landmarks-neutral", metavar="F", help="landmarks of the neutral photo (default: detected)")
-    p.add_argument("--landmarks-expression", metavar="F", help="corresponding landmarks of the expression photo (default: detected)")
+    p.add_argument(
+        "--landmarks-expression",
+        metavar="F",
+        help="corresponding landmarks of the expression photo (default: detected)",
+    )
     p.add_argument("-o", "--output", metavar="OUT.png", required=True, help="normal map to write (PNG)")
     g = p.add_argument_group("extraction")
-    g.add_argument("--mask", metavar="F", help="grey PNG, the neutral's size: where details are kept (soft 0..1); default: the wrinkle regions with detected landmarks, else the landmarks' convex hull")
-    g.add_argument("--regions", metavar="LIST", help="all, or some of: forehead, glabella, crows_feet_left, crows_feet_right, under_eye_left, under_eye_right, nasolabial_left, nasolabial_right, perioral, chin")
+    g.add_argument(
+        "--mask",
+        metavar="F",
+        help="grey PNG, the neutral's size: where details are kept (soft 0..1); default: the wrinkle regions with detected landmarks, else the landmarks' convex hull",
+    )
+    g.add_argument(
+        "--regions",
+        metavar="LIST",
+        help="all, or some of: forehead, glabella, crows_feet_left, crows_feet_right, under_eye_left, under_eye_right, nasolabial_left, nasolabial_right, perioral, chin",
+    )
     g.add_argument("--feather", type=float, metavar="PX", help="feather width of the mask border in pixels")
-    g.add_argument("--blur", type=float, metavar="S", help="Gaussian sigma (pixels) on the ratio before the tilt (default 1.5)")
-    g.add_argument("--nz", type=number_or_path, default=1.0, metavar="V|F", help="neutral normal z, a number in (0, 1] or a grey image (default 1)")
-    g.add_argument("--sign", choices=("valley", "bulge"), default="valley", help="valleys tilt toward the darker side (default)")
+    g.add_argument(
+        "--blur", type=float, metavar="S", help="Gaussian sigma (pixels) on the ratio before the tilt (default 1.5)"
+    )
+    g.add_argument(
+        "--nz",
+        type=number_or_path,
+        default=1.0,
+        metavar="V|F",
+        help="neutral normal z, a number in (0, 1] or a grey image (default 1)",
+    )
+    g.add_argument(
+        "--sign", choices=("valley", "bulge"), default="valley", help="valleys tilt toward the darker side (default)"
+    )
     g.add_argument("--linear", action="store_true", help="the photos are linear light, not sRGB")
     g.add_argument("--no-normalize", action="store_true", help="do not divide the ratio by its median over the mask")
-    g.add_argument("--method", choices=("robust", "literal"), default="robust", help="'literal' is section 3.1 as written; 'robust' (default) is described in the README")
-    g.add_argument("--direction-blur", type=float, metavar="S", help="(robust) sigma of the ratio whose gradient gives the direction (default 6)")
-    g.add_argument("--flatten", type=float, metavar="S", help="(robust) sigma of the shading low-pass the ratio is divided by; 0 = off (default 32)")
+    g.add_argument(
+        "--method",
+        choices=("robust", "literal"),
+        default="robust",
+        help="'literal' is section 3.1 as written; 'robust' (default) is described in the README",
+    )
+    g.add_argument(
+        "--direction-blur",
+        type=float,
+        metavar="S",
+        help="(robust) sigma of the ratio whose gradient gives the direction (default 6)",
+    )
+    g.add_argument(
+        "--flatten",
+        type=float,
+        metavar="S",
+        help="(robust) sigma of the shading low-pass the ratio is divided by; 0 = off (default 32)",
+    )
     g.add_argument("--no-specular", action="store_true", help="(robust) keep the specular reflection in the luminance")
-    g.add_argument("--smoothing", type=float, default=None, metavar="L", help="thin-plate regularisation (default 0 = interpolate given landmarks, 0.1 for detected ones)")
+    g.add_argument(
+        "--smoothing",
+        type=float,
+        default=None,
+        metavar="L",
+        help="thin-plate regularisation (default 0 = interpolate given landmarks, 0.1 for detected ones)",
+    )
     o = p.add_argument_group("output")
-    o.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="normal-map convention (default opengl, +Y up)")
+    o.add_argument(
+        "--convention",
+        choices=("opengl", "directx"),
+        default="opengl",
+        help="normal-map convention (default opengl, +Y up)",
+    )
     o.add_argument("--bit-depth", type=int, choices=(8, 16), default=8, help="PNG bits per channel (default 8)")
-    o.add_argument("--intermediates", metavar="DIR", help="also write registered.png, ratio.png, mask.png, preview.png and report.json here")
+    o.add_argument(
+        "--intermediates",
+        metavar="DIR",
+        help="also write registered.png, ratio.png, mask.png, preview.png and report.json here",
+    )
     o.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     p.set_defaults(run=run)
 
@@ -71,7 +126,9 @@ def run(args) -> int:
     from ..io.images import read_image
 
     if (args.landmarks_neutral is None) != (args.landmarks_expression is None):
-        raise WrinklesError("give both --landmarks-neutral and --landmarks-expression, or neither (then they are detected)")
+        raise WrinklesError(
+            "give both --landmarks-neutral and --landmarks-expression, or neither (then they are detected)"
+        )
     if args.regions is not None:
         from ..landmarks import parse_regions
 
@@ -84,17 +141,33 @@ def run(args) -> int:
     if args.intermediates:
         inter = check_output_dir(args.intermediates, what="--intermediates")
         for f in inputs:
-            if f is not None and Path(f).resolve().parent == inter.resolve() and Path(f).name in (
-                "registered.png", "ratio.png", "mask.png", "preview.png", "report.json"):
+            if (
+                f is not None
+                and Path(f).resolve().parent == inter.resolve()
+                and Path(f).name in ("registered.png", "ratio.png", "mask.png", "preview.png", "report.json")
+            ):
                 raise WrinklesError(f"--intermediates would overwrite the input {str(f)!r}")
 
     say = Progress("acquire", args.quiet)
     res = acquire(
-        args.neutral, args.expression, args.landmarks_neutral, args.landmarks_expression,
-        mask=args.mask, blur=args.blur, nz=args.nz, sign=args.sign, linear=args.linear,
-        normalize=not args.no_normalize, smoothing=args.smoothing, method=args.method,
-        direction_blur=args.direction_blur, flatten=args.flatten,
-        specular=False if args.no_specular else None, feather=args.feather, progress=say, regions=args.regions,
+        args.neutral,
+        args.expression,
+        args.landmarks_neutral,
+        args.landmarks_expression,
+        mask=args.mask,
+        blur=args.blur,
+        nz=args.nz,
+        sign=args.sign,
+        linear=args.linear,
+        normalize=not args.no_normalize,
+        smoothing=args.smoothing,
+        method=args.method,
+        direction_blur=args.direction_blur,
+        flatten=args.flatten,
+        specular=False if args.no_specular else None,
+        feather=args.feather,
+        progress=say,
+        regions=args.regions,
     )
     for note in res.report.get("warnings", []):
         print(f"wrinkles acquire: warning: {note}", file=sys.stderr)
@@ -109,13 +182,23 @@ def run(args) -> int:
         write_png(inter / "mask.png", to_uint8(res.mask))
         neutral = read_image(args.neutral, what="neutral photo")
         expression = read_image(args.expression, what="expression photo")
-        write_png(inter / "preview.png", side_by_side([
-            ("neutral", neutral), ("expression", expression), ("registered", res.warped),
-            ("ratio", ratio_picture(res.ratio)), ("normal map", normals_picture(res.normals)),
-        ]))
+        write_png(
+            inter / "preview.png",
+            side_by_side(
+                [
+                    ("neutral", neutral),
+                    ("expression", expression),
+                    ("registered", res.warped),
+                    ("ratio", ratio_picture(res.ratio)),
+                    ("normal map", normals_picture(res.normals)),
+                ]
+            ),
+        )
         atomic_write_bytes(inter / "report.json", (json.dumps(res.report, indent=2) + "\n").encode())
         say(f"intermediates in {inter}")
     rep = res.report["landmarks"]["leave_one_out_residual_px"]
-    say(f"done: {out} ({res.normals.shape[1]}x{res.normals.shape[0]}), leave-one-out landmark residual "
-        f"{rep['mean']:.2f} px mean, {res.report['seconds']['total']:.2f} s")
+    say(
+        f"done: {out} ({res.normals.shape[1]}x{res.normals.shape[0]}), leave-one-out landmark residual "
+        f"{rep['mean']:.2f} px mean, {res.report['seconds']['total']:.2f} s"
+    )
     return 0

@@ -22,16 +22,34 @@ def add_parser(sub) -> None:
     p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
     which = p.add_mutually_exclusive_group(required=True)
     which.add_argument("--expression", metavar="NAME", help="a named expression of the poses file")
-    which.add_argument("--pose", metavar="FILE", help="a JSON pose: {joint name: {translation, rotation, scale, offset, rotate}}")
+    which.add_argument(
+        "--pose", metavar="FILE", help="a JSON pose: {joint name: {translation, rotation, scale, offset, rotate}}"
+    )
     which.add_argument("--animation", metavar="NAME", help="an animation of the character (with --time)")
     p.add_argument("--time", type=float, default=None, metavar="T", help="seconds into --animation")
-    p.add_argument("--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)")
-    p.add_argument("--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail")
-    p.add_argument("--mode", choices=("paper", "weighted"), default="paper", help="Eq. 5 as in the paper, or weighted by skinning weights")
-    p.add_argument("--curve", default="theta", metavar="NAME|FILE", help="modulation curve: theta (Eq. 6), linear, smoothstep, ease-in, ease-out, or a JSON table")
+    p.add_argument(
+        "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
+    )
+    p.add_argument(
+        "--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail"
+    )
+    p.add_argument(
+        "--mode",
+        choices=("paper", "weighted"),
+        default="paper",
+        help="Eq. 5 as in the paper, or weighted by skinning weights",
+    )
+    p.add_argument(
+        "--curve",
+        default="theta",
+        metavar="NAME|FILE",
+        help="modulation curve: theta (Eq. 6), linear, smoothstep, ease-in, ease-out, or a JSON table",
+    )
     out = p.add_mutually_exclusive_group()
     out.add_argument("--json", action="store_true", help="print JSON")
-    out.add_argument("-o", "--output", metavar="OUT.npy", help="write alpha as a (K, J) float32 array, J in the skin's joint order")
+    out.add_argument(
+        "-o", "--output", metavar="OUT.npy", help="write alpha as a (K, J) float32 array, J in the skin's joint order"
+    )
     p.set_defaults(run=run)
 
 
@@ -74,8 +92,11 @@ def run(args) -> int:
         "mode": args.mode,
         "vertices": int(coef.shape[0]),
         "reference_poses": [
-            {"name": name, "alpha": {n: round(float(alpha[k, j]), 6) for n, j in zip(names, joints) if alpha[k, j] > 0},
-             "vertices_above_0.1": int(reached[k])}
+            {
+                "name": name,
+                "alpha": {n: round(float(alpha[k, j]), 6) for n, j in zip(names, joints) if alpha[k, j] > 0},
+                "vertices_above_0.1": int(reached[k]),
+            }
             for k, name in enumerate(rig.reference_names)
         ],
     }
@@ -87,7 +108,9 @@ def run(args) -> int:
     elif args.json:
         print(json.dumps(result, indent=2))
     else:
-        print(f"head bone {result['head_bone']!r}, bone position {rig.bone_position}, {result['vertices']} skinned vertices")
+        print(
+            f"head bone {result['head_bone']!r}, bone position {rig.bone_position}, {result['vertices']} skinned vertices"
+        )
         for r in result["reference_poses"]:
             top = sorted(r["alpha"].items(), key=lambda kv: -kv[1])[:8]
             shown = ", ".join(f"{n} {v:.3f}" for n, v in top) or "no bone moved toward it"

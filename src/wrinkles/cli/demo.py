@@ -4,14 +4,18 @@ from __future__ import annotations
 
 from .common import Progress
 
-HELP = ("build the demo into a folder: a photo pair with known creases acquired; a face of our own, its "
-        "wrinkle maps acquired from its photos, the paper's figures and a video")
+HELP = (
+    "build the demo into a folder: a photo pair with known creases acquired; a face of our own, its "
+    "wrinkle maps acquired from its photos, the paper's figures and a video"
+)
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("demo", help=HELP, description=HELP + ".")
     p.add_argument("-o", "--output", metavar="DIR", default="demo-out", help="folder to write (default demo-out)")
-    p.add_argument("--video", type=float, default=12.0, metavar="SECONDS", help="length of expressions.mp4 (default 12)")
+    p.add_argument(
+        "--video", type=float, default=12.0, metavar="SECONDS", help="length of expressions.mp4 (default 12)"
+    )
     p.add_argument("--skip-face", action="store_true", help="only the acquisition demo")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     p.set_defaults(run=run)

@@ -12,7 +12,9 @@ HELP = "counts, names, materials, textures and bounding box of a glTF 2.0 file"
 def add_parser(sub) -> None:
     p = sub.add_parser("info", help=HELP, description=HELP + " (.gltf or .glb).")
     p.add_argument("file", metavar="FILE", help="a .gltf or .glb file")
-    p.add_argument("--json", action="store_true", help="print JSON (counts under vertices, triangles, joints, skins, animations)")
+    p.add_argument(
+        "--json", action="store_true", help="print JSON (counts under vertices, triangles, joints, skins, animations)"
+    )
     p.set_defaults(run=run)
 
 
@@ -40,18 +42,42 @@ def summarize(path) -> dict:
         "joints": int(sum(len(s.joints) for s in d.skins)),
         "skins": int(len(d.skins)),
         "animations": int(len(d.animations)),
-        "meshes": [{"name": m.name, "primitives": len(m.primitives),
-                    "attributes": sorted({a for p in m.primitives for a, v in (
-                        ("NORMAL", p.normals), ("TANGENT", p.tangents), ("TEXCOORD_0", p.uvs),
-                        ("JOINTS_0", p.joints)) if v is not None})} for m in d.meshes],
+        "meshes": [
+            {
+                "name": m.name,
+                "primitives": len(m.primitives),
+                "attributes": sorted(
+                    {
+                        a
+                        for p in m.primitives
+                        for a, v in (
+                            ("NORMAL", p.normals),
+                            ("TANGENT", p.tangents),
+                            ("TEXCOORD_0", p.uvs),
+                            ("JOINTS_0", p.joints),
+                        )
+                        if v is not None
+                    }
+                ),
+            }
+            for m in d.meshes
+        ],
         "skin_names": [s.name for s in d.skins],
         "joint_names": [d.nodes[j].name for s in d.skins for j in s.joints],
         "animation_names": [a.name for a in d.animations],
         "animation_durations": [round(a.duration, 6) for a in d.animations],
-        "materials": [{"name": m.name, "base_color_factor": m.base_color_factor.round(4).tolist(),
-                       "base_color_texture": m.base_color_texture, "normal_texture": m.normal_texture}
-                      for m in d.materials],
-        "textures": [{"index": i, "mime": t.mime, "source": t.source, "bytes": len(t.data)} for i, t in enumerate(d.textures)],
+        "materials": [
+            {
+                "name": m.name,
+                "base_color_factor": m.base_color_factor.round(4).tolist(),
+                "base_color_texture": m.base_color_texture,
+                "normal_texture": m.normal_texture,
+            }
+            for m in d.materials
+        ],
+        "textures": [
+            {"index": i, "mime": t.mime, "source": t.source, "bytes": len(t.data)} for i, t in enumerate(d.textures)
+        ],
         "bounding_box": bbox,
     }
 
@@ -62,15 +88,19 @@ def run(args) -> int:
         print(json.dumps(info, indent=2))
         return 0
     print(f"{info['file']}")
-    print(f"  vertices {info['vertices']}, triangles {info['triangles']}, joints {info['joints']}, "
-          f"skins {info['skins']}, animations {info['animations']}")
+    print(
+        f"  vertices {info['vertices']}, triangles {info['triangles']}, joints {info['joints']}, "
+        f"skins {info['skins']}, animations {info['animations']}"
+    )
     for m in info["meshes"]:
         print(f"  mesh {m['name']!r}: {m['primitives']} primitive(s), {', '.join(['POSITION'] + m['attributes'])}")
     for name, dur in zip(info["animation_names"], info["animation_durations"]):
         print(f"  animation {name!r}: {dur:.3f} s")
     for m in info["materials"]:
-        print(f"  material {m['name']!r}: base colour {m['base_color_factor']}, "
-              f"texture {m['base_color_texture']}, normal map {m['normal_texture']}")
+        print(
+            f"  material {m['name']!r}: base colour {m['base_color_factor']}, "
+            f"texture {m['base_color_texture']}, normal map {m['normal_texture']}"
+        )
     for t in info["textures"]:
         print(f"  texture {t['index']}: {t['mime'] or '?'}, {t['bytes']} bytes, {t['source']}")
     if info["bounding_box"]:

@@ -12,9 +12,13 @@ HELP_MASK = "a soft wrinkle-zone mask of a photo from its face mesh (grey PNG), 
 
 
 def add_parsers(sub) -> None:
-    p = sub.add_parser("landmarks", help=HELP_LM, description=HELP_LM + ". The ten iris points (468-477) come from MediaPipe's "
-                       "iris network and the limbus, closer than the mesh's own. JSON: {\"scheme\": \"mediapipe-478\", "
-                       "\"image_size\": [W, H], \"points\": [[x, y], ...]} in pixels, x right, y down.")
+    p = sub.add_parser(
+        "landmarks",
+        help=HELP_LM,
+        description=HELP_LM + ". The ten iris points (468-477) come from MediaPipe's "
+        'iris network and the limbus, closer than the mesh\'s own. JSON: {"scheme": "mediapipe-478", '
+        '"image_size": [W, H], "points": [[x, y], ...]} in pixels, x right, y down.',
+    )
     p.add_argument("image", metavar="IMAGE")
     p.add_argument("-o", "--output", required=True, metavar="OUT.json")
     p.add_argument("--preview", metavar="PNG", help="the photo with the points and the mesh drawn")
@@ -23,9 +27,14 @@ def add_parsers(sub) -> None:
     m = sub.add_parser("mask", help=HELP_MASK, description=HELP_MASK + ".")
     m.add_argument("image", metavar="IMAGE")
     m.add_argument("--landmarks", metavar="F", help="a mediapipe-478 landmark file (default: detected)")
-    m.add_argument("--regions", default="all", metavar="LIST", help="all (default), or a comma-separated list of: "
-                   "forehead, glabella, crows_feet_left, crows_feet_right, under_eye_left, under_eye_right, "
-                   "nasolabial_left, nasolabial_right, perioral, chin")
+    m.add_argument(
+        "--regions",
+        default="all",
+        metavar="LIST",
+        help="all (default), or a comma-separated list of: "
+        "forehead, glabella, crows_feet_left, crows_feet_right, under_eye_left, under_eye_right, "
+        "nasolabial_left, nasolabial_right, perioral, chin",
+    )
     m.add_argument("-o", "--output", required=True, metavar="MASK.png")
     m.add_argument("--preview", metavar="PNG", help="the regions tinted over the photo")
     m.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
@@ -49,7 +58,11 @@ def run_landmarks(args) -> int:
     from ..landmarks import SCHEME, landmarks_preview
 
     out = check_output_path(args.output, extensions=[".json"], inputs=[args.image])
-    prev = check_output_path(args.preview, extensions=[".png"], inputs=[args.image, args.output], what="preview") if args.preview else None
+    prev = (
+        check_output_path(args.preview, extensions=[".png"], inputs=[args.image, args.output], what="preview")
+        if args.preview
+        else None
+    )
     say = Progress("landmarks", args.quiet)
     img, res = _detect(args.image, say)
     write_landmarks(out, res.points, scheme=SCHEME, image_size=res.image_size)
@@ -67,14 +80,20 @@ def run_mask(args) -> int:
     if not names:
         raise WrinklesError("--regions is empty")
     out = check_output_path(args.output, extensions=[".png"], inputs=[args.image, args.landmarks])
-    prev = check_output_path(args.preview, extensions=[".png"], inputs=[args.image, args.output], what="preview") if args.preview else None
+    prev = (
+        check_output_path(args.preview, extensions=[".png"], inputs=[args.image, args.output], what="preview")
+        if args.preview
+        else None
+    )
     say = Progress("mask", args.quiet)
     if args.landmarks:
         img = read_image(args.image, what="image")
         lm = read_landmark_file(args.landmarks)
         if lm.image_size is not None and tuple(lm.image_size) != (img.shape[1], img.shape[0]):
-            raise WrinklesError(f"landmarks {args.landmarks!r} were made for a {lm.image_size[0]}x{lm.image_size[1]} "
-                                f"image, {args.image!r} is {img.shape[1]}x{img.shape[0]}")
+            raise WrinklesError(
+                f"landmarks {args.landmarks!r} were made for a {lm.image_size[0]}x{lm.image_size[1]} "
+                f"image, {args.image!r} is {img.shape[1]}x{img.shape[0]}"
+            )
         points = lm.points
     else:
         img, res = _detect(args.image, say)

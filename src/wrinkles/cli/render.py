@@ -23,31 +23,67 @@ views: shaded, normals, influence (pose 1 red, pose 2 green), weights:BONE, coef
 def add_pose_args(p) -> None:
     p.add_argument("character", metavar="CHARACTER", help="a skinned .gltf or .glb with UVs")
     p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
-    p.add_argument("--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)")
-    p.add_argument("--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail")
-    p.add_argument("--mode", choices=("paper", "weighted"), default="paper", help="Eq. 5 as in the paper (default), or weighted")
+    p.add_argument(
+        "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
+    )
+    p.add_argument(
+        "--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail"
+    )
+    p.add_argument(
+        "--mode", choices=("paper", "weighted"), default="paper", help="Eq. 5 as in the paper (default), or weighted"
+    )
     p.add_argument("--curve", default="theta", metavar="NAME|FILE", help="modulation curve (default theta, Eq. 6)")
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("render", help=HELP, description=HELP + ".", epilog=EXAMPLE,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "render",
+        help=HELP,
+        description=HELP + ".",
+        epilog=EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     add_pose_args(p)
     which = p.add_mutually_exclusive_group()
     which.add_argument("--expression", metavar="NAME", help="a named expression of the poses file")
-    which.add_argument("--pose", metavar="FILE", help="a JSON pose: {joint name: {translation, rotation, scale, offset, rotate}}")
+    which.add_argument(
+        "--pose", metavar="FILE", help="a JSON pose: {joint name: {translation, rotation, scale, offset, rotate}}"
+    )
     which.add_argument("--animation", metavar="NAME", help="an animation of the character (with --time)")
-    which.add_argument("--animate", type=float, metavar="SECONDS", help="go through the expressions (neutral -> each -> neutral) into an MP4")
+    which.add_argument(
+        "--animate",
+        type=float,
+        metavar="SECONDS",
+        help="go through the expressions (neutral -> each -> neutral) into an MP4",
+    )
     p.add_argument("--time", type=float, metavar="T", help="seconds into --animation")
     p.add_argument("--no-wrinkles", action="store_true", help="the neutral normal map alone")
-    p.add_argument("--view", default="shaded", help="shaded (default), normals, influence, weights:BONE, coefficients:K")
-    p.add_argument("--blend", choices=("whiteout", "rnm"), default="whiteout", help="Eq. 8 whiteout (default) or reoriented normal mapping")
+    p.add_argument(
+        "--view", default="shaded", help="shaded (default), normals, influence, weights:BONE, coefficients:K"
+    )
+    p.add_argument(
+        "--blend",
+        choices=("whiteout", "rnm"),
+        default="whiteout",
+        help="Eq. 8 whiteout (default) or reoriented normal mapping",
+    )
     p.add_argument("--size", default="768", metavar="N|WxH", help="image size (default 768)")
-    p.add_argument("--yaw", type=float, default=0.0, metavar="DEG", help="turn the camera about the vertical (default 0: from the front)")
+    p.add_argument(
+        "--yaw",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="turn the camera about the vertical (default 0: from the front)",
+    )
     p.add_argument("--fps", type=int, default=30, help="frames per second with --animate (default 30)")
     p.add_argument("--samples", type=int, default=4, choices=(1, 2, 4, 8), help="multisampling (default 4)")
-    p.add_argument("--anisotropy", type=float, default=None, metavar="N",
-                   help="anisotropic texture filtering (default 8 on a GPU, 1 on llvmpipe, where it is slow)")
+    p.add_argument(
+        "--anisotropy",
+        type=float,
+        default=None,
+        metavar="N",
+        help="anisotropic texture filtering (default 8 on a GPU, 1 on llvmpipe, where it is slow)",
+    )
     p.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.mp4")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(run=run)
@@ -92,12 +128,18 @@ def run(args) -> int:
     from ..io import check_output_path, write_png
     from ..render import Renderer, offscreen_context, parse_view
 
-    out = check_output_path(args.output, extensions=[".mp4"] if args.animate is not None else [".png"],
-                            inputs=[args.character, args.poses, args.pose], what="output")
+    out = check_output_path(
+        args.output,
+        extensions=[".mp4"] if args.animate is not None else [".png"],
+        inputs=[args.character, args.poses, args.pose],
+        what="output",
+    )
     check_writable(out)
     size = parse_size(args.size)
     if args.animate is None and not (args.expression or args.pose or args.animation):
-        raise WrinklesError("give the pose: --expression NAME, --pose FILE, --animation NAME --time T, or --animate SECONDS")
+        raise WrinklesError(
+            "give the pose: --expression NAME, --pose FILE, --animation NAME --time T, or --animate SECONDS"
+        )
     if (args.animation is None) != (args.time is None):
         raise WrinklesError("--animation and --time go together")
     if args.animate is not None and not (0 < args.animate <= 600):
@@ -114,14 +156,25 @@ def run(args) -> int:
         from ..io.jsonfile import read_json
         from ..rig.poses import parse_pose_spec
 
-        pose = parse_pose_spec(Path(args.pose), "pose", read_json(args.pose, "pose file"), "pose file").resolve(character, "pose file")
+        pose = parse_pose_spec(Path(args.pose), "pose", read_json(args.pose, "pose file"), "pose file").resolve(
+            character, "pose file"
+        )
     elif args.animation:
         pose = character.pose_at(args.animation, args.time)
     ctx = offscreen_context()
     if args.anisotropy is not None and not 1.0 <= args.anisotropy <= 16.0:
         raise WrinklesError("--anisotropy takes 1 to 16")
-    r = Renderer(ctx, character, rig, maps, size=size, mode=args.mode, curve=curve, samples=args.samples,
-                 anisotropy=args.anisotropy)
+    r = Renderer(
+        ctx,
+        character,
+        rig,
+        maps,
+        size=size,
+        mode=args.mode,
+        curve=curve,
+        samples=args.samples,
+        anisotropy=args.anisotropy,
+    )
     r.set_camera(args.yaw)
     if pose is not None:
         img = r.render(pose, view, wrinkles=not args.no_wrinkles, blend=args.blend)

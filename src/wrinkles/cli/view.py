@@ -22,8 +22,9 @@ keys:
 def add_parser(sub) -> None:
     import argparse
 
-    p = sub.add_parser("view", help=HELP, description=HELP + ".", epilog=KEYS,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "view", help=HELP, description=HELP + ".", epilog=KEYS, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     add_pose_args(p)
     p.add_argument("--size", default="960x960", metavar="WxH", help="window size (default 960x960)")
     p.add_argument("--frames", type=int, default=0, help=argparse.SUPPRESS)  # tests: quit after N frames
@@ -62,7 +63,9 @@ def run(args) -> int:
         names = list(poses.expressions)
         rest = character.skeleton.rest_pose()
         exprs = [poses.expression(n).resolve(character, n) for n in names]
-        views = [View("shaded"), View("normals"), View("influence")] + [View("coefficients", pose=k) for k in range(r.n_poses)]
+        views = [View("shaded"), View("normals"), View("influence")] + [
+            View("coefficients", pose=k) for k in range(r.n_poses)
+        ]
         state = {"expr": -1, "strength": 1.0, "view": 0, "wrinkles": True, "blend": "whiteout", "yaw": 0.0}
 
         def on_key(window, key, scancode, action, mods):
@@ -101,8 +104,11 @@ def run(args) -> int:
             now = time.perf_counter()
             if now - t0 > 0.5:
                 label = "neutral" if state["expr"] < 0 else f"{names[state['expr']]} {state['strength']:.0%}"
-                glfw.set_window_title(win, f"wrinkles - {label} - {views[state['view']].name} - "
-                                           f"wrinkles {'on' if state['wrinkles'] else 'off'} - {shown / (now - t0):.0f} fps")
+                glfw.set_window_title(
+                    win,
+                    f"wrinkles - {label} - {views[state['view']].name} - "
+                    f"wrinkles {'on' if state['wrinkles'] else 'off'} - {shown / (now - t0):.0f} fps",
+                )
                 t0, shown = now, 0
             if args.frames and frames >= args.frames:
                 break

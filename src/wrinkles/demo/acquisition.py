@@ -31,21 +31,38 @@ def build_acquisition_demo(out: Path, progress: Callable[[str], None] = print, s
     write_png(out / "true-normal-map.png", normals_picture(pair.true_normals))
 
     progress("wrinkles acquire neutral.jpg expression.jpg ... -o normal-map.png --intermediates .")
-    rc = cli_main([
-        "acquire", str(out / "neutral.jpg"), str(out / "expression.jpg"),
-        "--landmarks-neutral", str(out / "landmarks-neutral.json"),
-        "--landmarks-expression", str(out / "landmarks-expression.json"),
-        "-o", str(out / "normal-map.png"), "--intermediates", str(out),
-    ])
+    rc = cli_main(
+        [
+            "acquire",
+            str(out / "neutral.jpg"),
+            str(out / "expression.jpg"),
+            "--landmarks-neutral",
+            str(out / "landmarks-neutral.json"),
+            "--landmarks-expression",
+            str(out / "landmarks-expression.json"),
+            "-o",
+            str(out / "normal-map.png"),
+            "--intermediates",
+            str(out),
+        ]
+    )
     if rc != 0:
         raise RuntimeError(f"wrinkles acquire failed on the demo pair (exit {rc})")
 
     scores = {}
     for method in ("robust", "literal"):
-        res = acquire(out / "neutral.jpg", out / "expression.jpg", out / "landmarks-neutral.json",
-                      out / "landmarks-expression.json", method=method)
+        res = acquire(
+            out / "neutral.jpg",
+            out / "expression.jpg",
+            out / "landmarks-neutral.json",
+            out / "landmarks-expression.json",
+            method=method,
+        )
         scores[method] = round(crease_error(pair, res.normals), 2)
-    summary = {"mean_angular_error_on_crease_pixels_deg": scores, "crease_pixels": int(pair.crease_pixels(3.0, 16).sum())}
+    summary = {
+        "mean_angular_error_on_crease_pixels_deg": scores,
+        "crease_pixels": int(pair.crease_pixels(3.0, 16).sum()),
+    }
     atomic_write_bytes(out / "ground-truth.json", (json.dumps(summary, indent=2) + "\n").encode())
     progress(f"mean angular error on crease pixels: robust {scores['robust']} deg, literal {scores['literal']} deg")
     return summary

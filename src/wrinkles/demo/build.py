@@ -36,9 +36,8 @@ def _poses_doc(maps: dict[str, str]) -> dict:
     return {
         "head_bone": "head",
         "bone_position": "origin",
-        "reference_poses": [{"name": "neutral"}] + [
-            {"name": name, "wrinkle_map": maps[name], "pose": pose} for name, pose in F.REFERENCE_POSES.items()
-        ],
+        "reference_poses": [{"name": "neutral"}]
+        + [{"name": name, "wrinkle_map": maps[name], "pose": pose} for name, pose in F.REFERENCE_POSES.items()],
         "expressions": {name: {"pose": pose} for name, pose in F.EXPRESSIONS.items()},
     }
 
@@ -53,9 +52,20 @@ def write_face(out: Path) -> Path:
             local[j] = face.bone_rest[j] - face.bone_rest[p]
     from ..io.normalmaps import quantize_normals
 
-    mesh = SkinnedMeshData(face.positions, normals, tangents, face.uvs, face.joints, face.weights, face.triangles,
-                           face.bone_names, face.bone_parents, local, encode_png(face.base_color),
-                           encode_png(quantize_normals(face.neutral_normals)))
+    mesh = SkinnedMeshData(
+        face.positions,
+        normals,
+        tangents,
+        face.uvs,
+        face.joints,
+        face.weights,
+        face.triangles,
+        face.bone_names,
+        face.bone_parents,
+        local,
+        encode_png(face.base_color),
+        encode_png(quantize_normals(face.neutral_normals)),
+    )
     return write_skinned_glb(out / "demo-face.glb", mesh)
 
 
@@ -71,22 +81,30 @@ def _landmark_vertices(ch, step: int = 7) -> np.ndarray:
     p = ch.primitives[0]
     n = vertex_normals(p.positions, p.triangles)
     pts = _project(p.positions)
-    ok = (n[:, 2] > 0.45) & (pts[:, 0] > 8) & (pts[:, 0] < PHOTO_SIZE - 8) & (pts[:, 1] > 8) & (pts[:, 1] < PHOTO_SIZE - 8)
+    ok = (
+        (n[:, 2] > 0.45)
+        & (pts[:, 0] > 8)
+        & (pts[:, 0] < PHOTO_SIZE - 8)
+        & (pts[:, 1] > 8)
+        & (pts[:, 1] < PHOTO_SIZE - 8)
+    )
     idx = np.flatnonzero(ok)
     # one per cell of a coarse grid, so the spline is not fitted to near-duplicates
     cells = {}
     for i in idx:
         key = (int(pts[i, 0] // (PHOTO_SIZE / 40)), int(pts[i, 1] // (PHOTO_SIZE / 40)))
         cells.setdefault(key, i)
-    return np.array(sorted(cells.values()))[::max(1, step // 7)]
+    return np.array(sorted(cells.values()))[:: max(1, step // 7)]
 
 
 def acquire_maps(out: Path, ch, say: Callable[[str], None]) -> dict[str, str]:
     """Flash photos of the face, the acquisition, the adaptation to UV space: one map per pose."""
     kinds = {"brows_up": "forehead", "frown": "glabella"}
     truth = [F.crease_normals(kinds[name]) for name in F.REFERENCE_POSES]
-    specs = [ReferencePose(name, out / f"wrinkles-{name}.png", PoseSpec(joints=pose))
-             for name, pose in F.REFERENCE_POSES.items()]
+    specs = [
+        ReferencePose(name, out / f"wrinkles-{name}.png", PoseSpec(joints=pose))
+        for name, pose in F.REFERENCE_POSES.items()
+    ]
     poses = PosesFile(out / "demo-poses.json", "head", "origin", specs, {})
     rig = WrinkleRig.build(ch, poses)
     ctx = offscreen_context()
@@ -110,11 +128,20 @@ def acquire_maps(out: Path, ch, say: Callable[[str], None]) -> dict[str, str]:
         uv_map = adapt_normal_map(res.normals, lm_n, uv_px, (F.TEXTURE, F.TEXTURE))
         maps[name] = f"wrinkles-{name}.png"
         write_normal_map(out / maps[name], uv_map)
-        write_png(out / f"acquisition-{name}.png", side_by_side([
-            ("neutral photo", neutral), (f"{name} photo", photo), ("registered", res.warped),
-            ("ratio", ratio_picture(res.ratio)), ("normal map (photo)", normals_picture(res.normals)),
-            ("wrinkle map (UV)", normals_picture(uv_map)),
-        ], height=320))
+        write_png(
+            out / f"acquisition-{name}.png",
+            side_by_side(
+                [
+                    ("neutral photo", neutral),
+                    (f"{name} photo", photo),
+                    ("registered", res.warped),
+                    ("ratio", ratio_picture(res.ratio)),
+                    ("normal map (photo)", normals_picture(res.normals)),
+                    ("wrinkle map (UV)", normals_picture(uv_map)),
+                ],
+                height=320,
+            ),
+        )
     ctx.release()
     return maps
 
@@ -139,26 +166,34 @@ def figures(out: Path, ch, poses, rig, maps: list[np.ndarray], say) -> dict:
     rest = ch.skeleton.rest_pose()
     refs = dict(zip(rig.reference_names, rig.reference_local))
     say("figure 3: skinning influence of two brow bones, and a reference pose's influence")
-    fig3 = _label_grid([[
-        ("weights: brow_inner_R", r.render(rest, "weights:brow_inner_R")),
-        ("weights: brow_outer_R", r.render(rest, "weights:brow_outer_R")),
-        ("influence: brows_up pose", r.render(refs["brows_up"], "influence")),
-    ]])
+    fig3 = _label_grid(
+        [
+            [
+                ("weights: brow_inner_R", r.render(rest, "weights:brow_inner_R")),
+                ("weights: brow_outer_R", r.render(rest, "weights:brow_outer_R")),
+                ("influence: brows_up pose", r.render(refs["brows_up"], "influence")),
+            ]
+        ]
+    )
     write_png(out / "figure3.png", fig3)
     say("figure 6: neutral and the two reference poses, without and with wrinkles")
     cols = [("neutral", rest)] + list(refs.items())
-    fig6 = _label_grid([
-        [(f"{n}, no wrinkles", r.render(p, wrinkles=False)) for n, p in cols],
-        [(f"{n}, wrinkles", r.render(p)) for n, p in cols],
-    ])
+    fig6 = _label_grid(
+        [
+            [(f"{n}, no wrinkles", r.render(p, wrinkles=False)) for n, p in cols],
+            [(f"{n}, wrinkles", r.render(p)) for n, p in cols],
+        ]
+    )
     write_png(out / "figure6.png", fig6)
     say("figure 7: six expressions without and with wrinkles, and their influence")
     exprs = {name: poses.expression(name).resolve(ch, name) for name in F.EXPRESSIONS}
-    fig7 = _label_grid([
-        [(n, r.render(p, wrinkles=False)) for n, p in exprs.items()],
-        [(f"{n} + wrinkles", r.render(p)) for n, p in exprs.items()],
-        [(f"{n}: influence", r.render(p, "influence")) for n, p in exprs.items()],
-    ])
+    fig7 = _label_grid(
+        [
+            [(n, r.render(p, wrinkles=False)) for n, p in exprs.items()],
+            [(f"{n} + wrinkles", r.render(p)) for n, p in exprs.items()],
+            [(f"{n}: influence", r.render(p, "influence")) for n, p in exprs.items()],
+        ]
+    )
     write_png(out / "figure7.png", fig7)
     coef = {n: [float(c) for c in rig.coefficients(p).max(axis=0)] for n, p in exprs.items()}
     ctx.release()
@@ -199,7 +234,11 @@ def build_face_demo(out: Path, progress: Callable[[str], None] = print, video_se
     coef = figures(out, ch, poses, rig, wmaps, progress)
     progress(f"expressions.mp4 ({video_seconds:.0f} s)")
     expressions_video(out, ch, poses, rig, wmaps, video_seconds)
-    summary = {"triangles": int(len(ch.primitives[0].triangles)), "bones": int(len(ch.joint_nodes)),
-               "max_coefficient_per_expression": coef, "seconds": round(time.perf_counter() - t0, 1)}
+    summary = {
+        "triangles": int(len(ch.primitives[0].triangles)),
+        "bones": int(len(ch.joint_nodes)),
+        "max_coefficient_per_expression": coef,
+        "seconds": round(time.perf_counter() - t0, 1),
+    }
     atomic_write_bytes(out / "demo-face.json", (json.dumps(summary, indent=2) + "\n").encode())
     return summary

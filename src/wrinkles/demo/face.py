@@ -177,25 +177,52 @@ def _jaw(deg):
 
 
 REFERENCE_POSES = {
-    "brows_up": {**_brows(0.010, names=("brow_inner_L", "brow_inner_R", "brow_outer_L", "brow_outer_R", "brow_mid")),
-                 "forehead": {"offset": [0.0, 0.005, 0.0]}},
+    "brows_up": {
+        **_brows(0.010, names=("brow_inner_L", "brow_inner_R", "brow_outer_L", "brow_outer_R", "brow_mid")),
+        "forehead": {"offset": [0.0, 0.005, 0.0]},
+    },
     "frown": {**_brows(-0.006, inward=0.005), "brow_mid": {"offset": [0.0, -0.005, 0.0]}},
 }
 
 EXPRESSIONS = {
-    "joy": {**_pair("lip_corner", 0.004, 0.008, -0.002), **_pair("cheek", 0.0, 0.006, 0.002),
-            **_pair("lid_lower", 0.0, 0.002, 0.0)},
-    "sad": {**_brows(0.006, inward=0.001), **_pair("lip_corner", 0.0, -0.006, 0.0),
-            **_pair("brow_outer", 0.0, -0.002, 0.0)},
-    "disgust": {"nose": {"offset": [0, 0.003, 0]}, "lip_upper": {"offset": [0, 0.005, 0.002]},
-                **_brows(-0.004, inward=0.003), "brow_mid": {"offset": [0, -0.003, 0]}, **_pair("cheek", 0, 0.003, 0)},
-    "surprise": {**_brows(0.008, names=("brow_inner_L", "brow_inner_R", "brow_outer_L", "brow_outer_R", "brow_mid")),
-                 "forehead": {"offset": [0, 0.004, 0]}, **_pair("lid_upper", 0, 0.003, 0), **_jaw(12)},
-    "fear": {**_brows(0.007, inward=0.003), **_pair("brow_outer", 0, 0.003, 0), **_pair("lid_upper", 0, 0.003, 0),
-             **_pair("lip_corner", 0.005, -0.002, -0.003), **_jaw(6)},
-    "angry": {**_brows(-0.006, inward=0.004), "brow_mid": {"offset": [0, -0.004, 0]},
-              **_pair("brow_outer", 0, -0.002, 0), **_pair("lid_upper", 0, -0.002, 0),
-              "lip_upper": {"offset": [0, -0.001, 0.001]}, "lip_lower": {"offset": [0, 0.002, 0.001]}},
+    "joy": {
+        **_pair("lip_corner", 0.004, 0.008, -0.002),
+        **_pair("cheek", 0.0, 0.006, 0.002),
+        **_pair("lid_lower", 0.0, 0.002, 0.0),
+    },
+    "sad": {
+        **_brows(0.006, inward=0.001),
+        **_pair("lip_corner", 0.0, -0.006, 0.0),
+        **_pair("brow_outer", 0.0, -0.002, 0.0),
+    },
+    "disgust": {
+        "nose": {"offset": [0, 0.003, 0]},
+        "lip_upper": {"offset": [0, 0.005, 0.002]},
+        **_brows(-0.004, inward=0.003),
+        "brow_mid": {"offset": [0, -0.003, 0]},
+        **_pair("cheek", 0, 0.003, 0),
+    },
+    "surprise": {
+        **_brows(0.008, names=("brow_inner_L", "brow_inner_R", "brow_outer_L", "brow_outer_R", "brow_mid")),
+        "forehead": {"offset": [0, 0.004, 0]},
+        **_pair("lid_upper", 0, 0.003, 0),
+        **_jaw(12),
+    },
+    "fear": {
+        **_brows(0.007, inward=0.003),
+        **_pair("brow_outer", 0, 0.003, 0),
+        **_pair("lid_upper", 0, 0.003, 0),
+        **_pair("lip_corner", 0.005, -0.002, -0.003),
+        **_jaw(6),
+    },
+    "angry": {
+        **_brows(-0.006, inward=0.004),
+        "brow_mid": {"offset": [0, -0.004, 0]},
+        **_pair("brow_outer", 0, -0.002, 0),
+        **_pair("lid_upper", 0, -0.002, 0),
+        "lip_upper": {"offset": [0, -0.001, 0.001]},
+        "lip_lower": {"offset": [0, 0.002, 0.001]},
+    },
 }
 
 
@@ -212,8 +239,13 @@ def base_color(seed: int = 3, size: int = TEXTURE) -> np.ndarray:
     t, p = _uv_grid(size)
     ap = np.abs(p)
     skin = srgb_to_linear(np.array([0.86, 0.68, 0.58]))
-    noise = sum(a * cv2.resize(rng.standard_normal((size // s, size // s)).astype(np.float32), (size, size),
-                               interpolation=cv2.INTER_CUBIC) for s, a in ((64, 0.05), (16, 0.04), (4, 0.03)))
+    noise = sum(
+        a
+        * cv2.resize(
+            rng.standard_normal((size // s, size // s)).astype(np.float32), (size, size), interpolation=cv2.INTER_CUBIC
+        )
+        for s, a in ((64, 0.05), (16, 0.04), (4, 0.03))
+    )
     col = skin[None, None] * (1 + noise[..., None] * np.array([1.0, 1.2, 1.3]))
     lips = _g(t, p, -0.42, 0, 0.035, 0.2)
     col = col * (1 - 0.5 * lips[..., None]) + 0.5 * lips[..., None] * srgb_to_linear(np.array([0.72, 0.36, 0.36]))
@@ -294,5 +326,6 @@ def build_face() -> DemoFace:
     rest = bone_positions_rest()
     names = [b.name for b in BONES]
     parents = [names.index(b.parent) if b.parent else -1 for b in BONES]
-    return DemoFace(pos, tri, uvs, joints, weights, names, parents, np.stack([rest[n] for n in names]),
-                    base_color(), pore_normals())
+    return DemoFace(
+        pos, tri, uvs, joints, weights, names, parents, np.stack([rest[n] for n in names]), base_color(), pore_normals()
+    )

@@ -225,7 +225,8 @@ class _Reader:
             return np.frombuffer(data, dtype=dtype, count=count * ncomp, offset=start).reshape(count, ncomp).copy()
         rows = np.lib.stride_tricks.as_strided(
             np.frombuffer(data, dtype=np.uint8, count=need, offset=start),
-            shape=(count, itemsize), strides=(stride, 1),
+            shape=(count, itemsize),
+            strides=(stride, 1),
         )
         return np.ascontiguousarray(rows).view(dtype).reshape(count, ncomp).copy()
 
@@ -355,7 +356,9 @@ def load_gltf(path: str | os.PathLike) -> GltfData:
         raise _bad(path, "cannot be parsed")
     r = _Reader(g, path)
     try:
-        meshes = [Mesh(m.name or f"mesh{i}", [_primitive(r, p, path) for p in m.primitives]) for i, m in enumerate(g.meshes)]
+        meshes = [
+            Mesh(m.name or f"mesh{i}", [_primitive(r, p, path) for p in m.primitives]) for i, m in enumerate(g.meshes)
+        ]
         nodes = []
         for i, n in enumerate(g.nodes):
             node = Node(
@@ -397,7 +400,11 @@ def load_gltf(path: str | os.PathLike) -> GltfData:
                 vals = r.accessor(smp.output).astype(np.float64)
                 interp = smp.interpolation or "LINEAR"
                 if interp == "CUBICSPLINE":
-                    vals = vals.reshape(len(times), 3, -1) if c.target.path != "weights" else vals.reshape(len(times), 3, -1)
+                    vals = (
+                        vals.reshape(len(times), 3, -1)
+                        if c.target.path != "weights"
+                        else vals.reshape(len(times), 3, -1)
+                    )
                 elif c.target.path == "weights":
                     vals = vals.reshape(len(times), -1)
                 chans.append(Channel(c.target.node, c.target.path, times, vals, interp))

@@ -97,12 +97,23 @@ def glb_bytes(m: SkinnedMeshData) -> bytes:
         "nodes": nodes,
         "meshes": [{"name": m.name, "primitives": [{"attributes": attrs, "indices": indices, "material": 0}]}],
         "skins": [{"name": "face", "joints": list(range(nj)), "inverseBindMatrices": ibm_acc, "skeleton": roots[0]}],
-        "materials": [{"name": "skin", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0,
-                                                                "roughnessFactor": 0.6},
-                       "normalTexture": {"index": 1}}],
+        "materials": [
+            {
+                "name": "skin",
+                "pbrMetallicRoughness": {
+                    "baseColorTexture": {"index": 0},
+                    "metallicFactor": 0.0,
+                    "roughnessFactor": 0.6,
+                },
+                "normalTexture": {"index": 1},
+            }
+        ],
         "textures": [{"source": 0, "sampler": 0}, {"source": 1, "sampler": 0}],
         "samplers": [{"magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071}],
-        "images": [{"bufferView": img_base, "mimeType": "image/png"}, {"bufferView": img_normal, "mimeType": "image/png"}],
+        "images": [
+            {"bufferView": img_base, "mimeType": "image/png"},
+            {"bufferView": img_normal, "mimeType": "image/png"},
+        ],
         "accessors": b.accessors,
         "bufferViews": b.views,
         "buffers": [{"byteLength": len(b.data)}],
@@ -111,8 +122,16 @@ def glb_bytes(m: SkinnedMeshData) -> bytes:
     js += b" " * (-len(js) % 4)
     binary = bytes(b.data) + b"\0" * (-len(b.data) % 4)
     total = 12 + 8 + len(js) + 8 + len(binary)
-    return (b"glTF" + struct.pack("<II", 2, total) + struct.pack("<I", len(js)) + b"JSON" + js
-            + struct.pack("<I", len(binary)) + b"BIN\0" + binary)
+    return (
+        b"glTF"
+        + struct.pack("<II", 2, total)
+        + struct.pack("<I", len(js))
+        + b"JSON"
+        + js
+        + struct.pack("<I", len(binary))
+        + b"BIN\0"
+        + binary
+    )
 
 
 def write_skinned_glb(path: str | os.PathLike, mesh: SkinnedMeshData) -> Path:

@@ -5,5 +5,14 @@ from .preview import landmarks_preview, regions_preview
 from .regions import REGIONS, parse_regions, region_mask, region_masks
 from .scheme import SCHEME
 
-__all__ = ["REGIONS", "SCHEME", "FaceLandmarks", "detect_landmarks", "landmarks_preview", "parse_regions",
-           "region_mask", "region_masks", "regions_preview"]
+__all__ = [
+    "REGIONS",
+    "SCHEME",
+    "FaceLandmarks",
+    "detect_landmarks",
+    "landmarks_preview",
+    "parse_regions",
+    "region_mask",
+    "region_masks",
+    "regions_preview",
+]

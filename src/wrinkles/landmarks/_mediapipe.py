@@ -31,5 +31,7 @@ def quiet():
 
 
 def missing(e: ImportError) -> WrinklesError:
-    return WrinklesError(f"automatic landmarks need mediapipe==0.10.14 ({e}); run `make demo` or "
-                         "pip install --no-deps mediapipe==0.10.14 -r requirements-landmarks.txt")
+    return WrinklesError(
+        f"automatic landmarks need mediapipe==0.10.14 ({e}); run `make demo` or "
+        "pip install --no-deps mediapipe==0.10.14 -r requirements-landmarks.txt"
+    )

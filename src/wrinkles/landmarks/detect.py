@@ -47,8 +47,9 @@ def _models():
         except ImportError as e:
             raise missing(e) from None
         det = face_detection.FaceDetection(model_selection=1, min_detection_confidence=0.5)
-        mesh = face_mesh.FaceMesh(static_image_mode=True, refine_landmarks=True, max_num_faces=1,
-                                  min_detection_confidence=0.3)
+        mesh = face_mesh.FaceMesh(
+            static_image_mode=True, refine_landmarks=True, max_num_faces=1, min_detection_confidence=0.3
+        )
         # the first inference starts the TFLite delegates, which log from their own threads: run it
         # here, while stderr is silenced, and give those threads a moment
         blank = np.zeros((64, 64, 3), np.uint8)
@@ -93,7 +94,9 @@ def detect_landmarks(image: np.ndarray, source: str = "the image", *, irises: bo
         raise WrinklesError(f"{source} is {w}x{h} pixels: too small for a face (at least {MIN_SIZE} a side)")
     det, mesh = _models()
     s = min(1.0, DETECT_SIZE / max(h, w))
-    small = cv2.resize(img, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA) if s < 1 else img
+    small = (
+        cv2.resize(img, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA) if s < 1 else img
+    )
     with quiet():
         found = det.process(small)
     boxes = []
@@ -111,7 +114,7 @@ def detect_landmarks(image: np.ndarray, source: str = "the image", *, irises: bo
         x1, y1 = int(round(cx + side / 2)), int(round(cy + side / 2))
         # pad where the crop leaves the photo, so the face stays centred
         pad = [max(0, -y0), max(0, y1 - h), max(0, -x0), max(0, x1 - w)]
-        crop = img[max(0, y0):min(h, y1), max(0, x0):min(w, x1)]
+        crop = img[max(0, y0) : min(h, y1), max(0, x0) : min(w, x1)]
         if any(pad):
             crop = cv2.copyMakeBorder(crop, *pad, cv2.BORDER_CONSTANT, value=(0, 0, 0))
         k = MESH_SIZE / crop.shape[0]

@@ -35,8 +35,10 @@ LIMBUS_SECTOR = 45.0  # degrees either side of the eye axis where the limbus edg
 MIN_EDGES = 12
 
 # (first corner, second corner, first of the five iris points, mirrored); subject's right eye first
-EYES = ((S.EYE_OUTER_RIGHT, S.EYE_INNER_RIGHT, S.IRIS_RIGHT, False),
-        (S.EYE_INNER_LEFT, S.EYE_OUTER_LEFT, S.IRIS_LEFT, True))
+EYES = (
+    (S.EYE_OUTER_RIGHT, S.EYE_INNER_RIGHT, S.IRIS_RIGHT, False),
+    (S.EYE_INNER_LEFT, S.EYE_OUTER_LEFT, S.IRIS_LEFT, True),
+)
 
 
 def eye_crop_matrix(a, b, *, mirror: bool, scale: float = EYE_SCALE, centre=None, size: int = CROP) -> np.ndarray:
@@ -70,8 +72,9 @@ def cut_crops(image: np.ndarray, mats: list[np.ndarray], size: int = CROP) -> li
     steps = [float(np.sqrt(abs(np.linalg.det(m[:, :2])))) for m in mats]  # image px per crop px
     for step in sorted(set(steps)):
         group = [i for i, st in enumerate(steps) if st == step]
-        corners = np.concatenate([apply_affine(mats[i], [[-1, -1], [size, -1], [-1, size], [size, size]])
-                                  for i in group])
+        corners = np.concatenate(
+            [apply_affine(mats[i], [[-1, -1], [size, -1], [-1, size], [size, size]]) for i in group]
+        )
         sigma = 0.5 * step if step > 1 else 0.0
         pad = int(np.ceil(3 * sigma)) + 2
         x0, y0 = (np.floor(corners.min(0)) - pad).astype(int)
@@ -84,13 +87,15 @@ def cut_crops(image: np.ndarray, mats: list[np.ndarray], size: int = CROP) -> li
         for i in group:
             local = mats[i].copy()
             local[:, 2] -= (x0, y0)
-            out[i] = cv2.warpAffine(roi, local, (size, size), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
-                                    borderMode=cv2.BORDER_REPLICATE)
+            out[i] = cv2.warpAffine(
+                roi, local, (size, size), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_REPLICATE
+            )
     return out
 
 
-def limbus_edges(grey: np.ndarray, centre, radius: float, axis_angle: float,
-                 sector: float = LIMBUS_SECTOR) -> np.ndarray:
+def limbus_edges(
+    grey: np.ndarray, centre, radius: float, axis_angle: float, sector: float = LIMBUS_SECTOR
+) -> np.ndarray:
     """Points ``(K, 2)`` on the limbus: the strongest dark-to-bright step outward along rays.
 
     Rays leave ``centre`` within ``sector`` degrees of the eye axis on both sides, and are searched
@@ -119,8 +124,9 @@ def limbus_edges(grey: np.ndarray, centre, radius: float, axis_angle: float,
     return np.stack([c[0] + t * dx, c[1] + t * dy], axis=1)[ok]
 
 
-def fit_centre_along_axis(points: np.ndarray, centre, radius: float, axis_angle: float,
-                          iters: int = 10) -> tuple[np.ndarray, float]:
+def fit_centre_along_axis(
+    points: np.ndarray, centre, radius: float, axis_angle: float, iters: int = 10
+) -> tuple[np.ndarray, float]:
     """The circle through ``points`` whose centre may move along the axis only (Huber-weighted
     Gauss-Newton on the geometric distances); returns its centre and radius."""
     c0 = np.asarray(centre, float)
@@ -150,8 +156,9 @@ def refine_to_limbus(grey: np.ndarray, centre, radius: float, axis_angle: float)
         if len(pts) < MIN_EDGES:
             return c0
         c, r = fit_centre_along_axis(pts, c, r, axis_angle)
-        if not (np.all(np.isfinite(c)) and np.linalg.norm(c - c0) <= 0.3 * radius
-                and 0.7 * radius <= r <= 1.3 * radius):
+        if not (
+            np.all(np.isfinite(c)) and np.linalg.norm(c - c0) <= 0.3 * radius and 0.7 * radius <= r <= 1.3 * radius
+        ):
             return c0
     return c
 
@@ -188,8 +195,12 @@ class IrisNetwork:
         self._found: list[list[tuple[int, np.ndarray]]] = [[] for _ in range(branches)]
         self._graph = calculator_graph.CalculatorGraph(graph_config=cfg)
         for k in range(branches):
-            self._graph.observe_output_stream(f"iris_{k}", lambda _, packet, k=k: self._found[k].append(
-                (packet.timestamp.value, np.array([[p.x, p.y] for p in self._proto(packet).landmark]))))
+            self._graph.observe_output_stream(
+                f"iris_{k}",
+                lambda _, packet, k=k: self._found[k].append(
+                    (packet.timestamp.value, np.array([[p.x, p.y] for p in self._proto(packet).landmark]))
+                ),
+            )
         self._graph.start_run()
         self._time = 0
 
@@ -233,8 +244,11 @@ def jittered_crops(image: np.ndarray, a, b, *, mirror: bool) -> tuple[list[np.nd
     """The 15 jittered eye crops of one eye, and their crop-to-image matrices."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     mid, span = (a + b) / 2, np.linalg.norm(b - a)
-    mats = [eye_crop_matrix(a, b, mirror=mirror, scale=scale, centre=mid + np.asarray(shift) * span)
-            for scale in JITTER_SCALES for shift in JITTER_SHIFTS]
+    mats = [
+        eye_crop_matrix(a, b, mirror=mirror, scale=scale, centre=mid + np.asarray(shift) * span)
+        for scale in JITTER_SCALES
+        for shift in JITTER_SHIFTS
+    ]
     return cut_crops(image, mats), mats
 
 
@@ -264,5 +278,5 @@ def refine_irises(image: np.ndarray, points: np.ndarray) -> np.ndarray:
             shift = refine_to_limbus(grey, centre - (x0, y0), radius, axis) + (x0, y0) - centre
         # the face mesh lists a mirrored eye's two side points the other way round; keep its order
         order = [0, 3, 2, 1, 4] if mirror else [0, 1, 2, 3, 4]
-        out[first:first + 5] = iris[order] + shift
+        out[first : first + 5] = iris[order] + shift
     return out

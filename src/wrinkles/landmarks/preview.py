@@ -7,8 +7,18 @@ import numpy as np
 
 from ..io.images import to_uint8
 
-COLOURS = [(230, 80, 60), (250, 170, 40), (60, 170, 240), (40, 120, 230), (120, 210, 90), (70, 180, 60),
-           (220, 90, 200), (180, 60, 170), (240, 230, 70), (90, 220, 220)]
+COLOURS = [
+    (230, 80, 60),
+    (250, 170, 40),
+    (60, 170, 240),
+    (40, 120, 230),
+    (120, 210, 90),
+    (70, 180, 60),
+    (220, 90, 200),
+    (180, 60, 170),
+    (240, 230, 70),
+    (90, 220, 220),
+]
 
 
 def _rgb(img):
@@ -22,7 +32,11 @@ def landmarks_preview(image: np.ndarray, points: np.ndarray, max_side: int = 120
 
     img = _rgb(image)
     s = min(1.0, max_side / max(img.shape[:2]))
-    out = cv2.resize(img, (round(img.shape[1] * s), round(img.shape[0] * s)), interpolation=cv2.INTER_AREA) if s < 1 else img.copy()
+    out = (
+        cv2.resize(img, (round(img.shape[1] * s), round(img.shape[0] * s)), interpolation=cv2.INTER_AREA)
+        if s < 1
+        else img.copy()
+    )
     p = np.round((np.asarray(points) + 0.5) * s * 16 - 8).astype(np.int32)
     if len(points) == COUNT:
         try:
@@ -48,6 +62,8 @@ def regions_preview(image: np.ndarray, masks: dict[str, np.ndarray]) -> np.ndarr
     y = 24
     scale = max(0.5, out.shape[0] / 1400)
     for k, name in enumerate(masks):
-        cv2.putText(out, name, (12, int(y)), cv2.FONT_HERSHEY_SIMPLEX, 0.7 * scale, COLOURS[k % len(COLOURS)], 2, cv2.LINE_AA)
+        cv2.putText(
+            out, name, (12, int(y)), cv2.FONT_HERSHEY_SIMPLEX, 0.7 * scale, COLOURS[k % len(COLOURS)], 2, cv2.LINE_AA
+        )
         y += 28 * scale
     return out

@@ -16,8 +16,18 @@ import numpy as np
 from ..errors import WrinklesError
 from . import scheme as S
 
-REGIONS = ("forehead", "glabella", "crows_feet_left", "crows_feet_right", "under_eye_left", "under_eye_right",
-           "nasolabial_left", "nasolabial_right", "perioral", "chin")
+REGIONS = (
+    "forehead",
+    "glabella",
+    "crows_feet_left",
+    "crows_feet_right",
+    "under_eye_left",
+    "under_eye_right",
+    "nasolabial_left",
+    "nasolabial_right",
+    "perioral",
+    "chin",
+)
 WORK = 768  # masks are drawn at most this large (long side), then scaled up: they are smooth
 
 
@@ -91,7 +101,9 @@ def _zone(name: str, pts: np.ndarray, fr: _Frame) -> tuple[str, np.ndarray]:
         ib_r, ib_l = f(pts[55])[0], f(pts[285])[0]
         bridge = f(pts[S.NOSE_BRIDGE[0]])[0]
         top = (ib_r + ib_l) / 2 + [0.0, -0.28]
-        return "hull", fr.to_img([ib_r + [0.05, -0.05], ib_l + [-0.05, -0.05], top + [0.12, 0], top + [-0.12, 0], bridge])
+        return "hull", fr.to_img(
+            [ib_r + [0.05, -0.05], ib_l + [-0.05, -0.05], top + [0.12, 0], top + [-0.12, 0], bridge]
+        )
     for side, outer, eye in (("right", S.EYE_OUTER_RIGHT, S.RIGHT_EYE), ("left", S.EYE_OUTER_LEFT, S.LEFT_EYE)):
         sgn = -1.0 if side == "right" else 1.0  # the subject's right is toward -x in the face frame
         if name == f"crows_feet_{side}":
@@ -122,19 +134,30 @@ def _zone(name: str, pts: np.ndarray, fr: _Frame) -> tuple[str, np.ndarray]:
 def _exclusions(pts: np.ndarray, fr: _Frame) -> list[np.ndarray]:
     f = fr.to_face
     out = []
-    for ids, grow in ((S.RIGHT_EYE, 1.45), (S.LEFT_EYE, 1.45), (S.RIGHT_BROW, 1.3), (S.LEFT_BROW, 1.3),
-                      (S.LIPS_OUTER, 1.18), (S.NOSTRIL_RIGHT, 1.6), (S.NOSTRIL_LEFT, 1.6)):
+    for ids, grow in (
+        (S.RIGHT_EYE, 1.45),
+        (S.LEFT_EYE, 1.45),
+        (S.RIGHT_BROW, 1.3),
+        (S.LEFT_BROW, 1.3),
+        (S.LIPS_OUTER, 1.18),
+        (S.NOSTRIL_RIGHT, 1.6),
+        (S.NOSTRIL_LEFT, 1.6),
+    ):
         q = f(pts[ids])
         c = q.mean(axis=0)
         out.append(fr.to_img(c + (q - c) * grow))
     return out
 
 
-def region_masks(points: np.ndarray, shape: tuple[int, int], regions=REGIONS, feather: float = 0.06) -> dict[str, np.ndarray]:
+def region_masks(
+    points: np.ndarray, shape: tuple[int, int], regions=REGIONS, feather: float = 0.06
+) -> dict[str, np.ndarray]:
     """One soft mask per region, ``(H, W)`` float32; ``feather`` is the blur in units of ``D``."""
     pts = np.asarray(points, dtype=np.float64)
     if pts.shape != (S.COUNT, 2):
-        raise WrinklesError(f"wrinkle regions need the {S.COUNT} MediaPipe landmarks ({S.SCHEME}), got {len(pts)} points")
+        raise WrinklesError(
+            f"wrinkle regions need the {S.COUNT} MediaPipe landmarks ({S.SCHEME}), got {len(pts)} points"
+        )
     h, w = shape[:2]
     fr = _Frame(pts)
     s = min(1.0, WORK / max(h, w))

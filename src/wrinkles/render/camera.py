@@ -55,8 +55,9 @@ class Camera:
         return self.proj @ self.view
 
 
-def frame_points(points: np.ndarray, aspect: float = 1.0, yaw_deg: float = 0.0, fovy_deg: float = 25.0,
-                 margin: float = 1.15) -> Camera:
+def frame_points(
+    points: np.ndarray, aspect: float = 1.0, yaw_deg: float = 0.0, fovy_deg: float = 25.0, margin: float = 1.15
+) -> Camera:
     """A perspective camera on the +Z side of the points' centre (turned by ``yaw``), fitting them."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     centre = (lo + hi) / 2

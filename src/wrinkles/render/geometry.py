@@ -44,7 +44,11 @@ def tangents_from_uvs(positions, normals, uvs, triangles) -> np.ndarray:
     length = np.linalg.norm(tt, axis=1, keepdims=True)
     # a vertex with no usable UV gradient: any vector perpendicular to the normal
     fallback = np.cross(n, np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
-    tt = np.where(length > 1e-12, tt / np.where(length > 1e-12, length, 1), fallback / np.linalg.norm(fallback, axis=1, keepdims=True))
+    tt = np.where(
+        length > 1e-12,
+        tt / np.where(length > 1e-12, length, 1),
+        fallback / np.linalg.norm(fallback, axis=1, keepdims=True),
+    )
     # bitangent = cross(N, T) * w must point along -dP/dv (image up)
     w = np.where(np.sum(np.cross(n, tt) * (-tan2), axis=1) < 0.0, -1.0, 1.0)
     return np.concatenate([tt, w[:, None]], axis=1).astype(np.float32)

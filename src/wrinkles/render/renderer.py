@@ -54,7 +54,9 @@ def parse_view(text: str, bones: list[str] | None = None, n_poses: int = MAX_POS
         try:
             k = int(arg)
         except ValueError:
-            raise WrinklesError(f"the coefficients view needs a reference pose number: coefficients:K, not {text!r}") from None
+            raise WrinklesError(
+                f"the coefficients view needs a reference pose number: coefficients:K, not {text!r}"
+            ) from None
         if not 1 <= k <= max(n_poses, 1):
             raise WrinklesError(f"coefficients:{k}: there are {n_poses} reference poses")
         return View(name, pose=k - 1)
@@ -139,8 +141,19 @@ class Renderer:
         nearest level, bilinear within it: half the texel reads)
     """
 
-    def __init__(self, ctx, character, rig=None, wrinkle_maps=None, size=(512, 512), mode="paper", curve=theta,
-                 samples: int = 4, anisotropy: float | None = None, trilinear: bool | None = None):
+    def __init__(
+        self,
+        ctx,
+        character,
+        rig=None,
+        wrinkle_maps=None,
+        size=(512, 512),
+        mode="paper",
+        curve=theta,
+        samples: int = 4,
+        anisotropy: float | None = None,
+        trilinear: bool | None = None,
+    ):
         self.ctx, self.character, self.rig = ctx, character, rig
         soft = software_rasterizer(ctx)
         self.anisotropy = float(anisotropy if anisotropy is not None else (1.0 if soft else 8.0))
@@ -149,7 +162,9 @@ class Renderer:
             raise WrinklesError(f"{character.path.name} has no skinned mesh to render")
         for s in character.skins:
             if len(s.joints) > MAX_JOINTS:
-                raise WrinklesError(f"a skin of {character.path.name} has {len(s.joints)} joints; the shader holds {MAX_JOINTS}")
+                raise WrinklesError(
+                    f"a skin of {character.path.name} has {len(s.joints)} joints; the shader holds {MAX_JOINTS}"
+                )
         n_poses = len(rig.reference_names) if rig is not None else 0
         if n_poses > MAX_POSES:
             raise WrinklesError(f"{n_poses} reference poses; the shader holds {MAX_POSES}")
@@ -162,8 +177,13 @@ class Renderer:
         self._defines = {"MAX_JOINTS": MAX_JOINTS, "MAX_POSES": MAX_POSES, "NUM_POSES": n_poses}
         self._programs: dict = {}
         self.prog = self._program(View("shaded"), True, "whiteout")
-        self.prog_tf = shaders.program(ctx, SHADER, {**self._defines, "VIEW": 0, "WRINKLES": 0, "BLEND": 0},
-                                       varyings=("v_world", "v_beta"), fragment=False)
+        self.prog_tf = shaders.program(
+            ctx,
+            SHADER,
+            {**self._defines, "VIEW": 0, "WRINKLES": 0, "BLEND": 0},
+            varyings=("v_world", "v_beta"),
+            fragment=False,
+        )
         self.ubo_joints = ctx.buffer(reserve=MAX_JOINTS * 64)
         self.ubo_alpha = ctx.buffer(reserve=MAX_JOINTS * 16)
         self.prog_tf["Joints"].binding = 0
@@ -177,7 +197,9 @@ class Renderer:
         self.curve_tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
         if maps:
             layers = pack_wrinkle_maps(maps)
-            self.wrinkle_tex = ctx.texture_array((layers.shape[2], layers.shape[1], layers.shape[0]), 4, layers.tobytes())
+            self.wrinkle_tex = ctx.texture_array(
+                (layers.shape[2], layers.shape[1], layers.shape[0]), 4, layers.tobytes()
+            )
         else:
             self.wrinkle_tex = ctx.texture_array((1, 1, 1), 4, bytes([128, 128, 128, 128]))
         _filtering(self.wrinkle_tex, self.anisotropy, self.trilinear)
@@ -194,8 +216,9 @@ class Renderer:
         """The program variant for a view, wrinkles on or off, and a blend (compiled once)."""
         key = (VIEWS[view.name], bool(wrinkles and self.n_poses), BLENDS[blend])
         if key not in self._programs:
-            prog = shaders.program(self.ctx, SHADER, {**self._defines, "VIEW": key[0], "WRINKLES": int(key[1]),
-                                                      "BLEND": key[2]})
+            prog = shaders.program(
+                self.ctx, SHADER, {**self._defines, "VIEW": key[0], "WRINKLES": int(key[1]), "BLEND": key[2]}
+            )
             prog["Joints"].binding = 0
             prog["Alphas"].binding = 1
             self._programs[key] = (prog, {})
@@ -226,7 +249,9 @@ class Renderer:
     def _primitive(self, p):
         ctx = self.ctx
         if p.uvs is None:
-            raise WrinklesError(f"{self.character.path.name}: mesh {p.mesh!r} has no UVs (TEXCOORD_0); it cannot be normal-mapped")
+            raise WrinklesError(
+                f"{self.character.path.name}: mesh {p.mesh!r} has no UVs (TEXCOORD_0); it cannot be normal-mapped"
+            )
         normals = p.normals if p.normals is not None else vertex_normals(p.positions, p.triangles)
         tangents = p.tangents if p.tangents is not None else tangents_from_uvs(p.positions, normals, p.uvs, p.triangles)
         bufs = [
@@ -238,16 +263,31 @@ class Renderer:
             (ctx.buffer(p.weights.astype("f4").tobytes()), "4f", "in_weights"),
         ]
         ibo = ctx.buffer(p.triangles.astype("u4").tobytes())
+
         def content(prog):  # the driver drops attributes a program does not use
             return [(b, f, n) for b, f, n in bufs if prog.get(n, None) is not None]
 
         tf_vao = ctx.vertex_array(self.prog_tf, content(self.prog_tf))
-        mat = self.character.materials[p.material] if p.material is not None and p.material < len(self.character.materials) else None
+        mat = (
+            self.character.materials[p.material]
+            if p.material is not None and p.material < len(self.character.materials)
+            else None
+        )
         base = self._texture(mat.base_color_texture if mat else None, True, np.full((1, 1, 3), 255, np.uint8))
         normal = self._texture(mat.normal_texture if mat else None, False, FLAT_RGB)
         factor = tuple(float(v) for v in (mat.base_color_factor if mat else (1, 1, 1, 1)))
-        return {"prim": p, "tf_vao": tf_vao, "bufs": bufs, "ibo": ibo, "double_sided": bool(mat.double_sided) if mat else False, "base": base, "normal": normal, "factor": factor,
-                "normal_scale": float(mat.normal_scale) if mat else 1.0, "count": len(p.positions)}
+        return {
+            "prim": p,
+            "tf_vao": tf_vao,
+            "bufs": bufs,
+            "ibo": ibo,
+            "double_sided": bool(mat.double_sided) if mat else False,
+            "base": base,
+            "normal": normal,
+            "factor": factor,
+            "normal_scale": float(mat.normal_scale) if mat else 1.0,
+            "count": len(p.positions),
+        }
 
     def _focus_points(self) -> np.ndarray:
         """The head when there is one (vertices weighted mostly to it and the bones below it)."""
@@ -286,8 +326,9 @@ class Renderer:
         # a linear target for exact values (the coefficients view read back by the tests)
         self.linear_fbo = ctx.framebuffer([ctx.renderbuffer((w, h), 4)])
 
-    def set_camera(self, yaw_deg: float = 0.0, camera: Camera | None = None, points: np.ndarray | None = None,
-                   margin: float = 1.15) -> None:
+    def set_camera(
+        self, yaw_deg: float = 0.0, camera: Camera | None = None, points: np.ndarray | None = None, margin: float = 1.15
+    ) -> None:
         """Frame the head (or ``points``) from the front, turned by ``yaw_deg``; or use ``camera``."""
         pts = self._focus_points() if points is None else points
         self.camera = camera or frame_points(pts, self.size[0] / self.size[1], yaw_deg, margin=margin)
@@ -326,8 +367,15 @@ class Renderer:
         _set(p, "u_normal_map", 4)
         _set(p, "u_wrinkles", 5)
 
-    def draw(self, pose, view: View | str = "shaded", wrinkles: bool = True, blend: str = "whiteout",
-             beta_override=None, background=(0.02, 0.022, 0.027)) -> None:
+    def draw(
+        self,
+        pose,
+        view: View | str = "shaded",
+        wrinkles: bool = True,
+        blend: str = "whiteout",
+        beta_override=None,
+        background=(0.02, 0.022, 0.027),
+    ) -> None:
         """Render ``pose`` into the framebuffer (see :meth:`read`)."""
         import moderngl
 

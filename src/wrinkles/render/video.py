@@ -22,8 +22,16 @@ def write_mp4(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: int, s
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".mp4", dir=path.parent)
     os.close(fd)
     try:
-        writer = imageio_ffmpeg.write_frames(tmp, size, fps=fps, codec="libx264", pix_fmt_out="yuv420p",
-                                             quality=7, macro_block_size=8, ffmpeg_log_level="error")
+        writer = imageio_ffmpeg.write_frames(
+            tmp,
+            size,
+            fps=fps,
+            codec="libx264",
+            pix_fmt_out="yuv420p",
+            quality=7,
+            macro_block_size=8,
+            ffmpeg_log_level="error",
+        )
         writer.send(None)
         for f in frames:
             writer.send(np.ascontiguousarray(f))

@@ -123,8 +123,10 @@ class Character:
         """Node joints and weights of every skinned vertex, concatenated over the primitives."""
         if not self.primitives:
             return np.zeros((0, 4), np.int64), np.zeros((0, 4), np.float32)
-        return (np.concatenate([p.node_joints for p in self.primitives]),
-                np.concatenate([p.weights for p in self.primitives]))
+        return (
+            np.concatenate([p.node_joints for p in self.primitives]),
+            np.concatenate([p.weights for p in self.primitives]),
+        )
 
 
 def lbs(positions: np.ndarray, joints: np.ndarray, weights: np.ndarray, matrices: np.ndarray) -> np.ndarray:
@@ -154,11 +156,24 @@ def load_character(path: str | os.PathLike) -> Character:
             if p.joints is None or p.weights is None:
                 continue
             if p.joints.size and p.joints.max() >= len(skin.joints):
-                raise WrinklesError(f"glTF file {str(data.path)!r}: a vertex names joint {int(p.joints.max())}, "
-                                    f"the skin has {len(skin.joints)}")
-            prims.append(SkinnedPrimitive(
-                mesh=data.meshes[node.mesh].name, node=ni, skin=node.skin, positions=p.positions,
-                triangles=p.triangles, joints=p.joints, weights=p.weights, node_joints=skin.joints[p.joints],
-                normals=p.normals, tangents=p.tangents, uvs=p.uvs, material=p.material,
-            ))
+                raise WrinklesError(
+                    f"glTF file {str(data.path)!r}: a vertex names joint {int(p.joints.max())}, "
+                    f"the skin has {len(skin.joints)}"
+                )
+            prims.append(
+                SkinnedPrimitive(
+                    mesh=data.meshes[node.mesh].name,
+                    node=ni,
+                    skin=node.skin,
+                    positions=p.positions,
+                    triangles=p.triangles,
+                    joints=p.joints,
+                    weights=p.weights,
+                    node_joints=skin.joints[p.joints],
+                    normals=p.normals,
+                    tangents=p.tangents,
+                    uvs=p.uvs,
+                    material=p.material,
+                )
+            )
     return Character(Path(path), skeleton, data.skins, prims, data.animations, data.materials, data.textures, data)

@@ -38,7 +38,9 @@ class PoseSpec:
                 t = pose.translation[i] + np.asarray(tr["offset"], np.float64)
             if "rotate" in tr:
                 axis, deg = tr["rotate"][:3], tr["rotate"][3]
-                r = quat_multiply(pose.rotation[i] if r is None else np.asarray(r, np.float64), axis_angle_quat(axis, deg))
+                r = quat_multiply(
+                    pose.rotation[i] if r is None else np.asarray(r, np.float64), axis_angle_quat(axis, deg)
+                )
             pose.set(i, translation=t, rotation=r, scale=s)
         return pose
 
@@ -176,4 +178,6 @@ def check_wrinkle_map(path: Path, where: str) -> None:
     s = v[::step, ::step].reshape(-1, 3)
     length = np.linalg.norm(s, axis=1)
     if not (0.8 < float(np.median(length)) < 1.2 and float(np.median(s[:, 2])) > 0.5 and np.mean(length > 0.7) > 0.9):
-        raise WrinklesError(f"{where}: {str(path)!r} is not a normal map (its pixels are not unit vectors pointing out)")
+        raise WrinklesError(
+            f"{where}: {str(path)!r} is not a normal map (its pixels are not unit vectors pointing out)"
+        )

@@ -73,8 +73,13 @@ class Skeleton:
         return np.flatnonzero(self.parents == i)
 
     def rest_pose(self) -> "Pose":
-        return Pose(self, self.rest_translation.copy(), self.rest_rotation.copy(), self.rest_scale.copy(),
-                    self.matrix_only.copy())
+        return Pose(
+            self,
+            self.rest_translation.copy(),
+            self.rest_rotation.copy(),
+            self.rest_scale.copy(),
+            self.matrix_only.copy(),
+        )
 
     def _plan(self):
         """Index arrays for :meth:`world`: the jumps over the inner nodes, then the leaves.
@@ -88,7 +93,9 @@ class Skeleton:
         leaves = np.flatnonzero(~has_child)
         pos = np.full(n, len(inner), np.int64)  # position among the inner nodes; len(inner) = identity
         pos[inner] = np.arange(len(inner))
-        anc = np.append(np.where(self.parents[inner] < 0, len(inner), pos[np.maximum(self.parents[inner], 0)]), len(inner))
+        anc = np.append(
+            np.where(self.parents[inner] < 0, len(inner), pos[np.maximum(self.parents[inner], 0)]), len(inner)
+        )
         depth = max(len(self.levels) - 1, 1)
         jumps = []
         for _ in range(int(np.ceil(np.log2(depth + 1)))):
@@ -132,8 +139,9 @@ class Pose:
     use_rest_matrix: np.ndarray  # (N,) bool
 
     def copy(self) -> "Pose":
-        return Pose(self.skeleton, self.translation.copy(), self.rotation.copy(), self.scale.copy(),
-                    self.use_rest_matrix.copy())
+        return Pose(
+            self.skeleton, self.translation.copy(), self.rotation.copy(), self.scale.copy(), self.use_rest_matrix.copy()
+        )
 
     def set(self, joint: int | str, translation=None, rotation=None, scale=None) -> "Pose":
         """Set a joint's local transform components (others keep their value); returns self."""

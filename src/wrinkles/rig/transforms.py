@@ -24,9 +24,12 @@ def _quadratic_form() -> np.ndarray:
         (0, 0): [(w, w, 1), (x, x, 1), (y, y, -1), (z, z, -1)],
         (1, 1): [(w, w, 1), (x, x, -1), (y, y, 1), (z, z, -1)],
         (2, 2): [(w, w, 1), (x, x, -1), (y, y, -1), (z, z, 1)],
-        (0, 1): [(x, y, 2), (w, z, -2)], (1, 0): [(x, y, 2), (w, z, 2)],
-        (0, 2): [(x, z, 2), (w, y, 2)], (2, 0): [(x, z, 2), (w, y, -2)],
-        (1, 2): [(y, z, 2), (w, x, -2)], (2, 1): [(y, z, 2), (w, x, 2)],
+        (0, 1): [(x, y, 2), (w, z, -2)],
+        (1, 0): [(x, y, 2), (w, z, 2)],
+        (0, 2): [(x, z, 2), (w, y, 2)],
+        (2, 0): [(x, z, 2), (w, y, -2)],
+        (1, 2): [(y, z, 2), (w, x, -2)],
+        (2, 1): [(y, z, 2), (w, x, 2)],
     }
     for (i, j), ts in terms.items():
         for a, b, c in ts:
@@ -77,12 +80,15 @@ def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product ``a * b`` (apply b, then a)."""
     ax, ay, az, aw = np.moveaxis(np.asarray(a, np.float64), -1, 0)
     bx, by, bz, bw = np.moveaxis(np.asarray(b, np.float64), -1, 0)
-    return np.stack([
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    ], axis=-1)
+    return np.stack(
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ],
+        axis=-1,
+    )
 
 
 def axis_angle_quat(axis, degrees) -> np.ndarray:
@@ -113,7 +119,9 @@ def matrix_to_trs(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, bo
         s[0] = -s[0]
     rot = a / np.where(s == 0, 1, s)
     q = matrix_to_quat(rot)
-    exact = bool(np.allclose(trs_to_matrix(t, q, s), m, atol=1e-6)) and abs(m[3, 3] - 1) < 1e-9 and np.allclose(m[3, :3], 0)
+    exact = (
+        bool(np.allclose(trs_to_matrix(t, q, s), m, atol=1e-6)) and abs(m[3, 3] - 1) < 1e-9 and np.allclose(m[3, :3], 0)
+    )
     return t, q, s, exact
 
 

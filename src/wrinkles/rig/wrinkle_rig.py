@@ -27,15 +27,20 @@ class WrinkleRig:
     tails: np.ndarray | None = field(default=None, repr=False)
 
     @classmethod
-    def build(cls, character: Character, poses: PosesFile, head_bone: str | None = None,
-              bone_position: str | None = None) -> "WrinkleRig":
+    def build(
+        cls, character: Character, poses: PosesFile, head_bone: str | None = None, bone_position: str | None = None
+    ) -> "WrinkleRig":
         head = character.find_head(head_bone or poses.head_bone)
         mode = bone_position or poses.bone_position
         tails = tail_offsets(character.skeleton) if mode == "tail" else None
         rest = character.skeleton.rest_pose()
         refs = [r.pose.resolve(character, f"reference pose {r.name!r}") for r in poses.reference_poses]
         neutral = bone_positions(rest.world(), head, mode, tails)
-        ref_pos = np.stack([bone_positions(p.world(), head, mode, tails) for p in refs]) if refs else np.zeros((0,) + neutral.shape)
+        ref_pos = (
+            np.stack([bone_positions(p.world(), head, mode, tails) for p in refs])
+            if refs
+            else np.zeros((0,) + neutral.shape)
+        )
         return cls(character, poses, head, mode, [r.name for r in poses.reference_poses], refs, neutral, ref_pos, tails)
 
     def positions(self, pose: Pose) -> np.ndarray:

@@ -65,9 +65,7 @@ class SkinConfig:
 
 
 CLEAN = SkinConfig()
-REALISTIC = replace(
-    SkinConfig(), exposure=0.82, flash_offset_deg=3.0, specular=0.05, noise=0.004, jpeg_quality=90
-)
+REALISTIC = replace(SkinConfig(), exposure=0.82, flash_offset_deg=3.0, specular=0.05, noise=0.004, jpeg_quality=90)
 
 
 @dataclass
@@ -109,9 +107,7 @@ def _motion(cfg: SkinConfig):
     def forward(p: np.ndarray) -> np.ndarray:
         p = np.asarray(p, dtype=np.float64)
         q = (p - c) @ rot.T + c + shift
-        wob = np.stack(
-            [np.sin(2 * np.pi * p[:, 1] / ly + 0.3), np.cos(2 * np.pi * p[:, 0] / lx + 1.1)], axis=1
-        )
+        wob = np.stack([np.sin(2 * np.pi * p[:, 1] / ly + 0.3), np.cos(2 * np.pi * p[:, 0] / lx + 1.1)], axis=1)
         return q + cfg.wobble * wob
 
     return forward
@@ -236,14 +232,23 @@ def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
 
     def sample(tex: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
         return cv2.remap(
-            tex, (px + margin).astype(np.float32), (py + margin).astype(np.float32), cv2.INTER_CUBIC,
+            tex,
+            (px + margin).astype(np.float32),
+            (py + margin).astype(np.float32),
+            cv2.INTER_CUBIC,
             borderMode=cv2.BORDER_REFLECT,
         )
 
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float64)
     # neutral: skin coordinates are the pixels
     hn = skin_height[margin : margin + h, margin : margin + w].astype(np.float64)
-    neutral_lin = _shade(hn, albedo_tex[margin : margin + h, margin : margin + w], spec_tex[margin : margin + h, margin : margin + w], cfg, flash=True)
+    neutral_lin = _shade(
+        hn,
+        albedo_tex[margin : margin + h, margin : margin + w],
+        spec_tex[margin : margin + h, margin : margin + w],
+        cfg,
+        flash=True,
+    )
     # expression: each pixel sees the skin point the head motion brought there
     p = _inverse_motion(cfg, np.stack([xx.ravel(), yy.ravel()], axis=1))
     px, py = p[:, 0].reshape(h, w), p[:, 1].reshape(h, w)
