@@ -5,12 +5,13 @@ facial wrinkles" (2011). Conventions are in :mod:`wrinkles.conventions`.
 """
 
 from . import io
-from .acquisition import AcquisitionResult, acquire
+from .acquisition import AcquisitionOptions, AcquisitionResult, acquire
 from .animate import bake, blend_normals, bone_influence, load_curve, theta, vertex_coefficients
 from .errors import WrinklesError
 
 __version__ = "0.1.0"
 __all__ = [
+    "AcquisitionOptions",
     "AcquisitionResult",
     "WrinklesError",
     "__version__",

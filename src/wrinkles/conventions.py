@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-CONVENTIONS = ("opengl", "directx")
+from .choices import CONVENTIONS
+
 FLAT_NORMAL = np.array([0.0, 0.0, 1.0], dtype=np.float32)
 # Rec. 709 luminance weights of linear R, G, B.
 LUMA_WEIGHTS = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)

@@ -2,11 +2,12 @@
 
 from .masks import feather_mask, hull_mask
 from .normals import normals_from_ratio
-from .pipeline import METHODS, AcquisitionResult, acquire
+from .pipeline import METHODS, AcquisitionOptions, AcquisitionResult, acquire
 from .ratio import blur, luminance, ratio_image, shading_lowpass, weighted_median
 
 __all__ = [
     "METHODS",
+    "AcquisitionOptions",
     "AcquisitionResult",
     "acquire",
     "blur",

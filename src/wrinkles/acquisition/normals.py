@@ -8,10 +8,11 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from ..choices import SIGNS as SIGN_NAMES
 from ..conventions import image_to_normal_frame
 from .blocks import for_row_blocks
 
-SIGNS = {"valley": -1.0, "bulge": 1.0}
+SIGNS = dict(zip(SIGN_NAMES, (-1.0, 1.0), strict=True))  # s in Eq. 3
 
 
 def gradient(image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass, field
-from typing import Callable
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
+from ..choices import ACQUISITION_METHODS
 from ..errors import WrinklesError
 from ..io.images import read_grey, read_image
 from ..io.landmarks import read_landmark_file
@@ -33,7 +34,7 @@ from .ratio import (
     weighted_median,
 )
 
-METHODS = ("robust", "literal")
+METHODS = ACQUISITION_METHODS
 # Defaults chosen by measurement on the ground-truth pairs (benchmarks/ground_truth.py).
 DEFAULT_BLUR = 1.5
 DEFAULT_DIRECTION_BLUR = 6.0
@@ -122,97 +123,142 @@ def _load_plane(x, what: str, shape: tuple[int, int]) -> np.ndarray:
     return arr.astype(np.float32)
 
 
-def acquire(
-    neutral,
-    expression,
-    landmarks_neutral=None,
-    landmarks_expression=None,
-    *,
-    mask=None,
-    regions=None,
-    blur: float | None = None,
-    nz: float | np.ndarray | str | os.PathLike = 1.0,
-    sign: str = "valley",
-    linear: bool = False,
-    normalize: bool = True,
-    smoothing: float | None = None,
-    method: str = "robust",
-    direction_blur: float | None = None,
-    specular: bool | None = None,
-    flatten: float | None = None,
-    feather: float | None = None,
-    grid_step: int | None = None,
-    progress: Callable[[str], None] | None = None,
-) -> AcquisitionResult:
-    """Two photos of one face, neutral and with an expression, to a wrinkle normal map.
+@dataclass(frozen=True)
+class AcquisitionOptions:
+    """The tuning knobs of :func:`acquire`; ``None`` means "the default for the method".
 
-    Parameters
+    The CLI builds one from its flags; the report writes the resolved one back (``asdict``).
+
+    Attributes
     ----------
-    neutral, expression : (H, W, 3) or (H, W) array, or a path
-        The photos (uint8 / uint16 code values or floats in [0, 1]); they may differ in size. The
-        output has the neutral's size.
-    landmarks_neutral, landmarks_expression : (N, 2) array of (x, y), a landmark file path, or None
-        Corresponding points on the two photos (JSON, ``.pts``, ``.tem`` or CSV files). Both None:
-        detected on both photos (MediaPipe's 478-point face mesh).
-    mask : (H, W) array in [0, 1], a grey image path, or None
-        Where details are extracted (feathered). None: the wrinkle regions when the landmarks were
-        detected, else the neutral landmarks' convex hull.
-    regions : "all", a list or comma-separated names of wrinkle regions, or None
-        Build the mask from these regions of the face mesh (needs detected or 478-point landmarks);
-        the ratio is then also normalised by its median in each region.
+    method : "robust" or "literal"
+        ``literal`` is section 3.1 as written (one blur, the azimuth from the same ratio);
+        ``robust`` adds the shading flattening and the two-scale azimuth described in the README.
     blur : float
         Gaussian sigma in pixels applied to the ratio before the tilt is read from it.
-    nz : float, (H, W) array or grey image path
-        The neutral normal's z (Eq. 2); 1 = skin parallel to the image plane.
+    direction_blur : float
+        (robust) sigma of the ratio whose gradient gives the azimuth.
+    flatten : float
+        (robust) sigma of the low-pass the ratio is divided by, removing shading changes broader
+        than wrinkles (exposure gradients, a flash off the lens axis, head motion); 0 turns it off.
+    specular : bool
+        (robust, default on) take the white specular reflection off both photos before the ratio,
+        by a per-pixel dichromatic split against the skin's median colour.
+    smoothing : float
+        Thin-plate regularisation (0 interpolates the landmarks exactly); default 0 for given
+        landmarks, 0.1 for detected ones (whose points jitter by a pixel or two between photos).
+    feather : float
+        Feather width of the mask border in pixels (default: 4 % of the landmark hull's size).
     sign : "valley" or "bulge"
         Valleys tilt the normal toward the darker side (s = -1), bulges away from it.
     linear : bool
         The photos are already linear light (no sRGB decoding).
     normalize : bool
         Divide the ratio by its median over the mask (exposure differences between the shots).
-    smoothing : float
-        Thin-plate regularisation (0 interpolates the landmarks exactly); default 0 for given
-        landmarks, 0.1 for detected ones (whose points jitter by a pixel or two between photos).
-    method : "robust" or "literal"
-        ``literal`` is section 3.1 as written (one blur, the azimuth from the same ratio);
-        ``robust`` adds the shading flattening and the two-scale azimuth described in the README.
-    direction_blur : float
-        (robust) sigma of the ratio whose gradient gives the azimuth.
-    specular : bool
-        (robust, default on) take the white specular reflection off both photos before the ratio,
-        by a per-pixel dichromatic split against the skin's median colour.
-    flatten : float
-        (robust) sigma of the low-pass the ratio is divided by, removing shading changes broader
-        than wrinkles (exposure gradients, a flash off the lens axis, head motion); 0 turns it off.
-    feather : float
-        Feather width of the mask border in pixels (default: 4 % of the landmark hull's size).
     grid_step : int
         Spacing of the coarse grid the warp is evaluated on (default: about 256 cells a side).
-    progress : callable
-        Called with a short message as each stage starts.
     """
-    say = progress or (lambda msg: None)
-    times: dict[str, float] = {}
-    t0 = time.perf_counter()
 
-    def lap(name: str, start: float) -> float:
+    method: str = "robust"
+    blur: float | None = None
+    direction_blur: float | None = None
+    flatten: float | None = None
+    specular: bool | None = None
+    smoothing: float | None = None
+    feather: float | None = None
+    sign: str = "valley"
+    linear: bool = False
+    normalize: bool = True
+    grid_step: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise WrinklesError(f"unknown method {self.method!r} (use one of: {', '.join(METHODS)})")
+        if self.sign not in SIGNS:
+            raise WrinklesError(f"unknown sign {self.sign!r} (use one of: {', '.join(SIGNS)})")
+        for name in ("blur", "direction_blur", "flatten", "feather"):
+            v = getattr(self, name)
+            if v is not None and (not np.isfinite(v) or v < 0):
+                raise WrinklesError(f"{name} must be a number >= 0, got {v}")
+
+    @property
+    def literal(self) -> bool:
+        """Section 3.1 as written."""
+        return self.method == "literal"
+
+    def resolved(self, detected: bool) -> AcquisitionOptions:
+        """Every ``None`` replaced by the method's default (``detected``: landmarks were detected)."""
+        lit = self.literal
+        return replace(
+            self,
+            blur=DEFAULT_BLUR if self.blur is None else float(self.blur),
+            direction_blur=0.0
+            if lit
+            else (DEFAULT_DIRECTION_BLUR if self.direction_blur is None else float(self.direction_blur)),
+            specular=(not lit) if self.specular is None else bool(self.specular),
+            flatten=0.0 if lit else (DEFAULT_FLATTEN if self.flatten is None else float(self.flatten)),
+            smoothing=(DETECTED_SMOOTHING if detected else 0.0) if self.smoothing is None else float(self.smoothing),
+        )
+
+
+@dataclass
+class Inputs:
+    """The photos, their landmarks and the optional planes, read and checked (stage "read")."""
+
+    neutral: np.ndarray
+    expression: np.ndarray
+    source_neutral: str | None
+    source_expression: str | None
+    points_neutral: np.ndarray
+    points_expression: np.ndarray
+    detected: bool
+    regions: list[str]
+    user_mask: np.ndarray | None
+    nz: float | np.ndarray
+    warnings: list[str] = field(default_factory=list)
+
+
+@dataclass
+class Registration:
+    """The thin-plate warp and its dense map (neutral pixel -> where to sample the expression)."""
+
+    tps: ThinPlateSpline
+    map_x: np.ndarray
+    map_y: np.ndarray
+    valid: np.ndarray  # (H, W) bool: the map lands inside the expression photo
+
+
+@dataclass
+class CleanRatio:
+    """The ratio image after normalisation and clean-up, ready for Eq. 2-3."""
+
+    tilt: np.ndarray  # (H, W) float32: the ratio the tilt is read from
+    direction: np.ndarray  # (H, W) float32: the ratio whose gradient gives the azimuth
+    noise: float  # robust spread of the tilt ratio over the mask (0: no threshold)
+    median: float  # the median over the mask before normalisation
+    region_medians: dict[str, float]
+
+
+class _Clock:
+    """Seconds per stage, for the report."""
+
+    def __init__(self) -> None:
+        self.t0 = self.t = time.perf_counter()
+        self.times: dict[str, float] = {}
+
+    def lap(self, name: str) -> None:
         now = time.perf_counter()
-        times[name] = round(now - start, 4)
-        return now
+        self.times[name] = round(now - self.t, 4)
+        self.t = now
 
-    if method not in METHODS:
-        raise WrinklesError(f"unknown method {method!r} (use one of: {', '.join(METHODS)})")
-    if sign not in SIGNS:
-        raise WrinklesError(f"unknown sign {sign!r} (use one of: {', '.join(SIGNS)})")
-    for name, v in (("blur", blur), ("direction_blur", direction_blur), ("flatten", flatten), ("feather", feather)):
-        if v is not None and (not np.isfinite(v) or v < 0):
-            raise WrinklesError(f"{name} must be a number >= 0, got {v}")
-    blur = DEFAULT_BLUR if blur is None else float(blur)
-    literal = method == "literal"
-    direction_blur = 0.0 if literal else (DEFAULT_DIRECTION_BLUR if direction_blur is None else float(direction_blur))
-    specular = (not literal) if specular is None else bool(specular)
-    flatten = 0.0 if literal else (DEFAULT_FLATTEN if flatten is None else float(flatten))
+    def total(self) -> dict[str, float]:
+        return {**self.times, "total": round(self.t - self.t0, 4)}
 
+
+def read_inputs(
+    neutral, expression, landmarks_neutral, landmarks_expression, mask, regions, nz, say: Callable[[str], None]
+) -> Inputs:
+    """Read and check the photos, the landmarks (detected when both are None), the mask and ``nz``."""
     from ..landmarks.regions import parse_regions
 
     region_names = parse_regions(regions)
@@ -254,123 +300,256 @@ def acquire(
         nz_v: float | np.ndarray = float(nz)
     else:
         nz_v = np.clip(_load_plane(nz, "nz map", shape), 0.0, 1.0)
-    t = lap("read", t0)
+    return Inputs(img_n, img_e, src_n, src_e, pts_n, pts_e, detected, region_names, user_mask, nz_v, notes)
 
-    if smoothing is None:
-        smoothing = DETECTED_SMOOTHING if detected else 0.0
-    say(f"registering ({len(pts_n)} landmarks, thin-plate spline)")
-    tps = fit_tps(pts_n, pts_e, smoothing=smoothing)
+
+def register(
+    points_neutral: np.ndarray,
+    points_expression: np.ndarray,
+    shape: tuple[int, int],
+    expression_shape: tuple[int, ...],
+    smoothing: float,
+    grid_step: int | None = None,
+) -> Registration:
+    """Thin-plate warp from the neutral's landmarks to the expression's, as a dense map of ``shape``."""
+    tps = fit_tps(points_neutral, points_expression, smoothing=smoothing)
     map_x, map_y = dense_map(tps, shape, grid_step)
-    valid = inside(map_x, map_y, img_e.shape)
-    t = lap("register", t)
+    return Registration(tps, map_x, map_y, inside(map_x, map_y, expression_shape))
 
+
+def detail_mask(
+    inputs: Inputs, valid: np.ndarray, feather: float | None
+) -> tuple[np.ndarray, dict[str, np.ndarray] | None]:
+    """Where details are kept (soft 0..1, 0 where the warp left the photo) and the zones, if any."""
+    shape = inputs.neutral.shape[:2]
     zones = None
-    if region_names:
+    if inputs.regions:
         from ..landmarks.regions import region_masks
 
-        zones = region_masks(pts_n, shape, region_names)
+        zones = region_masks(inputs.points_neutral, shape, inputs.regions)
         m = np.maximum.reduce(list(zones.values())).astype(np.float32)
-    elif user_mask is not None:
-        m = _masks.feather_mask(user_mask, feather if feather is not None else 0.01 * min(shape))
+    elif inputs.user_mask is not None:
+        m = _masks.feather_mask(inputs.user_mask, feather if feather is not None else 0.01 * min(shape))
     else:
-        m = _masks.hull_mask(pts_n, shape, feather)
+        m = _masks.hull_mask(inputs.points_neutral, shape, feather)
     m *= valid
-    t = lap("mask", t)
+    return m, zones
 
-    colour = None
-    if specular and img_n.ndim == 3 and img_e.ndim == 3:
-        say("luminance, less the specular")
-        colour = skin_colour(img_n, m, linear)
-        y_n = remove_specular(img_n, colour, linear)
-        y_e = remove_specular(img_e, colour, linear)
-    else:
-        say("luminance")
-        y_n = luminance(img_n, linear)
-        y_e = luminance(img_e, linear)
-    t = lap("luminance", t)
 
-    say("warping the expression photo")
-    y_e = warp_image(y_e, map_x, map_y)
-    t = lap("warp", t)
+def luminances(
+    neutral: np.ndarray, expression: np.ndarray, mask: np.ndarray, specular: bool, linear: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Linear luminance of both photos, less the specular part when asked (and both are colour).
 
-    say("ratio image")
-    r = ratio_image(y_e, y_n, valid)
-    del y_e, y_n
-    med = weighted_median(r, m) if normalize else 1.0
-    if normalize and med > 0:
-        r *= np.float32(1.0 / med)
-    region_medians = {}
-    if normalize and zones and not literal:
-        # each region to its own median: skin shading and exposure differ across the face
-        num = np.zeros(shape, np.float32)
-        den = np.zeros(shape, np.float32)
-        for name, z in zones.items():
-            zm = z * valid
-            if (zm > 0.5).sum() < 50:
-                continue
-            region_medians[name] = weighted_median(r, zm)
-            num += zm * np.float32(region_medians[name])
-            den += zm
-        level = np.where(den > 1e-3, num / np.maximum(den, 1e-3), 1.0).astype(np.float32)
-        r /= level
-    if flatten > 0:
-        r /= np.maximum(shading_lowpass(r, m, flatten), np.float32(1e-3))
-    r_tilt = _blur(r, blur)
+    Returns the two luminances and the skin colour used for the specular split (None: not split).
+    """
+    if specular and neutral.ndim == 3 and expression.ndim == 3:
+        colour = skin_colour(neutral, mask, linear)
+        return remove_specular(neutral, colour, linear), remove_specular(expression, colour, linear), colour
+    return luminance(neutral, linear), luminance(expression, linear), None
+
+
+def normalize_by_regions(
+    ratio: np.ndarray, zones: dict[str, np.ndarray], valid: np.ndarray
+) -> tuple[np.ndarray, dict[str, float]]:
+    """Divide each wrinkle zone of ``ratio`` by its own median (in place); returns it and the medians.
+
+    Skin shading and exposure differ across the face; zones with fewer than 50 pixels are left out.
+    """
+    num = np.zeros(ratio.shape, np.float32)
+    den = np.zeros(ratio.shape, np.float32)
+    medians: dict[str, float] = {}
+    for name, z in zones.items():
+        zm = z * valid
+        if (zm > 0.5).sum() < 50:
+            continue
+        medians[name] = weighted_median(ratio, zm)
+        num += zm * np.float32(medians[name])
+        den += zm
+    level = np.where(den > 1e-3, num / np.maximum(den, 1e-3), 1.0).astype(np.float32)
+    ratio /= level
+    return ratio, medians
+
+
+def clean_ratio(
+    ratio: np.ndarray,
+    mask: np.ndarray,
+    valid: np.ndarray,
+    zones: dict[str, np.ndarray] | None,
+    opts: AcquisitionOptions,
+) -> CleanRatio:
+    """Normalise the raw ratio (Eq. 1) and clean it: medians, flattening, blurs, noise level.
+
+    ``opts`` must be resolved (:meth:`AcquisitionOptions.resolved`); ``ratio`` is consumed.
+    """
+    assert opts.blur is not None and opts.flatten is not None and opts.direction_blur is not None
+    med = weighted_median(ratio, mask) if opts.normalize else 1.0
+    if opts.normalize and med > 0:
+        ratio *= np.float32(1.0 / med)
+    region_medians: dict[str, float] = {}
+    if opts.normalize and zones and not opts.literal:
+        ratio, region_medians = normalize_by_regions(ratio, zones, valid)
+    if opts.flatten > 0:
+        ratio /= np.maximum(shading_lowpass(ratio, mask, opts.flatten), np.float32(1e-3))
+    r_tilt = _blur(ratio, opts.blur)
     noise = 0.0
-    if not literal and NOISE_SHRINK > 0:
+    if not opts.literal and NOISE_SHRINK > 0:
         # soft threshold on the darkening at the ratio's own noise level (robust spread over the mask)
-        noise = 1.4826 * spread(r_tilt, m)
-    r_dir = smooth_blur(r, direction_blur) if direction_blur > blur else r_tilt
-    del r
-    t = lap("ratio", t)
+        noise = 1.4826 * spread(r_tilt, mask)
+    r_dir = smooth_blur(ratio, opts.direction_blur) if opts.direction_blur > opts.blur else r_tilt
+    return CleanRatio(r_tilt, r_dir, noise, float(med), region_medians)
 
-    say("normals")
-    floor = 1e-6 if literal else DEFAULT_GRADIENT_FLOOR
+
+def ratio_to_normals(
+    ratio: CleanRatio, mask: np.ndarray, nz: float | np.ndarray, opts: AcquisitionOptions
+) -> np.ndarray:
+    """Eq. 2-3 on the clean ratio, inside the mask; the tilt ratio is then lifted by the threshold
+    (in place) so that it shows what the normals were read from."""
+    floor = 1e-6 if opts.literal else DEFAULT_GRADIENT_FLOOR
+    shrink = NOISE_SHRINK * ratio.noise
     n = normals_from_ratio(
-        r_tilt, r_dir, nz=nz_v, sign=SIGNS[sign], gradient_floor=floor, mask=m, shrink=NOISE_SHRINK * noise
+        ratio.tilt, ratio.direction, nz=nz, sign=SIGNS[opts.sign], gradient_floor=floor, mask=mask, shrink=shrink
     )
-    if noise > 0:
-        np.minimum(r_tilt + np.float32(NOISE_SHRINK * noise), np.float32(1.0), out=r_tilt)
-    t = lap("normals", t)
-    times["total"] = round(t - t0, 4)
+    if ratio.noise > 0:
+        np.minimum(ratio.tilt + np.float32(shrink), np.float32(1.0), out=ratio.tilt)
+    return n
 
-    report = {
-        "neutral": {"source": src_n, "size": [int(shape[1]), int(shape[0])]},
-        "expression": {"source": src_e, "size": [int(img_e.shape[1]), int(img_e.shape[0])]},
+
+def build_report(
+    inputs: Inputs,
+    opts: AcquisitionOptions,
+    reg: Registration,
+    mask: np.ndarray,
+    ratio: CleanRatio,
+    specular_removed: bool,
+    seconds: dict[str, float],
+) -> dict:
+    """The ``report.json`` of an acquisition: sizes, landmark residuals, parameters, ratio, times."""
+    shape, img_e, loo = inputs.neutral.shape, inputs.expression.shape, reg.tps.loo_residuals
+    nz = inputs.nz
+    mask_kind = "regions" if inputs.regions else "user" if inputs.user_mask is not None else "landmark hull"
+    return {
+        "neutral": {"source": inputs.source_neutral, "size": [int(shape[1]), int(shape[0])]},
+        "expression": {"source": inputs.source_expression, "size": [int(img_e[1]), int(img_e[0])]},
         "landmarks": {
-            "count": int(len(pts_n)),
+            "count": len(inputs.points_neutral),
             "leave_one_out_residual_px": {
-                "mean": float(np.mean(tps.loo_residuals)),
-                "median": float(np.median(tps.loo_residuals)),
-                "max": float(np.max(tps.loo_residuals)),
+                "mean": float(np.mean(loo)),
+                "median": float(np.median(loo)),
+                "max": float(np.max(loo)),
             },
-            "fit_residual_px_max": float(np.max(tps.fit_residuals)),
+            "fit_residual_px_max": float(np.max(reg.tps.fit_residuals)),
         },
         "parameters": {
-            "method": method,
-            "blur": blur,
-            "direction_blur": direction_blur,
-            "flatten": flatten,
-            "specular_removal": bool(colour is not None),
-            "nz": nz_v if isinstance(nz_v, float) else "map",
-            "sign": sign,
-            "linear": bool(linear),
-            "normalize": bool(normalize),
-            "smoothing": float(smoothing),
-            "mask": "regions" if region_names else "user" if user_mask is not None else "landmark hull",
-            "regions": region_names,
-            "landmarks": "detected (mediapipe-478)" if detected else "given",
+            **asdict(opts),
+            "specular_removal": specular_removed,
+            "nz": nz if isinstance(nz, float) else "map",
+            "mask": mask_kind,
+            "regions": inputs.regions,
+            "landmarks": "detected (mediapipe-478)" if inputs.detected else "given",
         },
-        "warnings": notes,
+        "warnings": inputs.warnings,
         "ratio": {
-            "median_before_normalization": med,
-            "noise": float(noise),
-            "region_medians": {k: round(v, 5) for k, v in region_medians.items()},
-            "masked_fraction": float(np.mean(m > 0.5)),
-            "warp_outside_expression_fraction": float(1.0 - valid.mean()),
+            "median_before_normalization": ratio.median,
+            "noise": float(ratio.noise),
+            "region_medians": {k: round(v, 5) for k, v in ratio.region_medians.items()},
+            "masked_fraction": float(np.mean(mask > 0.5)),
+            "warp_outside_expression_fraction": float(1.0 - reg.valid.mean()),
         },
-        "seconds": times,
+        "seconds": seconds,
     }
+
+
+def acquire(
+    neutral,
+    expression,
+    landmarks_neutral=None,
+    landmarks_expression=None,
+    *,
+    mask=None,
+    regions=None,
+    nz: float | np.ndarray | str | os.PathLike = 1.0,
+    options: AcquisitionOptions | None = None,
+    progress: Callable[[str], None] | None = None,
+    **knobs,
+) -> AcquisitionResult:
+    """Two photos of one face, neutral and with an expression, to a wrinkle normal map.
+
+    Parameters
+    ----------
+    neutral, expression : (H, W, 3) or (H, W) array, or a path
+        The photos (uint8 / uint16 code values or floats in [0, 1]); they may differ in size. The
+        output has the neutral's size.
+    landmarks_neutral, landmarks_expression : (N, 2) array of (x, y), a landmark file path, or None
+        Corresponding points on the two photos (JSON, ``.pts``, ``.tem`` or CSV files). Both None:
+        detected on both photos (MediaPipe's 478-point face mesh).
+    mask : (H, W) array in [0, 1], a grey image path, or None
+        Where details are extracted (feathered). None: the wrinkle regions when the landmarks were
+        detected, else the neutral landmarks' convex hull.
+    regions : "all", a list or comma-separated names of wrinkle regions, or None
+        Build the mask from these regions of the face mesh (needs detected or 478-point landmarks);
+        the ratio is then also normalised by its median in each region.
+    nz : float, (H, W) array or grey image path
+        The neutral normal's z (Eq. 2); 1 = skin parallel to the image plane.
+    options : AcquisitionOptions
+        The tuning knobs (method, blurs, flattening, ...); default ``AcquisitionOptions()``.
+    progress : callable
+        Called with a short message as each stage starts.
+    **knobs
+        Fields of :class:`AcquisitionOptions` that override ``options`` (``method="literal"``).
+
+    The stages, each a function of this module: :func:`read_inputs`, :func:`register`,
+    :func:`detail_mask`, :func:`luminances`, the warp, :func:`clean_ratio`,
+    :func:`ratio_to_normals`, :func:`build_report`.
+    """
+    say = progress or (lambda msg: None)
+    opts = replace(options or AcquisitionOptions(), **knobs)
+    clock = _Clock()
+    inputs = read_inputs(neutral, expression, landmarks_neutral, landmarks_expression, mask, regions, nz, say)
+    opts = opts.resolved(inputs.detected)
+    assert opts.smoothing is not None
+    clock.lap("read")
+
+    shape = inputs.neutral.shape[:2]
+    say(f"registering ({len(inputs.points_neutral)} landmarks, thin-plate spline)")
+    reg = register(
+        inputs.points_neutral, inputs.points_expression, shape, inputs.expression.shape, opts.smoothing, opts.grid_step
+    )
+    clock.lap("register")
+
+    m, zones = detail_mask(inputs, reg.valid, opts.feather)
+    clock.lap("mask")
+
+    say(
+        "luminance, less the specular"
+        if opts.specular and inputs.neutral.ndim == 3 == inputs.expression.ndim
+        else "luminance"
+    )
+    y_n, y_e, colour = luminances(inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear)
+    clock.lap("luminance")
+
+    say("warping the expression photo")
+    y_e = warp_image(y_e, reg.map_x, reg.map_y)
+    clock.lap("warp")
+
+    say("ratio image")
+    raw = ratio_image(y_e, y_n, reg.valid)
+    del y_e, y_n
+    ratio = clean_ratio(raw, m, reg.valid, zones, opts)
+    del raw
+    clock.lap("ratio")
+
+    say("normals")
+    normals = ratio_to_normals(ratio, m, inputs.nz, opts)
+    clock.lap("normals")
+
+    report = build_report(inputs, opts, reg, m, ratio, colour is not None, clock.total())
     return AcquisitionResult(
-        normals=n, ratio=r_tilt, mask=m, report=report, warp=tps, _expression=img_e, _maps=(map_x, map_y)
+        normals=normals,
+        ratio=ratio.tilt,
+        mask=m,
+        report=report,
+        warp=reg.tps,
+        _expression=inputs.expression,
+        _maps=(reg.map_x, reg.map_y),
     )

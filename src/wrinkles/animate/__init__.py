@@ -8,11 +8,11 @@ from .curves import ANALYTIC, TABLE_SIZE, SampledCurve, bake, load_curve
 __all__ = [
     "ANALYTIC",
     "BLEND_METHODS",
-    "BoneInfluence",
     "MODES",
     "TABLE_SIZE",
-    "VertexCoefficients",
+    "BoneInfluence",
     "SampledCurve",
+    "VertexCoefficients",
     "bake",
     "blend_normals",
     "bone_influence",

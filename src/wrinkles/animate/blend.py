@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-METHODS = ("whiteout", "rnm")
+from ..choices import BLENDS
+
+METHODS = BLENDS
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

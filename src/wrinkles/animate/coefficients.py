@@ -3,11 +3,13 @@
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
-MODES = ("paper", "weighted")
+from ..choices import COEFFICIENT_MODES
+
+MODES = COEFFICIENT_MODES
 SMALL = 1e-9  # |AC|^2 below this (in squared scene units): the bone says nothing about the pose
 
 

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
+from .. import choices
 from ..errors import WrinklesError
 from .common import Progress, number_or_path
 
@@ -32,6 +32,7 @@ examples:
 
 
 def add_parser(sub) -> None:
+    """Register ``wrinkles acquire``."""
     p = sub.add_parser(
         "acquire",
         help=HELP,
@@ -48,17 +49,18 @@ def add_parser(sub) -> None:
         help="corresponding landmarks of the expression photo (default: detected)",
     )
     p.add_argument("-o", "--output", metavar="OUT.png", required=True, help="normal map to write (PNG)")
-    g = p.add_argument_group("extraction")
+    _add_extraction_args(p.add_argument_group("extraction"))
+    _add_output_args(p.add_argument_group("output"))
+    p.set_defaults(run=run)
+
+
+def _add_extraction_args(g) -> None:
     g.add_argument(
         "--mask",
         metavar="F",
         help="grey PNG, the neutral's size: where details are kept (soft 0..1); default: the wrinkle regions with detected landmarks, else the landmarks' convex hull",
     )
-    g.add_argument(
-        "--regions",
-        metavar="LIST",
-        help="all, or some of: forehead, glabella, crows_feet_left, crows_feet_right, under_eye_left, under_eye_right, nasolabial_left, nasolabial_right, perioral, chin",
-    )
+    g.add_argument("--regions", metavar="LIST", help="all, or some of: " + ", ".join(choices.REGIONS))
     g.add_argument("--feather", type=float, metavar="PX", help="feather width of the mask border in pixels")
     g.add_argument(
         "--blur", type=float, metavar="S", help="Gaussian sigma (pixels) on the ratio before the tilt (default 1.5)"
@@ -71,13 +73,13 @@ def add_parser(sub) -> None:
         help="neutral normal z, a number in (0, 1] or a grey image (default 1)",
     )
     g.add_argument(
-        "--sign", choices=("valley", "bulge"), default="valley", help="valleys tilt toward the darker side (default)"
+        "--sign", choices=choices.SIGNS, default="valley", help="valleys tilt toward the darker side (default)"
     )
     g.add_argument("--linear", action="store_true", help="the photos are linear light, not sRGB")
     g.add_argument("--no-normalize", action="store_true", help="do not divide the ratio by its median over the mask")
     g.add_argument(
         "--method",
-        choices=("robust", "literal"),
+        choices=choices.ACQUISITION_METHODS,
         default="robust",
         help="'literal' is section 3.1 as written; 'robust' (default) is described in the README",
     )
@@ -101,29 +103,47 @@ def add_parser(sub) -> None:
         metavar="L",
         help="thin-plate regularisation (default 0 = interpolate given landmarks, 0.1 for detected ones)",
     )
-    o = p.add_argument_group("output")
+
+
+def _add_output_args(o) -> None:
     o.add_argument(
         "--convention",
-        choices=("opengl", "directx"),
+        choices=choices.CONVENTIONS,
         default="opengl",
         help="normal-map convention (default opengl, +Y up)",
     )
-    o.add_argument("--bit-depth", type=int, choices=(8, 16), default=8, help="PNG bits per channel (default 8)")
+    o.add_argument(
+        "--bit-depth", type=int, choices=choices.BIT_DEPTHS, default=8, help="PNG bits per channel (default 8)"
+    )
     o.add_argument(
         "--intermediates",
         metavar="DIR",
-        help="also write registered.png, ratio.png, mask.png, preview.png and report.json here",
+        help="also write " + ", ".join(choices.ACQUISITION_INTERMEDIATES) + " here",
     )
     o.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
-    p.set_defaults(run=run)
 
 
-def run(args) -> int:
-    from ..acquisition import acquire
-    from ..acquisition.preview import normals_picture, ratio_picture, side_by_side
-    from ..io import atomic_write_bytes, check_output_dir, check_output_path, quantize_normals, to_uint8, write_png
-    from ..io.images import encode_png
-    from ..io.images import read_image
+def options_from_args(args):
+    """The :class:`~wrinkles.acquisition.AcquisitionOptions` the flags ask for."""
+    from ..acquisition import AcquisitionOptions
+
+    return AcquisitionOptions(
+        method=args.method,
+        blur=args.blur,
+        direction_blur=args.direction_blur,
+        flatten=args.flatten,
+        specular=False if args.no_specular else None,
+        smoothing=args.smoothing,
+        feather=args.feather,
+        sign=args.sign,
+        linear=args.linear,
+        normalize=not args.no_normalize,
+    )
+
+
+def _check_paths(args) -> tuple[Path, Path | None]:
+    """The output path and the intermediates folder, checked before any work."""
+    from ..io import check_output_dir, check_output_path
 
     if (args.landmarks_neutral is None) != (args.landmarks_expression is None):
         raise WrinklesError(
@@ -144,10 +164,18 @@ def run(args) -> int:
             if (
                 f is not None
                 and Path(f).resolve().parent == inter.resolve()
-                and Path(f).name in ("registered.png", "ratio.png", "mask.png", "preview.png", "report.json")
+                and Path(f).name in choices.ACQUISITION_INTERMEDIATES
             ):
                 raise WrinklesError(f"--intermediates would overwrite the input {str(f)!r}")
+    return out, inter
 
+
+def run(args) -> int:
+    """``wrinkles acquire``: check the paths, acquire, write the map (and the intermediates)."""
+    from ..acquisition import acquire
+    from ..acquisition.outputs import write_intermediates, write_map
+
+    out, inter = _check_paths(args)
     say = Progress("acquire", args.quiet)
     res = acquire(
         args.neutral,
@@ -155,46 +183,17 @@ def run(args) -> int:
         args.landmarks_neutral,
         args.landmarks_expression,
         mask=args.mask,
-        blur=args.blur,
-        nz=args.nz,
-        sign=args.sign,
-        linear=args.linear,
-        normalize=not args.no_normalize,
-        smoothing=args.smoothing,
-        method=args.method,
-        direction_blur=args.direction_blur,
-        flatten=args.flatten,
-        specular=False if args.no_specular else None,
-        feather=args.feather,
-        progress=say,
         regions=args.regions,
+        nz=args.nz,
+        options=options_from_args(args),
+        progress=say,
     )
     for note in res.report.get("warnings", []):
         print(f"wrinkles acquire: warning: {note}", file=sys.stderr)
     say(f"writing {out}")
-    data = encode_png(quantize_normals(res.normals, args.convention, args.bit_depth))
-    atomic_write_bytes(out, data)
-    res.report["output"] = {"path": str(out), "convention": args.convention, "bit_depth": args.bit_depth}
+    write_map(out, res, args.convention, args.bit_depth)
     if inter is not None:
-        inter.mkdir(exist_ok=True)
-        write_png(inter / "registered.png", to_uint8(res.warped))
-        write_png(inter / "ratio.png", ratio_picture(res.ratio))
-        write_png(inter / "mask.png", to_uint8(res.mask))
-        neutral = read_image(args.neutral, what="neutral photo")
-        expression = read_image(args.expression, what="expression photo")
-        write_png(
-            inter / "preview.png",
-            side_by_side(
-                [
-                    ("neutral", neutral),
-                    ("expression", expression),
-                    ("registered", res.warped),
-                    ("ratio", ratio_picture(res.ratio)),
-                    ("normal map", normals_picture(res.normals)),
-                ]
-            ),
-        )
-        atomic_write_bytes(inter / "report.json", (json.dumps(res.report, indent=2) + "\n").encode())
+        write_intermediates(inter, res, args.neutral, args.expression)
         say(f"intermediates in {inter}")
     rep = res.report["landmarks"]["leave_one_out_residual_px"]
     say(

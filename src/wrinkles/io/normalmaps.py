@@ -8,12 +8,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ..choices import BIT_DEPTHS
 from ..conventions import check_convention, decode_normals, encode_normals
 from ..errors import WrinklesError
 from .atomic import atomic_write_bytes
 from .images import _open, encode_png
-
-BIT_DEPTHS = (8, 16)
 
 
 def quantize_normals(normals: np.ndarray, convention: str = "opengl", bit_depth: int = 8) -> np.ndarray:

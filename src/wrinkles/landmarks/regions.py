@@ -13,21 +13,10 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from ..choices import REGIONS
 from ..errors import WrinklesError
 from . import scheme as S
 
-REGIONS = (
-    "forehead",
-    "glabella",
-    "crows_feet_left",
-    "crows_feet_right",
-    "under_eye_left",
-    "under_eye_right",
-    "nasolabial_left",
-    "nasolabial_right",
-    "perioral",
-    "chin",
-)
 WORK = 768  # masks are drawn at most this large (long side), then scaled up: they are smooth
 
 

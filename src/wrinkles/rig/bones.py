@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..choices import BONE_POSITIONS
 from ..errors import WrinklesError
 from .skeleton import Skeleton
 
-MODES = ("origin", "tail")
+MODES = BONE_POSITIONS
 
 
 def tail_offsets(skeleton: Skeleton) -> np.ndarray:

@@ -1,0 +1,48 @@
+"""Writing an acquisition's results: the normal map and the intermediates folder.
+
+One place for the file names, shared by ``wrinkles acquire`` and the demo.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..choices import ACQUISITION_INTERMEDIATES
+from ..io import atomic_write_bytes, read_image, to_uint8, write_normal_map, write_png
+from .pipeline import AcquisitionResult
+from .preview import normals_picture, ratio_picture, side_by_side
+
+INTERMEDIATES = ACQUISITION_INTERMEDIATES
+
+
+def write_map(path: Path, res: AcquisitionResult, convention: str = "opengl", bit_depth: int = 8) -> None:
+    """The wrinkle normal map as a PNG (atomically), and its settings noted in the report."""
+    write_normal_map(path, res.normals, convention=convention, bit_depth=bit_depth)
+    res.report["output"] = {"path": str(path), "convention": convention, "bit_depth": bit_depth}
+
+
+def write_intermediates(folder: Path, res: AcquisitionResult, neutral, expression) -> None:
+    """``registered.png``, ``ratio.png``, ``mask.png``, ``preview.png`` and ``report.json`` in ``folder``.
+
+    ``neutral`` and ``expression`` are the photos (paths or arrays) shown in the preview.
+    """
+    folder.mkdir(exist_ok=True)
+    write_png(folder / "registered.png", to_uint8(res.warped))
+    write_png(folder / "ratio.png", ratio_picture(res.ratio))
+    write_png(folder / "mask.png", to_uint8(res.mask))
+    photos = [
+        read_image(p, what=w) if isinstance(p, (str, Path)) else p
+        for p, w in ((neutral, "neutral photo"), (expression, "expression photo"))
+    ]
+    picture = side_by_side(
+        [
+            ("neutral", photos[0]),
+            ("expression", photos[1]),
+            ("registered", res.warped),
+            ("ratio", ratio_picture(res.ratio)),
+            ("normal map", normals_picture(res.normals)),
+        ]
+    )
+    write_png(folder / "preview.png", picture)
+    atomic_write_bytes(folder / "report.json", (json.dumps(res.report, indent=2) + "\n").encode())
