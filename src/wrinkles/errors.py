@@ -1,9 +1,22 @@
-"""The one error type for bad input.
+"""The error types, and the policy they carry.
 
-A :class:`WrinklesError` carries a message meant for the user. The CLI turns it into one line on
-stderr and exit code 2 (``cli.main`` alone does that); library callers catch it like any exception.
+- :class:`WrinklesError`: bad input the user can fix (a file, a flag, a value). Its message names
+  the problem; the CLI prints it as one line and exits with code 2 (``cli.main`` alone does that).
+- ``ValueError`` / ``TypeError``: a programming error in a call to the library API (an unknown
+  keyword, an array of the wrong shape from code). A bug in the caller, not bad user input.
+- :class:`InternalError`: a bug of ours the user cannot fix (a shader that does not compile or a
+  uniform nobody sets). The CLI prints one line asking for a report and exits with code 1; with
+  ``--debug`` it shows the traceback. Any other unexpected exception is treated the same way.
 """
 
 
 class WrinklesError(ValueError):
     """Bad input: the message names the problem and is shown to the user as is."""
+
+
+class InternalError(RuntimeError):
+    """A bug in wrinkles itself, not in the user's input: exit code 1, traceback under ``--debug``."""
+
+
+class ShaderError(InternalError):
+    """A GLSL program that does not compile or link, or whose uniforms do not match the renderer."""

@@ -1,15 +1,18 @@
 """The ``wrinkles`` command line: ``build_parser()`` and ``main(argv) -> int``.
 
-Bad input (a :class:`~wrinkles.errors.WrinklesError`) becomes one line on stderr and exit code 2;
-heavy imports happen inside the subcommand that needs them.
+The error policy (:mod:`wrinkles.errors`): bad input (a :class:`~wrinkles.errors.WrinklesError`)
+becomes one line on stderr and exit code 2; anything else is a bug of ours: one line naming it and
+exit code 1, with the traceback under ``--debug``. Heavy imports happen inside the subcommand that
+needs them.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import traceback
 
-from ..errors import WrinklesError
+from ..errors import InternalError, WrinklesError
 from . import acquire as _acquire
 from . import coefficients as _coefficients
 from . import demo as _demo
@@ -24,7 +27,7 @@ PROG = "wrinkles"
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (exit 2) instead of the usage block."""
 
-    def error(self, message: str):  # noqa: D401 - argparse API
+    def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
@@ -36,6 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Facial wrinkles from two photos, animated on a skinned face (Dutreve et al. 2011).",
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     _acquire.add_parser(sub)
@@ -49,6 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; returns the exit code (0 done, 1 internal error, 2 bad input, 130 interrupted)."""
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -62,7 +67,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
+    except Exception as e:  # a bug: InternalError, or anything unexpected
+        if args.debug:
+            traceback.print_exc()
+        what = "internal error" if isinstance(e, InternalError) else f"internal error ({type(e).__name__})"
+        hint = "" if args.debug else " (a bug in wrinkles; --debug shows the traceback)"
+        print(f"{PROG} {args.command}: {what}: {e}{hint}", file=sys.stderr)
+        return 1
 
 
 def entry_point() -> None:
+    """The ``wrinkles`` console script."""
     sys.exit(main())

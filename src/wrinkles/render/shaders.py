@@ -1,25 +1,33 @@
 """GLSL programs from ``.glsl`` files in package data, with ``#define``s filled in strictly.
 
 Each file holds one program with ``#if defined VERTEX_SHADER`` / ``FRAGMENT_SHADER`` sections
-(moderngl-window's layout). A missing define or a compile error raises an error naming the file
-and line.
+(moderngl-window's layout). A missing define is a ``ValueError``; a compile error is a :class:`ShaderError` (a bug,
+not bad input) naming the file and line.
 """
 
 from __future__ import annotations
 
 import re
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 
-from ..errors import WrinklesError
+from ..errors import ShaderError
 
 
-@lru_cache(maxsize=None)
+@cache
 def shader_source(name: str) -> str:
+    """The text of ``render/shaders/NAME``."""
     return resources.files("wrinkles.render").joinpath("shaders", name).read_text(encoding="utf-8")
 
 
+@cache
+def declared_uniforms(name: str) -> frozenset[str]:
+    """Every plain uniform the file declares, in any ``#if`` branch (uniform blocks left out)."""
+    return frozenset(re.findall(r"^\s*uniform\s+\w+\s+(\w+)\s*;", shader_source(name), flags=re.M))
+
+
 def assemble(name: str, stage: str, defines: dict) -> str:
+    """One stage's source: ``#version``, the stage and ``defines`` as ``#define`` lines, then the file."""
     src = shader_source(name)
     required = set(re.findall(r"#ifndef (\w+)\s*\n#error", src))
     missing = required - set(defines)
@@ -41,4 +49,5 @@ def program(ctx, name: str, defines: dict, varyings: tuple[str, ...] = (), fragm
             varyings=varyings,
         )
     except moderngl.Error as e:
-        raise WrinklesError(f"shader {name}: {str(e).strip().splitlines()[-1] if str(e).strip() else e}") from None
+        text = str(e).strip()
+        raise ShaderError(f"shader {name} does not compile: {text.splitlines()[-1] if text else e}") from None
