@@ -1,4 +1,17 @@
+import json
+
 import numpy as np
+
+from wrinkles.io import write_normal_map
+
+ROCKETBOX = ("rocketbox_face_rig", "Female_Adult_01.glb")
+BROWS = [
+    "Bip01 LInnerEyebrow",
+    "Bip01 RInnerEyebrow",
+    "Bip01 MMiddleEyebrow",
+    "Bip01 LOuterEyebrow",
+    "Bip01 ROuterEyebrow",
+]
 
 
 def similarity_residual(a: np.ndarray, b: np.ndarray) -> float:
@@ -21,3 +34,105 @@ def one_line_error(capsys, argv, words: str) -> str:
     assert err.count("\n") == 1 and "Traceback" not in err, err
     assert words.lower() in err.lower(), err
     return err
+
+
+def transform_feedback(renderer, pose) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The vertex shader's skinned positions and coefficients, ``[(V, 3), (V, 4)]`` per primitive,
+    read back by transform feedback (a vertex-only variant of the renderer's program)."""
+    import moderngl
+
+    from wrinkles.render import renderer as R
+    from wrinkles.render import shaders
+
+    ctx = renderer.ctx
+    defines = {**renderer.defines, "VIEW": 0, "WRINKLES": 0, "BLEND": 0}
+    raw = shaders.program(ctx, R.SHADER, defines, varyings=("v_world", "v_beta"), fragment=False)
+    prog = R.Program(raw, R.UNIFORMS)
+    prog.set(u_mode=R.choices.COEFFICIENT_MODES.index(renderer.mode), u_view_proj=np.eye(4, dtype="f4").tobytes())
+    prog.set(u_curve=R.UNITS["u_curve"], u_weight_joint=-1, u_point_grid=0)
+    world, alpha = pose.world(), renderer.alpha(pose)
+    renderer.bind_shared()
+    renderer.fbo.use()  # a complete framebuffer must be bound, even with rasterization discarded
+    out = []
+    for d in renderer.draws:
+        renderer.upload(world, alpha, d.prim.skin)
+        buf = ctx.buffer(reserve=d.count * 7 * 4)
+        vao = ctx.vertex_array(raw, d.content(raw))
+        vao.transform(buf, moderngl.POINTS, vertices=d.count)
+        arr = np.frombuffer(buf.read(), np.float32).reshape(d.count, 7)
+        vao.release()
+        buf.release()
+        out.append((arr[:, :3].copy(), arr[:, 3:].copy()))
+    prog.release()
+    return out
+
+
+def coefficient_points(renderer, pose, k: int) -> list[np.ndarray]:
+    """The ``coefficients:K`` view's value at every vertex, read back from a linear framebuffer (each
+    vertex drawn as one point at pixel ``(i % W, i // W)``), uint8 ``(V,)`` per primitive."""
+    import moderngl
+
+    from wrinkles.render import View
+
+    ctx = renderer.ctx
+    view = View("coefficients", pose=k)
+    world, alpha = pose.world(), renderer.alpha(pose)
+    prog = renderer.program(view, True, "whiteout")
+    renderer.frame_uniforms(prog, view)
+    prog.set(u_point_grid=1, u_weight_joint=-1)
+    renderer.bind_shared()
+    w, h = renderer.size
+    rb = ctx.renderbuffer((w, h), 4)
+    fbo = ctx.framebuffer([rb])
+    out = []
+    for d in renderer.draws:
+        n = d.count
+        assert n <= w * h, "the framebuffer is too small for one pixel per vertex"
+        fbo.use()
+        ctx.viewport = (0, 0, w, h)
+        ctx.disable(moderngl.DEPTH_TEST)
+        fbo.clear(0, 0, 0, 1)
+        renderer.upload(world, alpha, d.prim.skin)
+        vao = ctx.vertex_array(prog.prog, d.content(prog.prog))
+        vao.render(moderngl.POINTS, vertices=n)
+        vao.release()
+        img = np.frombuffer(fbo.read(components=3, alignment=1), np.uint8).reshape(h, w, 3)
+        out.append(img[..., 0].reshape(-1)[:n].copy())  # bottom-up rows: pixel i is vertex i
+    prog.set(u_point_grid=0)
+    renderer.fbo.use()  # never release the bound framebuffer: moderngl rebinds it on the next creation
+    fbo.release()
+    rb.release()
+    return out
+
+
+def poses_file(tmp_path, refs=None, extra=None):
+    """A poses file for the Rocketbox face rig (brows up, frown; surprise, head turn) in ``tmp_path``."""
+    flat = np.zeros((8, 8, 3), np.float32)
+    flat[..., 2] = 1
+    write_normal_map(tmp_path / "forehead.png", flat)
+    write_normal_map(tmp_path / "frown.png", flat)
+    doc = {
+        "head_bone": None,
+        "reference_poses": refs
+        if refs is not None
+        else [
+            {"name": "neutral"},
+            {"name": "brows_up", "wrinkle_map": "forehead.png", "pose": {b: {"offset": [0.008, 0, 0]} for b in BROWS}},
+            {
+                "name": "frown",
+                "wrinkle_map": "frown.png",
+                "pose": {
+                    "Bip01 LInnerEyebrow": {"offset": [-0.004, 0, -0.006]},
+                    "Bip01 RInnerEyebrow": {"offset": [-0.004, 0, 0.006]},
+                },
+            },
+        ],
+        "expressions": {
+            "surprise": {"pose": {b: {"offset": [0.004, 0, 0]} for b in BROWS}},
+            "head_turn": {"pose": {"Bip01 Head": {"rotate": [0, 1, 0, 30]}}},
+        },
+    }
+    doc.pop("head_bone")
+    doc.update(extra or {})
+    (tmp_path / "poses.json").write_text(json.dumps(doc))
+    return tmp_path / "poses.json"

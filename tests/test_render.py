@@ -11,8 +11,7 @@ import cv2
 import numpy as np
 import pytest
 
-from test_rig import ROCKETBOX
-from helpers import one_line_error
+from helpers import ROCKETBOX, coefficient_points, one_line_error, transform_feedback
 from wrinkles.cli import main
 from wrinkles.demo import face as F
 from wrinkles.demo.build import write_face
@@ -65,7 +64,7 @@ def test_gpu_skinning_matches_numpy(ctx, face, data):
     r = Renderer(ctx, ch, rig, maps, size=(64, 64), samples=1)
     for name in ("surprise", "angry"):
         pose = poses.expression(name).resolve(ch, name)
-        ((gpu, _),) = r.transform_feedback(pose)
+        ((gpu, _),) = transform_feedback(r, pose)
         assert np.abs(gpu - ch.skinned_positions(pose)[0]).max() < 1e-5
     # a production rig: three primitives, 80 joints, a random pose
     rb = load_character(data(*ROCKETBOX))
@@ -76,7 +75,7 @@ def test_gpu_skinning_matches_numpy(ctx, face, data):
     for j in rb.joint_nodes:
         pose.set(int(j), rotation=axis_angle_quat(rng.normal(size=3), rng.uniform(-15, 15)))
     r2 = Renderer(ctx, rb, size=(64, 64), samples=1)
-    for (gpu, _), ref in zip(r2.transform_feedback(pose), rb.skinned_positions(pose)):
+    for (gpu, _), ref in zip(transform_feedback(r2, pose), rb.skinned_positions(pose)):
         assert np.abs(gpu - ref).max() < 1e-5 * max(1.0, np.abs(ref).max())
 
 
@@ -87,11 +86,11 @@ def test_gpu_coefficients_match_vertex_coefficients(ctx, face, mode):
     for name in ("surprise", "angry", "sad"):
         pose = poses.expression(name).resolve(ch, name)
         ref = rig.coefficients(pose, mode=mode)  # (V, 2)
-        ((_, beta),) = r.transform_feedback(pose)
+        ((_, beta),) = transform_feedback(r, pose)
         assert np.abs(beta[:, :2] - ref).max() < 1e-4
         assert np.all(beta[:, 2:] == 0)
         for k in range(2):
-            view = r.coefficient_points(pose, k)[0]  # uint8 per vertex, one primitive
+            view = coefficient_points(r, pose, k)[0]  # uint8 per vertex, one primitive
             assert np.abs(view / 255.0 - ref[:, k]).max() <= 1 / 255 + 1e-6
 
 

@@ -11,13 +11,15 @@ Convention: images come back top row first (OpenGL reads bottom-up; the flip hap
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import cv2
 import numpy as np
 
+from .. import choices
 from ..animate import bake, theta
-from ..errors import WrinklesError
+from ..errors import ShaderError, WrinklesError
 from . import shaders
 from .camera import Camera, frame_points
 from .geometry import tangents_from_uvs, vertex_normals
@@ -25,15 +27,30 @@ from .geometry import tangents_from_uvs, vertex_normals
 MAX_JOINTS = 128
 MAX_POSES = 4
 SHADER = "face.glsl"
-VIEWS = {"shaded": 0, "normals": 1, "influence": 2, "weights": 3, "coefficients": 4, "photo": 5}
-BLENDS = {"whiteout": 0, "rnm": 1}
+VIEWS = {name: i for i, name in enumerate(choices.VIEWS)}  # the shader's VIEW define
+BLENDS = {name: i for i, name in enumerate(choices.BLENDS)}  # the shader's BLEND define
 GL_SRGB8_ALPHA8 = 0x8C43
 GL_FRAMEBUFFER_SRGB = 0x8DB9
 FLAT_RGB = np.array([[[128, 128, 255]]], np.uint8)
 
 
+# Every uniform the renderer sets, and which sampler unit each texture is bound to. A program
+# variant whose active uniforms are not all here, or a name here that face.glsl does not declare,
+# is refused when the program is built (ShaderError): a misspelt name cannot render silently wrong.
+UNITS = {"u_curve": 2, "u_base_color": 3, "u_normal_map": 4, "u_wrinkles": 5}
+FRAME_UNIFORMS = (
+    "u_view_proj", "u_mode", "u_point_grid", "u_viewport", "u_view_pose", "u_beta_override", "u_eye",
+    "u_key_dir", "u_fill_dir", "u_key_color", "u_fill_color", "u_ambient", "u_specular",
+)  # fmt: skip
+DRAW_UNIFORMS = ("u_weight_joint", "u_base_factor", "u_normal_scale")
+UNIFORMS = frozenset(FRAME_UNIFORMS + DRAW_UNIFORMS + tuple(UNITS))
+BLOCKS = {"Joints": 0, "Alphas": 1}  # uniform blocks and their binding points
+
+
 @dataclass
 class View:
+    """What the fragment shader shows: a view name, the bone of ``weights``, the pose of ``coefficients``."""
+
     name: str
     bone: str | None = None
     pose: int = 0  # coefficients:K, 0-based
@@ -42,7 +59,7 @@ class View:
 def parse_view(text: str, bones: list[str] | None = None, n_poses: int = MAX_POSES) -> View:
     """``shaded | normals | influence | weights:BONE | coefficients:K`` (K from 1)."""
     name, _, arg = text.partition(":")
-    if name not in VIEWS or name == "photo" and arg:
+    if name not in VIEWS or (name == "photo" and arg):
         raise WrinklesError(f"unknown view {text!r} (use shaded, normals, influence, weights:BONE or coefficients:K)")
     if name == "weights":
         if not arg:
@@ -65,15 +82,88 @@ def parse_view(text: str, bones: list[str] | None = None, n_poses: int = MAX_POS
     return View(name)
 
 
-def _set(prog, name: str, value, raw: bool = False) -> None:
-    """Set a uniform; the driver may have dropped one the program does not use."""
-    member = prog.get(name, None)
-    if member is None:
-        return
-    if raw:
-        member.write(value)
-    else:
-        member.value = value
+class Program:
+    """A compiled program variant whose uniforms were checked once, when it was built.
+
+    Every active uniform must be one the renderer sets (``settable``) and every settable name must
+    be declared in the shader file; :meth:`set` then refuses any other name. A declared uniform
+    the driver dropped from this variant (unused there) is skipped.
+    """
+
+    def __init__(self, prog, settable: frozenset[str], shader: str = SHADER):
+        import moderngl
+
+        self.prog = prog
+        self.active = frozenset(n for n in prog if isinstance(prog[n], moderngl.Uniform))
+        unset = self.active - settable
+        if unset:
+            raise ShaderError(
+                f"{shader}: uniform {sorted(unset)[0]} is declared and used but the renderer never sets it"
+            )
+        undeclared = settable - shaders.declared_uniforms(shader)
+        if undeclared:
+            raise ShaderError(f"{shader}: the renderer sets {sorted(undeclared)[0]}, which the shader does not declare")
+        self.settable = settable
+        for block, binding in BLOCKS.items():
+            if prog.get(block, None) is not None:
+                prog[block].binding = binding
+
+    def set(self, **values: Any) -> None:
+        """Set uniforms by name; bytes are written raw (matrices), anything else as a value."""
+        for name, value in values.items():
+            if name not in self.settable:
+                raise ValueError(f"uniform {name!r} is not one the renderer sets")
+            if name in self.active:
+                member = self.prog[name]
+                if isinstance(value, bytes):
+                    member.write(value)
+                else:
+                    member.value = value
+
+    def release(self) -> None:
+        """Free the GL program."""
+        self.prog.release()
+
+
+@dataclass
+class DrawItem:
+    """One primitive on the GPU: its vertex buffers, index buffer, material textures and factors."""
+
+    prim: Any  # SkinnedPrimitive
+    buffers: list[tuple[Any, str, str]]  # (buffer, format, attribute name)
+    ibo: Any
+    base: Any  # base-colour texture (sRGB)
+    normal: Any  # neutral normal map
+    factor: tuple[float, ...]
+    normal_scale: float
+    double_sided: bool
+    vaos: dict[int, Any] = field(default_factory=dict)  # per program variant
+
+    @property
+    def count(self) -> int:
+        """Number of vertices."""
+        return len(self.prim.positions)
+
+    def content(self, prog) -> list[tuple[Any, str, str]]:
+        """The buffers of the attributes ``prog`` uses (the driver drops the others)."""
+        return [(b, f, n) for b, f, n in self.buffers if prog.get(n, None) is not None]
+
+    def vao(self, ctx, prog):
+        """The indexed vertex array for ``prog`` (a moderngl program), made once per variant."""
+        if id(prog) not in self.vaos:
+            self.vaos[id(prog)] = ctx.vertex_array(
+                prog, self.content(prog), index_buffer=self.ibo, index_element_size=4
+            )
+        return self.vaos[id(prog)]
+
+    def release(self) -> None:
+        """Free the buffers and vertex arrays (the textures are shared: the renderer frees them)."""
+        for vao in self.vaos.values():
+            vao.release()
+        self.vaos.clear()
+        for b, _, _ in self.buffers:
+            b.release()
+        self.ibo.release()
 
 
 def software_rasterizer(ctx) -> bool:
@@ -139,6 +229,8 @@ class Renderer:
         (llvmpipe), where it costs more than the rest of the frame
     trilinear : blend between mipmap levels; default on, off on a software rasterizer (the
         nearest level, bilinear within it: half the texel reads)
+
+    The GL objects it makes are freed by :meth:`release`, or on leaving a ``with`` block.
     """
 
     def __init__(
@@ -158,6 +250,29 @@ class Renderer:
         soft = software_rasterizer(ctx)
         self.anisotropy = float(anisotropy if anisotropy is not None else (1.0 if soft else 8.0))
         self.trilinear = not soft if trilinear is None else bool(trilinear)
+        maps = list(wrinkle_maps or [])
+        self.n_poses = self._check(character, rig, maps, mode)
+        self.mode = mode
+        self.defines = {"MAX_JOINTS": MAX_JOINTS, "MAX_POSES": MAX_POSES, "NUM_POSES": self.n_poses}
+        self._programs: dict[tuple[int, bool, int], Program] = {}
+        self._textures: dict = {}
+        self._targets: list = []
+        self.size = (0, 0)
+        self.samples = samples
+        self.ubo_joints = ctx.buffer(reserve=MAX_JOINTS * 64)
+        self.ubo_alpha = ctx.buffer(reserve=MAX_JOINTS * 16)
+        self.curve_tex = self._curve_texture(curve)
+        self.wrinkle_tex = self._wrinkle_texture(maps)
+        self.prog = self.program(View("shaded"), True, "whiteout")
+        self.draws = [self._primitive(p) for p in character.primitives]
+        self.resize(size)
+        self._frame_points = np.concatenate(character.skinned_positions(character.skeleton.rest_pose()))
+        self.camera = frame_points(self._focus_points(), self.size[0] / self.size[1])
+
+    # -- set-up -------------------------------------------------------------------------------
+    @staticmethod
+    def _check(character, rig, maps: list, mode: str) -> int:
+        """What the shader can hold; returns the number of reference poses."""
         if not character.primitives:
             raise WrinklesError(f"{character.path.name} has no skinned mesh to render")
         for s in character.skins:
@@ -168,85 +283,49 @@ class Renderer:
         n_poses = len(rig.reference_names) if rig is not None else 0
         if n_poses > MAX_POSES:
             raise WrinklesError(f"{n_poses} reference poses; the shader holds {MAX_POSES}")
-        maps = list(wrinkle_maps or [])
         if len(maps) != n_poses:
             raise ValueError(f"{n_poses} reference poses but {len(maps)} wrinkle maps")
-        if mode not in ("paper", "weighted"):
-            raise WrinklesError(f"unknown mode {mode!r} (use paper or weighted)")
-        self.n_poses, self.mode = n_poses, mode
-        self._defines = {"MAX_JOINTS": MAX_JOINTS, "MAX_POSES": MAX_POSES, "NUM_POSES": n_poses}
-        self._programs: dict = {}
-        self.prog = self._program(View("shaded"), True, "whiteout")
-        self.prog_tf = shaders.program(
-            ctx,
-            SHADER,
-            {**self._defines, "VIEW": 0, "WRINKLES": 0, "BLEND": 0},
-            varyings=("v_world", "v_beta"),
-            fragment=False,
-        )
-        self.ubo_joints = ctx.buffer(reserve=MAX_JOINTS * 64)
-        self.ubo_alpha = ctx.buffer(reserve=MAX_JOINTS * 16)
-        self.prog_tf["Joints"].binding = 0
-        self.prog_tf["Alphas"].binding = 1
-        self._programs_vaos: dict = {}
-        curve_table = bake(curve)
-        self.curve_tex = ctx.texture((len(curve_table), 1), 1, curve_table.tobytes(), dtype="f4")
-        self.curve_tex.repeat_x = self.curve_tex.repeat_y = False
+        if mode not in choices.COEFFICIENT_MODES:
+            raise ValueError(f"unknown mode {mode!r} (use one of: {', '.join(choices.COEFFICIENT_MODES)})")
+        return n_poses
+
+    def _curve_texture(self, curve):
         import moderngl
 
-        self.curve_tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        table = bake(curve)
+        tex = self.ctx.texture((len(table), 1), 1, table.tobytes(), dtype="f4")
+        tex.repeat_x = tex.repeat_y = False
+        tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        return tex
+
+    def _wrinkle_texture(self, maps: list):
         if maps:
             layers = pack_wrinkle_maps(maps)
-            self.wrinkle_tex = ctx.texture_array(
-                (layers.shape[2], layers.shape[1], layers.shape[0]), 4, layers.tobytes()
-            )
+            size = (layers.shape[2], layers.shape[1], layers.shape[0])
+            tex = self.ctx.texture_array(size, 4, layers.tobytes())
         else:
-            self.wrinkle_tex = ctx.texture_array((1, 1, 1), 4, bytes([128, 128, 128, 128]))
-        _filtering(self.wrinkle_tex, self.anisotropy, self.trilinear)
-        self._textures: dict = {}
-        self.draws = [self._primitive(p) for p in character.primitives]
-        self.size = (0, 0)
-        self.samples = samples
-        self.resize(size)
-        self._frame_points = np.concatenate(character.skinned_positions(character.skeleton.rest_pose()))
-        self.camera = frame_points(self._focus_points(), self.size[0] / self.size[1])
+            tex = self.ctx.texture_array((1, 1, 1), 4, bytes([128, 128, 128, 128]))
+        _filtering(tex, self.anisotropy, self.trilinear)
+        return tex
 
-    # -- set-up -------------------------------------------------------------------------------
-    def _program(self, view: View, wrinkles: bool, blend: str):
+    def program(self, view: View, wrinkles: bool, blend: str) -> Program:
         """The program variant for a view, wrinkles on or off, and a blend (compiled once)."""
         key = (VIEWS[view.name], bool(wrinkles and self.n_poses), BLENDS[blend])
         if key not in self._programs:
-            prog = shaders.program(
-                self.ctx, SHADER, {**self._defines, "VIEW": key[0], "WRINKLES": int(key[1]), "BLEND": key[2]}
-            )
-            prog["Joints"].binding = 0
-            prog["Alphas"].binding = 1
-            self._programs[key] = (prog, {})
-        return self._programs[key][0]
-
-    def _pts_vao(self, prog, d):
-        content = [(b, f, n) for b, f, n in d["bufs"] if prog.get(n, None) is not None]
-        return self.ctx.vertex_array(prog, content)
-
-    def _vao(self, prog, d):
-        """The primitive's vertex array for ``prog`` (one per program variant)."""
-        cache = self._programs_vaos.setdefault(id(prog), {})
-        if id(d["prim"]) not in cache:
-            content = [(b, f, n) for b, f, n in d["bufs"] if prog.get(n, None) is not None]
-            cache[id(d["prim"])] = self.ctx.vertex_array(prog, content, index_buffer=d["ibo"], index_element_size=4)
-        return cache[id(d["prim"])]
+            defines = {**self.defines, "VIEW": key[0], "WRINKLES": int(key[1]), "BLEND": key[2]}
+            prog = Program(shaders.program(self.ctx, SHADER, defines), UNIFORMS)
+            prog.set(**UNITS)
+            self._programs[key] = prog
+        return self._programs[key]
 
     def _texture(self, index, srgb: bool, fallback: np.ndarray):
         key = (index, srgb)
         if key not in self._textures:
-            if index is None:
-                img = fallback
-            else:
-                img = self.character.textures[index].decode()
+            img = fallback if index is None else self.character.textures[index].decode()
             self._textures[key] = _texture_rgba(self.ctx, _rgba(img), srgb, self.anisotropy, self.trilinear)
         return self._textures[key]
 
-    def _primitive(self, p):
+    def _primitive(self, p) -> DrawItem:
         ctx = self.ctx
         if p.uvs is None:
             raise WrinklesError(
@@ -263,31 +342,18 @@ class Renderer:
             (ctx.buffer(p.weights.astype("f4").tobytes()), "4f", "in_weights"),
         ]
         ibo = ctx.buffer(p.triangles.astype("u4").tobytes())
-
-        def content(prog):  # the driver drops attributes a program does not use
-            return [(b, f, n) for b, f, n in bufs if prog.get(n, None) is not None]
-
-        tf_vao = ctx.vertex_array(self.prog_tf, content(self.prog_tf))
-        mat = (
-            self.character.materials[p.material]
-            if p.material is not None and p.material < len(self.character.materials)
-            else None
+        mats = self.character.materials
+        mat = mats[p.material] if p.material is not None and p.material < len(mats) else None
+        return DrawItem(
+            prim=p,
+            buffers=bufs,
+            ibo=ibo,
+            base=self._texture(mat.base_color_texture if mat else None, True, np.full((1, 1, 3), 255, np.uint8)),
+            normal=self._texture(mat.normal_texture if mat else None, False, FLAT_RGB),
+            factor=tuple(float(v) for v in (mat.base_color_factor if mat else (1, 1, 1, 1))),
+            normal_scale=float(mat.normal_scale) if mat else 1.0,
+            double_sided=bool(mat.double_sided) if mat else False,
         )
-        base = self._texture(mat.base_color_texture if mat else None, True, np.full((1, 1, 3), 255, np.uint8))
-        normal = self._texture(mat.normal_texture if mat else None, False, FLAT_RGB)
-        factor = tuple(float(v) for v in (mat.base_color_factor if mat else (1, 1, 1, 1)))
-        return {
-            "prim": p,
-            "tf_vao": tf_vao,
-            "bufs": bufs,
-            "ibo": ibo,
-            "double_sided": bool(mat.double_sided) if mat else False,
-            "base": base,
-            "normal": normal,
-            "factor": factor,
-            "normal_scale": float(mat.normal_scale) if mat else 1.0,
-            "count": len(p.positions),
-        }
 
     def _focus_points(self) -> np.ndarray:
         """The head when there is one (vertices weighted mostly to it and the bones below it)."""
@@ -308,10 +374,17 @@ class Renderer:
         pts = self._frame_points[share > 0.5]
         return pts if len(pts) > 10 else self._frame_points
 
+    def _release_targets(self) -> None:
+        for obj in self._targets:
+            obj.release()
+        self._targets = []
+
     def resize(self, size) -> None:
+        """Make the framebuffers ``size`` = (W, H), freeing the ones they replace."""
         w, h = int(size[0]), int(size[1])
         if (w, h) == self.size:
             return
+        old, self._targets = self._targets, []
         ctx = self.ctx
         self.size = (w, h)
         samples = self.samples if self.samples > 1 else 0
@@ -319,22 +392,58 @@ class Renderer:
         self.color_tex = ctx.texture((w, h), 4, samples=samples, internal_format=GL_SRGB8_ALPHA8)
         self.depth_rb = ctx.depth_renderbuffer((w, h), samples=samples)
         self.fbo = ctx.framebuffer([self.color_tex], self.depth_rb)
+        self._targets = [self.fbo, self.color_tex, self.depth_rb]
         if samples:
-            self.resolve = ctx.framebuffer([ctx.texture((w, h), 4, internal_format=GL_SRGB8_ALPHA8)])
+            resolved = ctx.texture((w, h), 4, internal_format=GL_SRGB8_ALPHA8)
+            self.resolve = ctx.framebuffer([resolved])
+            self._targets += [self.resolve, resolved]
         else:
             self.resolve = self.fbo
-        # a linear target for exact values (the coefficients view read back by the tests)
-        self.linear_fbo = ctx.framebuffer([ctx.renderbuffer((w, h), 4)])
+        # free the replaced targets once none is bound (moderngl rebinds the bound one on creation)
+        self.fbo.use()
+        for obj in old:
+            obj.release()
+
+    def release(self) -> None:
+        """Free every GL object the renderer made (programs, buffers, textures, framebuffers)."""
+        self._release_targets()
+        for d in self.draws:
+            d.release()
+        self.draws = []
+        for prog in self._programs.values():
+            prog.release()
+        self._programs.clear()
+        for tex in self._textures.values():
+            tex.release()
+        self._textures.clear()
+        for obj in (self.ubo_joints, self.ubo_alpha, self.curve_tex, self.wrinkle_tex):
+            obj.release()
+        self.size = (0, 0)
+
+    def __enter__(self) -> Renderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
 
     def set_camera(
-        self, yaw_deg: float = 0.0, camera: Camera | None = None, points: np.ndarray | None = None, margin: float = 1.15
+        self,
+        yaw_deg: float = 0.0,
+        camera: Camera | None = None,
+        points: np.ndarray | None = None,
+        margin: float = 1.15,
     ) -> None:
         """Frame the head (or ``points``) from the front, turned by ``yaw_deg``; or use ``camera``."""
         pts = self._focus_points() if points is None else points
         self.camera = camera or frame_points(pts, self.size[0] / self.size[1], yaw_deg, margin=margin)
 
     # -- per frame ---------------------------------------------------------------------------
-    def _upload(self, world: np.ndarray, alpha: np.ndarray | None, skin: int) -> None:
+    def alpha(self, pose) -> np.ndarray | None:
+        """Eq. 4 for ``pose`` (None without reference poses)."""
+        return self.rig.alpha(pose) if self.rig is not None and self.n_poses else None
+
+    def upload(self, world: np.ndarray, alpha: np.ndarray | None, skin: int) -> None:
+        """One skin's joint matrices and alphas into the two uniform blocks."""
         s = self.character.skins[skin]
         mats = np.zeros((MAX_JOINTS, 4, 4), np.float32)
         mats[: len(s.joints)] = (world[s.joints] @ s.inverse_bind).transpose(0, 2, 1)  # column-major
@@ -344,28 +453,41 @@ class Renderer:
             al[: len(s.joints), : alpha.shape[0]] = alpha[:, s.joints].T
         self.ubo_alpha.write(al.tobytes())
 
-    def _uniforms(self, p, view: View, wrinkles: bool, blend: str, beta_override=None) -> None:
+    def bind_shared(self) -> None:
+        """Bind the uniform blocks, the curve table and the wrinkle maps to their units."""
+        self.ubo_joints.bind_to_uniform_block(BLOCKS["Joints"])
+        self.ubo_alpha.bind_to_uniform_block(BLOCKS["Alphas"])
+        self.curve_tex.use(UNITS["u_curve"])
+        self.wrinkle_tex.use(UNITS["u_wrinkles"])
+
+    def frame_uniforms(self, prog: Program, view: View, beta_override=None) -> None:
+        """The camera, lights, mode and view uniforms of one frame."""
         cam = self.camera
-        _set(p, "u_view_proj", cam.view_proj.T.astype("f4").tobytes(), raw=True)
-        _set(p, "u_mode", 0 if self.mode == "paper" else 1)
-        _set(p, "u_point_grid", 0)
-        _set(p, "u_viewport", self.size)
-        _set(p, "u_view_pose", view.pose)
-        _set(p, "u_beta_override", tuple(beta_override) if beta_override is not None else (-1.0, -1.0, -1.0, -1.0))
         rot = cam.view[:3, :3].T  # camera-to-world rotation
         key = rot @ np.array([-0.45, 0.55, 0.7])
         fill = rot @ np.array([0.6, -0.1, 0.8])
-        _set(p, "u_eye", tuple(cam.eye))
-        _set(p, "u_key_dir", tuple(key / np.linalg.norm(key)))
-        _set(p, "u_fill_dir", tuple(fill / np.linalg.norm(fill)))
-        _set(p, "u_key_color", (1.0, 0.96, 0.9))
-        _set(p, "u_fill_color", (0.28, 0.32, 0.4))
-        _set(p, "u_ambient", (0.08, 0.08, 0.09))
-        _set(p, "u_specular", 0.18)
-        _set(p, "u_curve", 2)
-        _set(p, "u_base_color", 3)
-        _set(p, "u_normal_map", 4)
-        _set(p, "u_wrinkles", 5)
+        prog.set(
+            u_view_proj=cam.view_proj.T.astype("f4").tobytes(),
+            u_mode=choices.COEFFICIENT_MODES.index(self.mode),
+            u_point_grid=0,
+            u_viewport=self.size,
+            u_view_pose=view.pose,
+            u_beta_override=tuple(beta_override) if beta_override is not None else (-1.0, -1.0, -1.0, -1.0),
+            u_eye=tuple(cam.eye),
+            u_key_dir=tuple(key / np.linalg.norm(key)),
+            u_fill_dir=tuple(fill / np.linalg.norm(fill)),
+            u_key_color=(1.0, 0.96, 0.9),
+            u_fill_color=(0.28, 0.32, 0.4),
+            u_ambient=(0.08, 0.08, 0.09),
+            u_specular=0.18,
+        )
+
+    def weight_joint(self, view: View, skin: int) -> int:
+        """The skin-local joint index the ``weights:BONE`` view shows (-1: another view)."""
+        if view.name != "weights":
+            return -1
+        idx = np.flatnonzero(self.character.skins[skin].joints == self.character.skeleton.index(view.bone))
+        return int(idx[0]) if len(idx) else -1
 
     def draw(
         self,
@@ -380,39 +502,31 @@ class Renderer:
         import moderngl
 
         view = parse_view(view, self.character.skeleton.names, self.n_poses) if isinstance(view, str) else view
-        world = pose.world()
-        alpha = self.rig.alpha(pose) if self.rig is not None and self.n_poses else None
-        prog = self._program(view, wrinkles, blend)
-        self._uniforms(prog, view, wrinkles, blend, beta_override)
+        world, alpha = pose.world(), self.alpha(pose)
+        prog = self.program(view, wrinkles, blend)
+        self.frame_uniforms(prog, view, beta_override)
         ctx = self.ctx
         self.fbo.use()
         ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
-        ctx.viewport = (0, 0) + self.size
+        ctx.viewport = (0, 0, *self.size)
         ctx.enable(moderngl.DEPTH_TEST)
         self.fbo.clear(*background, 1.0)
-        self.ubo_joints.bind_to_uniform_block(0)
-        self.ubo_alpha.bind_to_uniform_block(1)
-        self.curve_tex.use(2)
-        self.wrinkle_tex.use(5)
+        self.bind_shared()
         for d in self.draws:
-            prim = d["prim"]
-            self._upload(world, alpha, prim.skin)
-            skin = self.character.skins[prim.skin]
-            wj = -1
-            if view.name == "weights":
-                idx = np.flatnonzero(skin.joints == self.character.skeleton.index(view.bone))
-                wj = int(idx[0]) if len(idx) else -1
-            _set(prog, "u_weight_joint", wj)
-            d["base"].use(3)
-            d["normal"].use(4)
-            if d["double_sided"]:
+            self.upload(world, alpha, d.prim.skin)
+            prog.set(
+                u_weight_joint=self.weight_joint(view, d.prim.skin),
+                u_base_factor=d.factor,
+                u_normal_scale=d.normal_scale,
+            )
+            d.base.use(UNITS["u_base_color"])
+            d.normal.use(UNITS["u_normal_map"])
+            if d.double_sided:
                 ctx.disable(moderngl.CULL_FACE)
             else:
                 ctx.enable(moderngl.CULL_FACE)
                 ctx.front_face = "ccw"
-            _set(prog, "u_base_factor", d["factor"])
-            _set(prog, "u_normal_scale", d["normal_scale"])
-            self._vao(prog, d).render(moderngl.TRIANGLES)
+            d.vao(ctx, prog.prog).render(moderngl.TRIANGLES)
         if self.resolve is not self.fbo:
             ctx.copy_framebuffer(self.resolve, self.fbo)
         ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
@@ -423,65 +537,6 @@ class Renderer:
         return np.frombuffer(data, np.uint8).reshape(self.size[1], self.size[0], 3)[::-1].copy()
 
     def render(self, pose, view="shaded", wrinkles=True, blend="whiteout", **kw) -> np.ndarray:
+        """:meth:`draw` then :meth:`read`: the frame of ``pose`` as ``(H, W, 3)`` uint8 sRGB."""
         self.draw(pose, view, wrinkles, blend, **kw)
         return self.read()
-
-    # -- for tests ---------------------------------------------------------------------------
-    def transform_feedback(self, pose) -> list[tuple[np.ndarray, np.ndarray]]:
-        """The vertex shader's skinned positions and coefficients, ``[(V, 3), (V, 4)]`` per primitive."""
-        import moderngl
-
-        world = pose.world()
-        alpha = self.rig.alpha(pose) if self.rig is not None and self.n_poses else None
-        _set(self.prog_tf, "u_mode", 0 if self.mode == "paper" else 1)
-        _set(self.prog_tf, "u_view_proj", np.eye(4, dtype="f4").tobytes(), raw=True)
-        _set(self.prog_tf, "u_curve", 2)
-        _set(self.prog_tf, "u_weight_joint", -1)
-        _set(self.prog_tf, "u_point_grid", 0)
-        self.ubo_joints.bind_to_uniform_block(0)
-        self.ubo_alpha.bind_to_uniform_block(1)
-        self.curve_tex.use(2)
-        self.fbo.use()  # a complete framebuffer must be bound, even with rasterization discarded
-        out = []
-        for d in self.draws:
-            self._upload(world, alpha, d["prim"].skin)
-            buf = self.ctx.buffer(reserve=d["count"] * 7 * 4)
-            d["tf_vao"].transform(buf, moderngl.POINTS, vertices=d["count"])
-            arr = np.frombuffer(buf.read(), np.float32).reshape(d["count"], 7)
-            buf.release()
-            out.append((arr[:, :3].copy(), arr[:, 3:].copy()))
-        return out
-
-    def coefficient_points(self, pose, k: int) -> list[np.ndarray]:
-        """The ``coefficients:K`` view's value at every vertex, read back from the framebuffer (each
-        vertex drawn as one point at pixel ``(i % W, i // W)``), uint8 ``(V,)`` per primitive."""
-        import moderngl
-
-        view = View("coefficients", pose=k)
-        world = pose.world()
-        alpha = self.rig.alpha(pose) if self.rig is not None and self.n_poses else None
-        prog = self._program(view, True, "whiteout")
-        self._uniforms(prog, view, True, "whiteout")
-        _set(prog, "u_point_grid", 1)
-        _set(prog, "u_weight_joint", -1)
-        self.ubo_joints.bind_to_uniform_block(0)
-        self.ubo_alpha.bind_to_uniform_block(1)
-        self.curve_tex.use(2)
-        w, h = self.size
-        out = []
-        for d in self.draws:
-            n = d["count"]
-            if n > w * h:
-                raise ValueError("the framebuffer is too small for one pixel per vertex")
-            self.linear_fbo.use()
-            self.ctx.viewport = (0, 0, w, h)
-            self.ctx.disable(moderngl.DEPTH_TEST)
-            self.linear_fbo.clear(0, 0, 0, 1)
-            self._upload(world, alpha, d["prim"].skin)
-            vao = self._pts_vao(prog, d)
-            vao.render(moderngl.POINTS, vertices=n)
-            vao.release()
-            img = np.frombuffer(self.linear_fbo.read(components=3, alignment=1), np.uint8).reshape(h, w, 3)
-            out.append(img[..., 0].reshape(-1)[:n].copy())  # bottom-up rows: pixel i is vertex i
-        _set(prog, "u_point_grid", 0)
-        return out
