@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from gltf_builder import Builder, two_bone_strip
-from test_rig import ROCKETBOX, _poses_file
-from helpers import one_line_error
+from helpers import ROCKETBOX, one_line_error, poses_file
 from wrinkles.cli import main
 
 
@@ -40,7 +39,7 @@ def test_info_counts_each_mesh_once(tmp_path, capsys):
 
 
 def test_coefficients_json_and_npy(data, tmp_path, capsys):
-    poses = _poses_file(tmp_path)
+    poses = poses_file(tmp_path)
     args = ["coefficients", str(data(*ROCKETBOX)), "--poses", str(poses), "--expression", "surprise"]
     assert main(args + ["--json"]) == 0
     res = json.loads(capsys.readouterr().out)
@@ -56,7 +55,7 @@ def test_coefficients_json_and_npy(data, tmp_path, capsys):
 
 
 def test_coefficients_from_a_pose_file_and_an_animation(data, tmp_path, capsys):
-    poses = _poses_file(tmp_path)
+    poses = poses_file(tmp_path)
     (tmp_path / "pose.json").write_text(json.dumps({"Bip01 LInnerEyebrow": {"offset": [0.008, 0, 0]}}))
     assert (
         main(
@@ -74,7 +73,7 @@ def test_coefficients_from_a_pose_file_and_an_animation(data, tmp_path, capsys):
     )
     res = json.loads(capsys.readouterr().out)
     assert res["reference_poses"][0]["alpha"] == {"Bip01 LInnerEyebrow": pytest.approx(1.0)}
-    fox_poses = _poses_file(
+    fox_poses = poses_file(
         tmp_path, refs=[{"name": "s", "wrinkle_map": "forehead.png", "animation": "Survey", "time": 1.0}]
     )
     assert (
@@ -98,7 +97,7 @@ def test_coefficients_from_a_pose_file_and_an_animation(data, tmp_path, capsys):
 
 
 def test_bad_inputs(data, tmp_path, capsys):
-    poses = _poses_file(tmp_path)
+    poses = poses_file(tmp_path)
     rb = str(data(*ROCKETBOX))
     (tmp_path / "x.glb").write_text("hello")
     one_line_error(capsys, ["info", str(tmp_path / "x.glb")], "not a glTF file")

@@ -8,9 +8,9 @@ import pytest
 from gltf_builder import FLOAT, UBYTE, USHORT, Builder, two_bone_strip
 from helpers import similarity_residual
 from wrinkles import WrinklesError
-from wrinkles.cli.info import summarize
 from wrinkles.io.gltf import load_gltf, top4
 from wrinkles.rig import load_character, sample_animation
+from wrinkles.rig.summary import summarize
 from wrinkles.rig.transforms import axis_angle_quat, slerp
 
 # Counts from each folder's SOURCE.txt / the Khronos sample model pages.

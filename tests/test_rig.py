@@ -6,20 +6,11 @@ import numpy as np
 import pytest
 
 from gltf_builder import two_bone_strip
+from helpers import BROWS, ROCKETBOX, poses_file
 from wrinkles import WrinklesError
-from wrinkles.io import write_normal_map
 from wrinkles.rig import WrinkleRig, lbs, load_character, load_poses
 from wrinkles.rig.bones import bone_positions, tail_offsets
 from wrinkles.rig.transforms import axis_angle_quat, quat_to_matrix, trs_to_matrix
-
-ROCKETBOX = ("rocketbox_face_rig", "Female_Adult_01.glb")
-BROWS = [
-    "Bip01 LInnerEyebrow",
-    "Bip01 RInnerEyebrow",
-    "Bip01 MMiddleEyebrow",
-    "Bip01 LOuterEyebrow",
-    "Bip01 ROuterEyebrow",
-]
 
 
 def _fk_recursive(sk, local):
@@ -92,42 +83,10 @@ def test_tails_follow_the_child_joint(tmp_path):
 # --- the Rocketbox face ---------------------------------------------------------------------
 
 
-def _poses_file(tmp_path, refs=None, extra=None):
-    flat = np.zeros((8, 8, 3), np.float32)
-    flat[..., 2] = 1
-    write_normal_map(tmp_path / "forehead.png", flat)
-    write_normal_map(tmp_path / "frown.png", flat)
-    doc = {
-        "head_bone": None,
-        "reference_poses": refs
-        if refs is not None
-        else [
-            {"name": "neutral"},
-            {"name": "brows_up", "wrinkle_map": "forehead.png", "pose": {b: {"offset": [0.008, 0, 0]} for b in BROWS}},
-            {
-                "name": "frown",
-                "wrinkle_map": "frown.png",
-                "pose": {
-                    "Bip01 LInnerEyebrow": {"offset": [-0.004, 0, -0.006]},
-                    "Bip01 RInnerEyebrow": {"offset": [-0.004, 0, 0.006]},
-                },
-            },
-        ],
-        "expressions": {
-            "surprise": {"pose": {b: {"offset": [0.004, 0, 0]} for b in BROWS}},
-            "head_turn": {"pose": {"Bip01 Head": {"rotate": [0, 1, 0, 30]}}},
-        },
-    }
-    doc.pop("head_bone")
-    doc.update(extra or {})
-    (tmp_path / "poses.json").write_text(json.dumps(doc))
-    return tmp_path / "poses.json"
-
-
 @pytest.fixture
 def rocketbox(data, tmp_path):
     ch = load_character(data(*ROCKETBOX))
-    poses = load_poses(_poses_file(tmp_path))
+    poses = load_poses(poses_file(tmp_path))
     return ch, poses, WrinkleRig.build(ch, poses)
 
 
@@ -205,7 +164,7 @@ def test_weighted_mode_and_tail_positions(rocketbox):
 def test_bad_poses_files(data, tmp_path, change, words):
     from wrinkles.io import write_png
 
-    path = _poses_file(tmp_path)
+    path = poses_file(tmp_path)
     write_png(tmp_path / "photo.png", np.random.default_rng(0).integers(0, 255, (16, 16, 3), dtype=np.uint8))
     doc = json.loads(path.read_text())
     change(doc)
@@ -223,7 +182,7 @@ def test_malformed_poses_json(tmp_path):
 
 def test_reference_pose_from_an_animation(data, tmp_path):
     ch = load_character(data("khronos_skinned", "Fox", "Fox.glb"))
-    path = _poses_file(
+    path = poses_file(
         tmp_path,
         refs=[{"name": "survey", "wrinkle_map": "forehead.png", "animation": "Survey", "time": 1.0}],
         extra={"head_bone": "b_Head_05"},

@@ -23,7 +23,6 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from ..demo import build_acquisition_demo, build_face_demo
-
     from ..io import check_output_dir
 
     out = check_output_dir(args.output, what="output")

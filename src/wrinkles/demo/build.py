@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -235,8 +235,8 @@ def build_face_demo(out: Path, progress: Callable[[str], None] = print, video_se
     progress(f"expressions.mp4 ({video_seconds:.0f} s)")
     expressions_video(out, ch, poses, rig, wmaps, video_seconds)
     summary = {
-        "triangles": int(len(ch.primitives[0].triangles)),
-        "bones": int(len(ch.joint_nodes)),
+        "triangles": len(ch.primitives[0].triangles),
+        "bones": len(ch.joint_nodes),
         "max_coefficient_per_expression": coef,
         "seconds": round(time.perf_counter() - t0, 1),
     }

@@ -47,7 +47,7 @@ class _Bin:
             view["target"] = target
         self.data.extend(raw)
         self.views.append(view)
-        acc = {"bufferView": len(self.views) - 1, "componentType": ctype, "count": int(len(arr)), "type": kind}
+        acc = {"bufferView": len(self.views) - 1, "componentType": ctype, "count": len(arr), "type": kind}
         if minmax:
             acc["min"] = np.asarray(arr).min(axis=0).astype(float).tolist()
             acc["max"] = np.asarray(arr).max(axis=0).astype(float).tolist()

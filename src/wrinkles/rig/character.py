@@ -66,7 +66,7 @@ class Character:
     def pose_at(self, animation: str, time: float) -> Pose:
         return sample_animation(self.animation(animation), float(time), self.skeleton.rest_pose())
 
-    def require_skin(self) -> "Character":
+    def require_skin(self) -> Character:
         if not self.primitives:
             raise WrinklesError(f"{self.path.name} has no skinned mesh (no skin with joints and weights)")
         return self

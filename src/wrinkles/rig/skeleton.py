@@ -44,7 +44,7 @@ class Skeleton:
         self._jumps = None
 
     @classmethod
-    def from_nodes(cls, nodes, parents) -> "Skeleton":
+    def from_nodes(cls, nodes, parents) -> Skeleton:
         n = len(nodes)
         t, r, s = np.zeros((n, 3)), np.tile([0, 0, 0, 1.0], (n, 1)), np.ones((n, 3))
         mats = np.zeros((n, 4, 4))
@@ -72,7 +72,7 @@ class Skeleton:
     def children(self, i: int) -> np.ndarray:
         return np.flatnonzero(self.parents == i)
 
-    def rest_pose(self) -> "Pose":
+    def rest_pose(self) -> Pose:
         return Pose(
             self,
             self.rest_translation.copy(),
@@ -138,12 +138,12 @@ class Pose:
     scale: np.ndarray  # (N, 3)
     use_rest_matrix: np.ndarray  # (N,) bool
 
-    def copy(self) -> "Pose":
+    def copy(self) -> Pose:
         return Pose(
             self.skeleton, self.translation.copy(), self.rotation.copy(), self.scale.copy(), self.use_rest_matrix.copy()
         )
 
-    def set(self, joint: int | str, translation=None, rotation=None, scale=None) -> "Pose":
+    def set(self, joint: int | str, translation=None, rotation=None, scale=None) -> Pose:
         """Set a joint's local transform components (others keep their value); returns self."""
         i = self.skeleton.index(joint) if isinstance(joint, str) else int(joint)
         if translation is not None:

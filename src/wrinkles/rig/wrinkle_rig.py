@@ -29,7 +29,7 @@ class WrinkleRig:
     @classmethod
     def build(
         cls, character: Character, poses: PosesFile, head_bone: str | None = None, bone_position: str | None = None
-    ) -> "WrinkleRig":
+    ) -> WrinkleRig:
         head = character.find_head(head_bone or poses.head_bone)
         mode = bone_position or poses.bone_position
         tails = tail_offsets(character.skeleton) if mode == "tail" else None

@@ -8,7 +8,7 @@ where to sample the input image.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import cv2
 import numpy as np
