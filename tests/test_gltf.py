@@ -257,3 +257,25 @@ def test_nodes_given_as_matrices_take_part_in_fk(tmp_path):
     pos = ch.skinned_positions(ch.skeleton.rest_pose())[0]
     # the IBMs were made for the unplaced rig, so skinning carries the vertices with the placement
     assert np.allclose(pos[5], np.array([0.5, 2, 0]) * 2 + [1, 2, 3])
+
+
+@pytest.mark.parametrize(
+    "damage, words",
+    [
+        (lambda d: d.update(scene=5), "'scene' is 5, out of range"),
+        (lambda d: d["skins"][0]["joints"].__setitem__(0, -1), r"skins\[0\].joints is -1, out of range"),
+        (lambda d: d["meshes"][0]["primitives"][0].update(mode=99), r"mode is 99"),
+        (lambda d: d["nodes"][0].update(translation=[0, 1]), r"translation must be a list of 3 finite numbers"),
+        (lambda d: d["nodes"][0].update(children="1"), r"children must be a list"),
+        (lambda d: d["accessors"][0].update(componentType=1234), r"componentType is 1234"),
+        (lambda d: d["bufferViews"][0].update(byteOffset=-4), r"byteOffset must be an integer >= 0"),
+        (lambda d: d["nodes"].__setitem__(0, "node"), r"nodes\[0\] must be an object"),
+    ],
+)
+def test_malformed_fields_are_named_before_anything_is_decoded(tmp_path, damage, words):
+    """Each of these escaped as an IndexError or was silently accepted before the explicit checks."""
+    b = two_bone_strip()
+    damage(b.doc)
+    path = b.write_glb(tmp_path / "bad.glb")
+    with pytest.raises(WrinklesError, match=words):
+        load_gltf(path)

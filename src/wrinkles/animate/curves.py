@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..choices import CURVES
 from ..errors import WrinklesError
 from ..io.jsonfile import read_json
 from .coefficients import theta
@@ -20,13 +21,19 @@ def _clip(x):
     return np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0)
 
 
-ANALYTIC = {
-    "theta": theta,
-    "linear": lambda x: _clip(x),
-    "smoothstep": lambda x: (lambda t: t * t * (3 - 2 * t))(_clip(x)),
-    "ease-in": lambda x: _clip(x) ** 2,
-    "ease-out": lambda x: 1 - (1 - _clip(x)) ** 2,
-}
+ANALYTIC = dict(
+    zip(
+        CURVES,  # theta, linear, smoothstep, ease-in, ease-out
+        (
+            theta,
+            lambda x: _clip(x),
+            lambda x: (lambda t: t * t * (3 - 2 * t))(_clip(x)),
+            lambda x: _clip(x) ** 2,
+            lambda x: 1 - (1 - _clip(x)) ** 2,
+        ),
+        strict=True,
+    )
+)
 
 
 @dataclass(frozen=True)

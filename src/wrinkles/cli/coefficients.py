@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import choices
 from ..errors import WrinklesError
 from .common import Progress
 
@@ -31,11 +32,11 @@ def add_parser(sub) -> None:
         "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
     )
     p.add_argument(
-        "--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail"
+        "--bone-position", choices=choices.BONE_POSITIONS, help="a bone's position: joint origin (paper) or tail"
     )
     p.add_argument(
         "--mode",
-        choices=("paper", "weighted"),
+        choices=choices.COEFFICIENT_MODES,
         default="paper",
         help="Eq. 5 as in the paper, or weighted by skinning weights",
     )
@@ -43,7 +44,7 @@ def add_parser(sub) -> None:
         "--curve",
         default="theta",
         metavar="NAME|FILE",
-        help="modulation curve: theta (Eq. 6), linear, smoothstep, ease-in, ease-out, or a JSON table",
+        help="modulation curve: " + ", ".join(choices.CURVES) + " (theta is Eq. 6), or a JSON table",
     )
     out = p.add_mutually_exclusive_group()
     out.add_argument("--json", action="store_true", help="print JSON")

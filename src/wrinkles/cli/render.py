@@ -6,6 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
+from .. import choices
 from ..errors import WrinklesError
 from .common import Progress
 
@@ -27,12 +28,20 @@ def add_pose_args(p) -> None:
         "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
     )
     p.add_argument(
-        "--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail"
+        "--bone-position", choices=choices.BONE_POSITIONS, help="a bone's position: joint origin (paper) or tail"
     )
     p.add_argument(
-        "--mode", choices=("paper", "weighted"), default="paper", help="Eq. 5 as in the paper (default), or weighted"
+        "--mode",
+        choices=choices.COEFFICIENT_MODES,
+        default="paper",
+        help="Eq. 5 as in the paper (default), or weighted",
     )
-    p.add_argument("--curve", default="theta", metavar="NAME|FILE", help="modulation curve (default theta, Eq. 6)")
+    p.add_argument(
+        "--curve",
+        default="theta",
+        metavar="NAME|FILE",
+        help="modulation curve: " + ", ".join(choices.CURVES) + " or a JSON table (default theta, Eq. 6)",
+    )
 
 
 def add_parser(sub) -> None:
@@ -63,7 +72,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--blend",
-        choices=("whiteout", "rnm"),
+        choices=choices.BLENDS,
         default="whiteout",
         help="Eq. 8 whiteout (default) or reoriented normal mapping",
     )

@@ -16,17 +16,20 @@ import json
 import os
 import struct
 import urllib.parse
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import WrinklesError
+from .gltf_validate import validate_document
 
 COMPONENT_DTYPES = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
 TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN = 4, 5, 6
 GLB_MAGIC = b"glTF"
+GLB_JSON, GLB_BIN = 0x4E4F534A, 0x004E4942  # chunk types
 
 
 @dataclass
@@ -136,39 +139,61 @@ def _bad(path: Path, why: str) -> WrinklesError:
     return WrinklesError(f"glTF file {str(path)!r}: {why}")
 
 
-def _check_container(path: Path) -> None:
+def _read_document(path: Path) -> tuple[dict, bytes | None]:
+    """The file's JSON document, parsed once, and the GLB binary chunk (None for ``.gltf``)."""
     if not path.exists():
         raise _bad(path, "no such file")
     if path.is_dir():
         raise _bad(path, "is a folder")
-    size = path.stat().st_size
-    with open(path, "rb") as f:
-        head = f.read(12)
-    if head[:4] == GLB_MAGIC:
-        if len(head) < 12:
-            raise _bad(path, "truncated glb (no complete header)")
-        version, length = struct.unpack("<II", head[4:12])
-        if version != 2:
-            raise _bad(path, f"glb version {version}; only glTF 2.0 is supported")
-        if length > size:
-            raise _bad(path, f"truncated glb: the header says {length} bytes, the file has {size}")
-        return
-    if path.suffix.lower() == ".glb":
+    data = path.read_bytes()
+    blob = None
+    if data[:4] == GLB_MAGIC:
+        text, blob = _glb_chunks(path, data)
+    elif path.suffix.lower() == ".glb":
         raise _bad(path, "not a glTF file (a .glb must start with 'glTF')")
+    else:
+        text = data
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = json.loads(text.decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise _bad(path, f"not a glTF file (not glb and not JSON: {str(e)[:60]})") from None
+    except RecursionError:
+        raise _bad(path, "its JSON is nested too deeply") from None
     if not isinstance(doc, dict) or "asset" not in doc:
         raise _bad(path, "not a glTF file (JSON without an 'asset' object)")
     version = str(doc["asset"].get("version", "")) if isinstance(doc["asset"], dict) else ""
     if not version.startswith("2"):
         raise _bad(path, f"glTF version {version or '?'}; only glTF 2.0 is supported")
+    return doc, blob
+
+
+def _glb_chunks(path: Path, data: bytes) -> tuple[bytes, bytes | None]:
+    """The JSON and BIN chunks of a GLB container (glTF 2.0 spec, section 4.4)."""
+    if len(data) < 12:
+        raise _bad(path, "truncated glb (no complete header)")
+    version, length = struct.unpack("<II", data[4:12])
+    if version != 2:
+        raise _bad(path, f"glb version {version}; only glTF 2.0 is supported")
+    if length > len(data):
+        raise _bad(path, f"truncated glb: the header says {length} bytes, the file has {len(data)}")
+    chunks, off = [], 12
+    while off + 8 <= length:
+        size, kind = struct.unpack("<II", data[off : off + 8])
+        if off + 8 + size > length:
+            raise _bad(path, f"truncated glb: a chunk of {size} bytes runs past the end")
+        chunks.append((kind, data[off + 8 : off + 8 + size]))
+        off += 8 + size
+    if not chunks or chunks[0][0] != GLB_JSON:
+        raise _bad(path, "glb without a JSON chunk first")
+    blob = next((c for k, c in chunks[1:] if k == GLB_BIN), None)
+    return chunks[0][1], blob
 
 
 class _Reader:
-    def __init__(self, gltf, path: Path):
-        self.g, self.path = gltf, path
+    """Bytes of buffers, buffer views and accessors, read once and checked against their sizes."""
+
+    def __init__(self, gltf, path: Path, blob: bytes | None):
+        self.g, self.path, self.blob = gltf, path, blob
         self._buffers: dict[int, bytes] = {}
 
     def _uri_bytes(self, uri: str, what: str) -> tuple[bytes, str]:
@@ -192,10 +217,9 @@ class _Reader:
         if i not in self._buffers:
             b = self.g.buffers[i]
             if b.uri is None:
-                blob = self.g.binary_blob()
-                if blob is None:
+                if self.blob is None:
                     raise _bad(self.path, f"buffer {i} has no uri and the file has no binary chunk")
-                data = blob
+                data = self.blob
             else:
                 data, _ = self._uri_bytes(b.uri, f"buffer {i}")
             if len(data) < (b.byteLength or 0):
@@ -243,7 +267,7 @@ class _Reader:
             out = np.zeros((a.count, n), dtype)
         if a.sparse is not None and a.sparse.count:
             sp = a.sparse
-            idt = COMPONENT_DTYPES[sp.indices.componentType]
+            idt = COMPONENT_DTYPES[sp.indices.componentType]  # validated: an index type
             idx = self._raw(sp.indices.bufferView, sp.indices.byteOffset or 0, sp.count, idt, 1)[:, 0].astype(np.int64)
             vals = self._raw(sp.values.bufferView, sp.values.byteOffset or 0, sp.count, dtype, n)
             if idx.size and (idx.max() >= a.count or idx.min() < 0):
@@ -320,7 +344,7 @@ def _texture(r: _Reader, tex_index: int | None, cache: dict, textures: list) -> 
     if tex_index is None:
         return None
     g = r.g
-    if tex_index >= len(g.textures or []) or g.textures[tex_index].source is None:
+    if g.textures[tex_index].source is None:  # index validated
         return None
     src = g.textures[tex_index].source
     if src in cache:
@@ -343,85 +367,111 @@ def _texture(r: _Reader, tex_index: int | None, cache: dict, textures: list) -> 
 
 
 def load_gltf(path: str | os.PathLike) -> GltfData:
-    """Read a ``.gltf`` or ``.glb`` file; raises :class:`WrinklesError` on a bad file."""
+    """Read a ``.gltf`` or ``.glb`` file; raises :class:`WrinklesError` on a bad file.
+
+    The JSON is parsed once and checked explicitly (:func:`validate_document`) before anything is
+    decoded; an exception other than :class:`WrinklesError` from here on is a bug of the loader.
+    """
     import pygltflib
 
     path = Path(path)
-    _check_container(path)
+    doc, blob = _read_document(path)
+    validate_document(doc, lambda why: _bad(path, why))
     try:
-        g = pygltflib.GLTF2().load(str(path))
-    except Exception as e:  # pygltflib raises many kinds on a broken file
+        g = _from_dict(pygltflib, doc)
+    except Exception as e:  # a third-party parser: it raises many kinds on fields we do not check
         raise _bad(path, f"cannot be parsed ({type(e).__name__}: {str(e)[:80]})") from None
-    if g is None:
-        raise _bad(path, "cannot be parsed")
-    r = _Reader(g, path)
-    try:
-        meshes = [
-            Mesh(m.name or f"mesh{i}", [_primitive(r, p, path) for p in m.primitives]) for i, m in enumerate(g.meshes)
-        ]
-        nodes = []
-        for i, n in enumerate(g.nodes):
-            node = Node(
-                name=n.name or f"node{i}",
-                children=list(n.children or []),
-                translation=np.array(n.translation if n.translation is not None else [0, 0, 0], np.float64),
-                rotation=np.array(n.rotation if n.rotation is not None else [0, 0, 0, 1], np.float64),
-                scale=np.array(n.scale if n.scale is not None else [1, 1, 1], np.float64),
-                mesh=n.mesh,
-                skin=n.skin,
-            )
-            if n.matrix is not None and not np.allclose(n.matrix, np.eye(4).ravel()):
-                node.matrix = np.array(n.matrix, np.float64).reshape(4, 4).T  # column-major in the file
-            nodes.append(node)
-        parents = np.full(len(nodes), -1, dtype=np.int64)
-        for i, n in enumerate(nodes):
-            for c in n.children:
-                if not 0 <= c < len(nodes) or parents[c] != -1:
-                    raise _bad(path, f"node {i} has a bad or shared child {c}")
-                parents[c] = i
-        skins = []
-        for i, s in enumerate(g.skins):
-            joints = np.array(s.joints, np.int64)
-            if s.inverseBindMatrices is not None:
-                ibm = r.accessor(s.inverseBindMatrices).reshape(-1, 4, 4).transpose(0, 2, 1).astype(np.float64)
-            else:
-                ibm = np.tile(np.eye(4), (len(joints), 1, 1))
-            if len(ibm) != len(joints):
-                raise _bad(path, f"skin {i} has {len(joints)} joints but {len(ibm)} inverse bind matrices")
-            skins.append(Skin(s.name or f"skin{i}", joints, ibm, s.skeleton))
-        animations = []
-        for i, a in enumerate(g.animations):
-            chans = []
-            for c in a.channels:
-                smp = a.samplers[c.sampler]
-                if c.target.node is None:
-                    continue
-                times = r.accessor(smp.input)[:, 0].astype(np.float64)
-                vals = r.accessor(smp.output).astype(np.float64)
-                interp = smp.interpolation or "LINEAR"
-                if interp == "CUBICSPLINE":
-                    vals = (
-                        vals.reshape(len(times), 3, -1)
-                        if c.target.path != "weights"
-                        else vals.reshape(len(times), 3, -1)
-                    )
-                elif c.target.path == "weights":
-                    vals = vals.reshape(len(times), -1)
-                chans.append(Channel(c.target.node, c.target.path, times, vals, interp))
-            animations.append(Animation(a.name or f"animation{i}", chans))
-        textures: list[Texture] = []
-        cache: dict = {}
-        materials = []
-        for i, m in enumerate(g.materials):
-            pbr = m.pbrMetallicRoughness
-            factor = np.array(pbr.baseColorFactor if pbr and pbr.baseColorFactor else [1, 1, 1, 1], np.float32)
-            base = _texture(r, pbr.baseColorTexture.index if pbr and pbr.baseColorTexture else None, cache, textures)
-            normal = _texture(r, m.normalTexture.index if m.normalTexture else None, cache, textures)
-            scale = float(m.normalTexture.scale) if m.normalTexture and m.normalTexture.scale is not None else 1.0
-            materials.append(Material(m.name or f"material{i}", factor, base, normal, scale, bool(m.doubleSided)))
-    except WrinklesError:
-        raise
-    except (IndexError, AttributeError, TypeError, ValueError, KeyError) as e:
-        raise _bad(path, f"is malformed ({type(e).__name__}: {str(e)[:80]})") from None
-    roots = list(g.scenes[g.scene or 0].nodes) if g.scenes else [i for i in range(len(nodes)) if parents[i] < 0]
+    r = _Reader(g, path, blob)
+    meshes = [
+        Mesh(m.name or f"mesh{i}", [_primitive(r, p, path) for p in m.primitives]) for i, m in enumerate(g.meshes)
+    ]
+    nodes = [_node(i, n) for i, n in enumerate(g.nodes)]
+    parents = np.full(len(nodes), -1, dtype=np.int64)
+    for i, n in enumerate(nodes):
+        for c in n.children:
+            if parents[c] != -1 or c == i:
+                raise _bad(path, f"node {i} has a shared child {c} (the node tree must be a forest)")
+            parents[c] = i
+    skins = [_skin(r, i, s) for i, s in enumerate(g.skins)]
+    animations = [_animation(r, i, a) for i, a in enumerate(g.animations)]
+    textures: list[Texture] = []
+    materials = _materials(r, textures)
+    if g.scenes:
+        roots = list(g.scenes[g.scene or 0].nodes or [])
+    else:
+        roots = [i for i in range(len(nodes)) if parents[i] < 0]
     return GltfData(path, meshes, nodes, roots, skins, animations, materials, textures, parents)
+
+
+def _from_dict(pygltflib, doc: dict):
+    """pygltflib's object from the parsed document (what its ``from_json`` does, without parsing again)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # pygltflib's own: null fields it does not model
+        g = pygltflib.GLTF2.from_dict(doc, infer_missing=True)
+    for mesh in g.meshes:
+        for prim in mesh.primitives:
+            if isinstance(prim.attributes, dict):
+                prim.attributes = pygltflib.Attributes(**prim.attributes)
+    return g
+
+
+def _node(i: int, n) -> Node:
+    node = Node(
+        name=n.name or f"node{i}",
+        children=list(n.children or []),
+        translation=np.array(n.translation if n.translation is not None else [0, 0, 0], np.float64),
+        rotation=np.array(n.rotation if n.rotation is not None else [0, 0, 0, 1], np.float64),
+        scale=np.array(n.scale if n.scale is not None else [1, 1, 1], np.float64),
+        mesh=n.mesh,
+        skin=n.skin,
+    )
+    if n.matrix is not None and not np.allclose(n.matrix, np.eye(4).ravel()):
+        node.matrix = np.array(n.matrix, np.float64).reshape(4, 4).T  # column-major in the file
+    return node
+
+
+def _skin(r: _Reader, i: int, s) -> Skin:
+    joints = np.array(s.joints, np.int64)
+    if s.inverseBindMatrices is not None:
+        acc = r.g.accessors[s.inverseBindMatrices]
+        if acc.type != "MAT4":
+            raise _bad(r.path, f"skin {i}: inverse bind matrices must be MAT4, not {acc.type}")
+        ibm = r.accessor(s.inverseBindMatrices).reshape(-1, 4, 4).transpose(0, 2, 1).astype(np.float64)
+    else:
+        ibm = np.tile(np.eye(4), (len(joints), 1, 1))
+    if len(ibm) != len(joints):
+        raise _bad(r.path, f"skin {i} has {len(joints)} joints but {len(ibm)} inverse bind matrices")
+    return Skin(s.name or f"skin{i}", joints, ibm, s.skeleton)
+
+
+def _animation(r: _Reader, i: int, a) -> Animation:
+    chans = []
+    for c in a.channels:
+        smp = a.samplers[c.sampler]
+        if c.target.node is None:
+            continue
+        times = r.accessor(smp.input)[:, 0].astype(np.float64)
+        vals = r.accessor(smp.output).astype(np.float64)
+        interp = smp.interpolation or "LINEAR"
+        keys = 3 * len(times) if interp == "CUBICSPLINE" else len(times)
+        if len(times) == 0 or len(vals) % keys:
+            raise _bad(r.path, f"animation {i}: {len(times)} key times but {len(vals)} values")
+        if interp == "CUBICSPLINE":
+            vals = vals.reshape(len(times), 3, -1)
+        elif c.target.path == "weights":
+            vals = vals.reshape(len(times), -1)
+        chans.append(Channel(c.target.node, c.target.path, times, vals, interp))
+    return Animation(a.name or f"animation{i}", chans)
+
+
+def _materials(r: _Reader, textures: list[Texture]) -> list[Material]:
+    cache: dict = {}
+    materials = []
+    for i, m in enumerate(r.g.materials):
+        pbr = m.pbrMetallicRoughness
+        factor = np.array(pbr.baseColorFactor if pbr and pbr.baseColorFactor else [1, 1, 1, 1], np.float32)
+        base = _texture(r, pbr.baseColorTexture.index if pbr and pbr.baseColorTexture else None, cache, textures)
+        normal = _texture(r, m.normalTexture.index if m.normalTexture else None, cache, textures)
+        scale = float(m.normalTexture.scale) if m.normalTexture and m.normalTexture.scale is not None else 1.0
+        materials.append(Material(m.name or f"material{i}", factor, base, normal, scale, bool(m.doubleSided)))
+    return materials

@@ -1,0 +1,218 @@
+"""Explicit checks of a glTF 2.0 document's JSON before anything is decoded from it.
+
+Every place the file can be wrong is checked here, by name: object types, every index (in range
+and non-negative), enums, the sizes of fixed-length number arrays. What passes is safe for
+:mod:`wrinkles.io.gltf` to read, so an exception there is the loader's own bug, not the file's.
+Checks that need the bytes (an accessor running past its buffer) stay with the reader.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+COMPONENT_TYPES = (5120, 5121, 5122, 5123, 5125, 5126)
+INDEX_COMPONENT_TYPES = (5121, 5123, 5125)
+ACCESSOR_TYPES = ("SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4")
+PRIMITIVE_MODES = range(7)  # POINTS .. TRIANGLE_FAN
+INTERPOLATIONS = ("LINEAR", "STEP", "CUBICSPLINE")
+TARGET_PATHS = ("translation", "rotation", "scale", "weights")
+ARRAYS = (
+    "accessors", "animations", "buffers", "bufferViews", "images", "materials", "meshes", "nodes",
+    "samplers", "scenes", "skins", "textures",
+)  # fmt: skip
+
+
+class _Checker:
+    def __init__(self, doc: dict, bad):
+        self.doc, self.bad = doc, bad
+
+    def count(self, array: str) -> int:
+        return len(self.doc.get(array) or [])
+
+    def obj(self, value: Any, where: str) -> dict:
+        if not isinstance(value, dict):
+            raise self.bad(f"{where} must be an object")
+        return value
+
+    def index(self, value: Any, array: str, where: str, optional: bool = True) -> None:
+        if value is None and optional:
+            return
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise self.bad(f"{where} must be an index (an integer), got {value!r}")
+        n = self.count(array)
+        if not 0 <= value < n:
+            raise self.bad(f"{where} is {value}, out of range: the file has {n} {array}")
+
+    def integer(self, value: Any, where: str, low: int = 0, optional: bool = True) -> None:
+        if value is None and optional:
+            return
+        if not isinstance(value, int) or isinstance(value, bool) or value < low:
+            raise self.bad(f"{where} must be an integer >= {low}, got {value!r}")
+
+    def numbers(self, value: Any, where: str, length: int | None = None) -> None:
+        if value is None:
+            return
+        ok = isinstance(value, list) and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value
+        )
+        if not ok or (length is not None and len(value) != length):
+            size = f"{length} " if length is not None else ""
+            raise self.bad(f"{where} must be a list of {size}finite numbers")
+
+    def enum(self, value: Any, allowed, where: str) -> None:
+        if value is not None and value not in allowed:
+            raise self.bad(f"{where} is {value!r}; glTF allows {', '.join(map(str, allowed))}")
+
+    def items(self, array: str):
+        items = self.doc.get(array)
+        if items is None:
+            return []
+        if not isinstance(items, list):
+            raise self.bad(f"'{array}' must be a list")
+        return [(i, self.obj(item, f"{array}[{i}]")) for i, item in enumerate(items)]
+
+
+def validate_document(doc: dict, bad) -> None:
+    """Check a parsed glTF JSON document; ``bad(why)`` makes the exception raised (a ``WrinklesError``)."""
+    c = _Checker(doc, bad)
+    for name in ARRAYS:
+        c.items(name)
+    c.index(doc.get("scene"), "scenes", "'scene'")
+    for i, s in c.items("scenes"):
+        for n in _list(c, s.get("nodes"), f"scenes[{i}].nodes"):
+            c.index(n, "nodes", f"scenes[{i}].nodes")
+    _buffers(c)
+    _accessors(c)
+    _meshes(c)
+    _nodes(c)
+    _skins(c)
+    _animations(c)
+    _materials(c)
+
+
+def _list(c: _Checker, value: Any, where: str) -> list:
+    if value is None:
+        return []
+    if not isinstance(value, list):
+        raise c.bad(f"{where} must be a list")
+    return value
+
+
+def _buffers(c: _Checker) -> None:
+    for i, b in c.items("buffers"):
+        c.integer(b.get("byteLength"), f"buffers[{i}].byteLength")
+        if b.get("uri") is not None and not isinstance(b["uri"], str):
+            raise c.bad(f"buffers[{i}].uri must be a string")
+    for i, v in c.items("bufferViews"):
+        w = f"bufferViews[{i}]"
+        c.index(v.get("buffer"), "buffers", f"{w}.buffer", optional=False)
+        c.integer(v.get("byteOffset"), f"{w}.byteOffset")
+        c.integer(v.get("byteLength"), f"{w}.byteLength", optional=False)
+        c.integer(v.get("byteStride"), f"{w}.byteStride", low=1)
+    for i, im in c.items("images"):
+        c.index(im.get("bufferView"), "bufferViews", f"images[{i}].bufferView")
+        if im.get("uri") is not None and not isinstance(im["uri"], str):
+            raise c.bad(f"images[{i}].uri must be a string")
+    for i, t in c.items("textures"):
+        c.index(t.get("source"), "images", f"textures[{i}].source")
+        c.index(t.get("sampler"), "samplers", f"textures[{i}].sampler")
+
+
+def _accessors(c: _Checker) -> None:
+    for i, a in c.items("accessors"):
+        w = f"accessors[{i}]"
+        c.index(a.get("bufferView"), "bufferViews", f"{w}.bufferView")
+        c.integer(a.get("byteOffset"), f"{w}.byteOffset")
+        c.integer(a.get("count"), f"{w}.count", optional=False)
+        c.enum(a.get("componentType"), COMPONENT_TYPES, f"{w}.componentType")
+        c.enum(a.get("type"), ACCESSOR_TYPES, f"{w}.type")
+        if a.get("componentType") is None or a.get("type") is None:
+            raise c.bad(f"{w} needs a componentType and a type")
+        sp = a.get("sparse")
+        if sp is not None:
+            sp = c.obj(sp, f"{w}.sparse")
+            c.integer(sp.get("count"), f"{w}.sparse.count", optional=False)
+            ind = c.obj(sp.get("indices"), f"{w}.sparse.indices")
+            val = c.obj(sp.get("values"), f"{w}.sparse.values")
+            for part, obj in (("indices", ind), ("values", val)):
+                c.index(obj.get("bufferView"), "bufferViews", f"{w}.sparse.{part}.bufferView", optional=False)
+                c.integer(obj.get("byteOffset"), f"{w}.sparse.{part}.byteOffset")
+            c.enum(ind.get("componentType"), INDEX_COMPONENT_TYPES, f"{w}.sparse.indices.componentType")
+            if ind.get("componentType") is None:
+                raise c.bad(f"{w}.sparse.indices needs a componentType")
+
+
+def _meshes(c: _Checker) -> None:
+    for i, m in c.items("meshes"):
+        prims = _list(c, m.get("primitives"), f"meshes[{i}].primitives")
+        for k, p in enumerate(prims):
+            w = f"meshes[{i}].primitives[{k}]"
+            p = c.obj(p, w)
+            attrs = c.obj(p.get("attributes", {}), f"{w}.attributes")
+            for name, acc in attrs.items():
+                c.index(acc, "accessors", f"{w}.attributes.{name}", optional=False)
+            c.index(p.get("indices"), "accessors", f"{w}.indices")
+            c.index(p.get("material"), "materials", f"{w}.material")
+            c.enum(p.get("mode"), PRIMITIVE_MODES, f"{w}.mode")
+
+
+def _nodes(c: _Checker) -> None:
+    for i, n in c.items("nodes"):
+        w = f"nodes[{i}]"
+        for ch in _list(c, n.get("children"), f"{w}.children"):
+            c.index(ch, "nodes", f"{w}.children")
+        c.index(n.get("mesh"), "meshes", f"{w}.mesh")
+        c.index(n.get("skin"), "skins", f"{w}.skin")
+        for key, size in (("translation", 3), ("rotation", 4), ("scale", 3), ("matrix", 16)):
+            c.numbers(n.get(key), f"{w}.{key}", size)
+        if n.get("name") is not None and not isinstance(n["name"], str):
+            raise c.bad(f"{w}.name must be a string")
+
+
+def _skins(c: _Checker) -> None:
+    for i, s in c.items("skins"):
+        joints = _list(c, s.get("joints"), f"skins[{i}].joints")
+        if not joints:
+            raise c.bad(f"skins[{i}] has no joints")
+        for j in joints:
+            c.index(j, "nodes", f"skins[{i}].joints")
+        c.index(s.get("inverseBindMatrices"), "accessors", f"skins[{i}].inverseBindMatrices")
+        c.index(s.get("skeleton"), "nodes", f"skins[{i}].skeleton")
+
+
+def _animations(c: _Checker) -> None:
+    for i, a in c.items("animations"):
+        samplers = _list(c, a.get("samplers"), f"animations[{i}].samplers")
+        for k, s in enumerate(samplers):
+            w = f"animations[{i}].samplers[{k}]"
+            s = c.obj(s, w)
+            c.index(s.get("input"), "accessors", f"{w}.input", optional=False)
+            c.index(s.get("output"), "accessors", f"{w}.output", optional=False)
+            c.enum(s.get("interpolation"), INTERPOLATIONS, f"{w}.interpolation")
+        for k, ch in enumerate(_list(c, a.get("channels"), f"animations[{i}].channels")):
+            w = f"animations[{i}].channels[{k}]"
+            ch = c.obj(ch, w)
+            smp = ch.get("sampler")
+            if not isinstance(smp, int) or isinstance(smp, bool) or not 0 <= smp < len(samplers):
+                raise c.bad(f"{w}.sampler is {smp!r}, out of range: the animation has {len(samplers)} samplers")
+            target = c.obj(ch.get("target"), f"{w}.target")
+            c.index(target.get("node"), "nodes", f"{w}.target.node")
+            c.enum(target.get("path"), TARGET_PATHS, f"{w}.target.path")
+
+
+def _materials(c: _Checker) -> None:
+    for i, m in c.items("materials"):
+        w = f"materials[{i}]"
+        pbr = m.get("pbrMetallicRoughness")
+        if pbr is not None:
+            pbr = c.obj(pbr, f"{w}.pbrMetallicRoughness")
+            c.numbers(pbr.get("baseColorFactor"), f"{w}.pbrMetallicRoughness.baseColorFactor", 4)
+            if pbr.get("baseColorTexture") is not None:
+                t = c.obj(pbr["baseColorTexture"], f"{w}.pbrMetallicRoughness.baseColorTexture")
+                c.index(t.get("index"), "textures", f"{w}.pbrMetallicRoughness.baseColorTexture.index", False)
+        if m.get("normalTexture") is not None:
+            t = c.obj(m["normalTexture"], f"{w}.normalTexture")
+            c.index(t.get("index"), "textures", f"{w}.normalTexture.index", optional=False)
+            if t.get("scale") is not None:
+                c.numbers([t["scale"]], f"{w}.normalTexture.scale", 1)
