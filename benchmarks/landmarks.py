@@ -95,13 +95,15 @@ def iris_report(detect_landmarks, read_image) -> None:
         tem = read_landmarks(FRL / f"{i}_03.tem")
         mesh = detect_landmarks(img, irises=False).points
         final = detect_landmarks(img).points
-        for (ia, ib, first, mirror), pupil in zip(I.EYES, tem[:2]):
+        for (ia, ib, first, mirror), pupil in zip(I.EYES, tem[:2], strict=False):
             one = I.eye_crop_matrix(mesh[ia], mesh[ib], mirror=mirror)
             crops, mats = I.jittered_crops(img, mesh[ia], mesh[ib], mirror=mirror)
             with quiet():
                 found = I.iris_network()([I.cut_crops(img, [one]) + crops])[0]
-            jittered = np.mean([I.apply_affine(m, p) for m, p in zip(mats, found[1:])], axis=0)
-            for name, at in zip(rows, (mesh[first], I.apply_affine(one, found[0])[0], jittered[0], final[first])):
+            jittered = np.mean([I.apply_affine(m, p) for m, p in zip(mats, found[1:], strict=False)], axis=0)
+            for name, at in zip(
+                rows, (mesh[first], I.apply_affine(one, found[0])[0], jittered[0], final[first]), strict=False
+            ):
                 rows[name].append(float(np.linalg.norm(at - pupil)))
     print("iris centre to template pupil, 8 FRL eyes (px): mean / worst")
     for name, e in rows.items():

@@ -62,7 +62,10 @@ def biped_80() -> tuple[Skeleton, int]:
     assert n == 80, n
     from wrinkles.io.gltf import Node
 
-    nodes = [Node(nm, [], np.asarray(o, float), np.array([0, 0, 0, 1.0]), np.ones(3)) for nm, o in zip(names, offsets)]
+    nodes = [
+        Node(nm, [], np.asarray(o, float), np.array([0, 0, 0, 1.0]), np.ones(3))
+        for nm, o in zip(names, offsets, strict=False)
+    ]
     return Skeleton.from_nodes(nodes, np.array(parents)), head
 
 

@@ -79,7 +79,7 @@ def test_vertex_coefficients_ranges_on_random_rigs():
 
 
 def _random_normals(shape, tilt):
-    n = np.concatenate([RNG.normal(size=shape + (2,)) * tilt, np.ones(shape + (1,))], axis=-1)
+    n = np.concatenate([RNG.normal(size=(*shape, 2)) * tilt, np.ones((*shape, 1))], axis=-1)
     return normalize(n).astype(np.float64)
 
 

@@ -54,7 +54,7 @@ def base_args(d, out="out.png"):
 
 
 def test_acquire_writes_a_normal_map_and_intermediates(files, pair):
-    assert main(base_args(files) + ["--intermediates", str(files / "inter")]) == 0
+    assert main([*base_args(files), "--intermediates", str(files / "inter")]) == 0
     n = read_normal_map(files / "out.png")
     assert n.shape == pair.neutral.shape
     assert crease_error(pair, n, border=12) < 12
@@ -66,7 +66,7 @@ def test_acquire_writes_a_normal_map_and_intermediates(files, pair):
 
 def test_directx_and_16_bit(files):
     assert main(base_args(files, "gl.png")) == 0
-    assert main(base_args(files, "dx.png") + ["--convention", "directx", "--bit-depth", "16"]) == 0
+    assert main([*base_args(files, "dx.png"), "--convention", "directx", "--bit-depth", "16"]) == 0
     gl, dx = read_normal_map(files / "gl.png"), read_normal_map(files / "dx.png", "directx")
     assert np.abs(gl - dx).max() < 0.01
     raw = read_image(files / "dx.png")
@@ -172,7 +172,7 @@ def test_bad_inputs(files, capsys, case):
 
 def test_mask_of_the_wrong_size(files, capsys):
     write_png(files / "m.png", np.full((10, 10), 255, np.uint8))
-    _expect_error(capsys, base_args(files) + ["--mask", str(files / "m.png")], "same size", files)
+    _expect_error(capsys, [*base_args(files), "--mask", str(files / "m.png")], "same size", files)
 
 
 def test_output_equal_to_an_input_leaves_it_untouched(files, capsys):

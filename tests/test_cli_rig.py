@@ -41,13 +41,13 @@ def test_info_counts_each_mesh_once(tmp_path, capsys):
 def test_coefficients_json_and_npy(data, tmp_path, capsys):
     poses = poses_file(tmp_path)
     args = ["coefficients", str(data(*ROCKETBOX)), "--poses", str(poses), "--expression", "surprise"]
-    assert main(args + ["--json"]) == 0
+    assert main([*args, "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     brows = res["reference_poses"][0]
     assert brows["name"] == "brows_up" and brows["vertices_above_0.1"] > 20
     assert brows["alpha"]["Bip01 LInnerEyebrow"] == pytest.approx(0.5, abs=1e-5)
     assert res["reference_poses"][1]["vertices_above_0.1"] == 0
-    assert main(args + ["-o", str(tmp_path / "alpha.npy")]) == 0
+    assert main([*args, "-o", str(tmp_path / "alpha.npy")]) == 0
     a = np.load(tmp_path / "alpha.npy")
     assert a.shape == (2, 80) and a.dtype == np.float32 and a.max() == pytest.approx(0.5, abs=1e-5)
     assert main(args) == 0

@@ -42,12 +42,12 @@ def test_the_bind_pose_skins_back_onto_the_bind_positions(data, parts):
     ch = load_character(data(*parts))
     assert ch.primitives, "no skinned primitive"
     bind = ch.bind_pose()
-    for prim, pos in zip(ch.primitives, ch.skinned_positions(bind)):
+    for prim, pos in zip(ch.primitives, ch.skinned_positions(bind), strict=False):
         if prim.skin == 0:
             assert similarity_residual(prim.positions, pos) < 1e-4
     # the rest pose of the files is their bind pose, but for RobotExpressive's
     rest = ch.skinned_positions(ch.skeleton.rest_pose())
-    worst = max(similarity_residual(p.positions, q) for p, q in zip(ch.primitives, rest))
+    worst = max(similarity_residual(p.positions, q) for p, q in zip(ch.primitives, rest, strict=False))
     if parts[0] == "robot_expressive":
         assert worst > 0.05
     else:

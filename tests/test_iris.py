@@ -34,7 +34,7 @@ def test_cut_crops_puts_image_points_where_the_matrix_says():
     cv2.circle(img, (212, 187), 4, (255, 255, 255), -1)
     a, b = np.array([180.0, 190.0]), np.array([240.0, 180.0])
     mats = [eye_crop_matrix(a, b, mirror=mir, scale=s) for mir in (False, True) for s in (2.1, 2.5)]
-    for m, crop in zip(mats, cut_crops(img, mats)):
+    for m, crop in zip(mats, cut_crops(img, mats), strict=False):
         assert crop.shape == (64, 64, 3) and crop.dtype == np.uint8
         g = crop[..., 0].astype(float)
         yy, xx = np.mgrid[:64, :64]
@@ -52,15 +52,15 @@ def drawn_eye(centre, radius=19.0, tilt_deg=0.0, size=(160, 200), seed=0):
     s = 4  # drawn at 4x, then reduced
     big = np.full((h * s, w * s), 150, np.uint8)
     c = (np.asarray(centre) + 0.5) * s - 0.5
-    mid = (int(round(c[0])), int(round(c[1])))
+    mid = (round(c[0]), round(c[1]))
     sclera = np.zeros_like(big)
     cv2.ellipse(sclera, mid, (int(3.2 * radius * s), int(0.8 * radius * s)), tilt_deg, 0, 360, 255, -1)
     big[sclera > 0] = 225
     iris = np.zeros_like(big)
     cv2.circle(
         iris,
-        (int(round(c[0] * 16)), int(round(c[1] * 16))),
-        int(round(radius * s * 16)),
+        (round(c[0] * 16), round(c[1] * 16)),
+        round(radius * s * 16),
         255,
         -1,
         lineType=cv2.LINE_AA,

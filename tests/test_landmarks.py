@@ -50,7 +50,7 @@ def test_iris_centres_near_the_template_pupils(frl, detected):
 
 def test_iris_centres_follow_a_small_off_centre_face(frl):
     errs = []
-    for i, (n, _, tem) in frl.items():
+    for n, _, tem in frl.values():
         small = cv2.resize(n, (675, 675), interpolation=cv2.INTER_AREA)
         canvas = np.full((880, 1220, 3), 190, np.uint8)
         canvas[130:805, 540:1215] = small
@@ -106,7 +106,7 @@ def test_masks_cover_their_zones_and_exclude_the_eyes(frl, detected):
         d = np.linalg.norm(p[S.IRIS_LEFT] - p[S.IRIS_RIGHT])
         yy, xx = np.mgrid[0 : n.shape[0], 0 : n.shape[1]]
 
-        def centre(m):
+        def centre(m, xx=xx, yy=yy):
             w = m * (m > 0.5)
             return np.array([(w * xx).sum(), (w * yy).sum()]) / w.sum()
 

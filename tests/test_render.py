@@ -75,7 +75,7 @@ def test_gpu_skinning_matches_numpy(ctx, face, data):
     for j in rb.joint_nodes:
         pose.set(int(j), rotation=axis_angle_quat(rng.normal(size=3), rng.uniform(-15, 15)))
     r2 = Renderer(ctx, rb, size=(64, 64), samples=1)
-    for (gpu, _), ref in zip(transform_feedback(r2, pose), rb.skinned_positions(pose)):
+    for (gpu, _), ref in zip(transform_feedback(r2, pose), rb.skinned_positions(pose), strict=False):
         assert np.abs(gpu - ref).max() < 1e-5 * max(1.0, np.abs(ref).max())
 
 

@@ -41,14 +41,16 @@ def _random_pose(ch, rng, degrees=25):
 def test_fk_and_lbs_against_an_independent_computation(data, parts):
     ch = load_character(data(*parts))
     pose = _random_pose(ch, np.random.default_rng(0))
-    local = np.stack([trs_to_matrix(t, r, s) for t, r, s in zip(pose.translation, pose.rotation, pose.scale)])
+    local = np.stack(
+        [trs_to_matrix(t, r, s) for t, r, s in zip(pose.translation, pose.rotation, pose.scale, strict=False)]
+    )
     ref_world = _fk_recursive(ch.skeleton, local)
     assert np.allclose(pose.world(), ref_world, atol=1e-9)
-    for prim, pos in zip(ch.primitives, ch.skinned_positions(pose)):
+    for prim, pos in zip(ch.primitives, ch.skinned_positions(pose), strict=False):
         skin = ch.skins[prim.skin]
         for v in np.random.default_rng(1).choice(len(prim.positions), 50):
             acc = np.zeros(3)
-            for j, w in zip(prim.joints[v], prim.weights[v]):
+            for j, w in zip(prim.joints[v], prim.weights[v], strict=False):
                 m = ref_world[skin.joints[j]] @ skin.inverse_bind[j]
                 acc += w * (m[:3, :3] @ prim.positions[v] + m[:3, 3])
             assert np.allclose(pos[v], acc, atol=1e-6)

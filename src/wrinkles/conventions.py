@@ -49,6 +49,7 @@ def image_to_normal_frame(dx: np.ndarray, dy_down: np.ndarray) -> tuple[np.ndarr
 
 
 def check_convention(convention: str) -> str:
+    """The convention name if it is one of :data:`CONVENTIONS`, else a :class:`WrinklesError`."""
     if convention not in CONVENTIONS:
         from .errors import WrinklesError
 

@@ -60,11 +60,12 @@ def normals_from_ratio(
     rt = np.asarray(ratio_tilt, dtype=np.float32)
     rd = rt if ratio_direction is None else np.asarray(ratio_direction, dtype=np.float32)
     h = rt.shape[0]
-    out = np.empty(rt.shape + (3,), dtype=np.float32)
+    out = np.empty((*rt.shape, 3), dtype=np.float32)
     floor2 = np.float32(gradient_floor) ** 2
     sgn = np.float32(sign)
-    nz_map = None if np.isscalar(nz) else np.asarray(nz, dtype=np.float32)
-    nz_val = np.float32(nz) if np.isscalar(nz) else None
+    scalar = np.isscalar(nz)
+    nz_map = None if scalar else np.asarray(nz, dtype=np.float32)
+    nz_val = np.float32(float(nz)) if scalar else np.float32(1.0)
 
     def block(r0: int, r1: int) -> None:
         a, b = max(r0 - 1, 0), min(r1 + 1, h)  # one halo row for the central differences

@@ -77,6 +77,7 @@ class AcquisitionResult:
     def warped(self) -> np.ndarray:
         """The expression photo registered onto the neutral (computed on first use)."""
         if self._warped is None:
+            assert self._expression is not None and self._maps is not None
             self._warped = warp_image(self._expression, *self._maps)
             self._expression = self._maps = None
         return self._warped
@@ -314,7 +315,7 @@ def register(
     """Thin-plate warp from the neutral's landmarks to the expression's, as a dense map of ``shape``."""
     tps = fit_tps(points_neutral, points_expression, smoothing=smoothing)
     map_x, map_y = dense_map(tps, shape, grid_step)
-    return Registration(tps, map_x, map_y, inside(map_x, map_y, expression_shape))
+    return Registration(tps, map_x, map_y, inside(map_x, map_y, (expression_shape[0], expression_shape[1])))
 
 
 def detail_mask(

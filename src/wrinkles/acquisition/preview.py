@@ -17,6 +17,7 @@ def ratio_picture(ratio: np.ndarray) -> np.ndarray:
 
 
 def normals_picture(normals: np.ndarray) -> np.ndarray:
+    """Unit normals as an RGB picture, ``(n + 1) / 2`` in uint8 (OpenGL convention)."""
     return to_uint8(encode_normals(normals))
 
 

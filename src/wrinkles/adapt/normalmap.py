@@ -1,7 +1,7 @@
 """Warping normal maps with the thin-plate machinery, rotating their tangent-space xy with the warp.
 
 A normal map is not an ordinary image: where the warp rotates or shears a neighbourhood, the
-normals' (x, y) must turn with it (NOTES.md, section 3.2). Convention: maps go output -> input in
+normals' (x, y) must turn with it (paper section 3.2; the project notes, ``shared/paper/NOTES.md`` beside the repository, fix how). Convention: maps go output -> input in
 pixel coordinates (y down); normals are in the OpenGL frame (y up), so the local Jacobian is taken
 into the y-up frame before its rotation is applied.
 """

@@ -38,7 +38,7 @@ def rnm(base: np.ndarray, detail: np.ndarray) -> np.ndarray:
 def blend_normals(base, wrinkle_maps, coefficients, method: str = "whiteout") -> np.ndarray:
     """Blend ``K`` wrinkle maps over a base normal map with per-pixel coefficients.
 
-    ``whiteout`` is Eq. 8 as NOTES.md reads it: ``normalize(n.xy + sum eta_i.xy, n.z * prod eta_i.z)``
+    ``whiteout`` is Eq. 8 as the paper's notes (``shared/paper/NOTES.md``, not in this repository) read it, without the stray rho: ``normalize(n.xy + sum eta_i.xy, n.z * prod eta_i.z)``
     with ``eta_i`` from Eq. 7. ``rnm`` applies each weighted wrinkle normal in turn with reoriented
     normal mapping. All-zero coefficients return the (normalised) base.
 

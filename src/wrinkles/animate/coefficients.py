@@ -56,6 +56,7 @@ class BoneInfluence:
         self.inv_len2 = np.where(ok, 1.0 / np.where(ok, len2, 1.0), 0.0)
 
     def __call__(self, current) -> np.ndarray:
+        """Eq. 4 for the current bone positions ``(J, 3)``: alpha ``(K, J)`` in [0, 1]."""
         ab = np.asarray(current, dtype=np.float64) - self.neutral
         return np.clip(np.einsum("jc,kjc->kj", ab, self.ac) * self.inv_len2, 0.0, 1.0)
 
@@ -85,6 +86,7 @@ class VertexCoefficients:
         self.factors = [np.ascontiguousarray(wt[s][:, None], dtype=np.float32) for s in range(wt.shape[0])]
 
     def __call__(self, alpha, curve: Callable = theta) -> np.ndarray:
+        """Eq. 5 for alpha ``(K, J)`` eased by ``curve``: beta ``(V, K)`` float32 in [0, 1]."""
         at = np.ascontiguousarray(np.asarray(curve(np.asarray(alpha, dtype=np.float64)), dtype=np.float32).T)
         out = at.take(self.joints[0], axis=0) * self.factors[0]
         for s in range(1, len(self.factors)):

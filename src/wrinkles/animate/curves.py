@@ -45,6 +45,7 @@ class SampledCurve:
     name: str = "table"
 
     def __call__(self, v):
+        """The curve at ``v`` (clamped to [0, 1]), interpolated linearly between the samples."""
         return np.clip(np.interp(_clip(v), self.x, self.y), 0.0, 1.0)
 
 

@@ -32,6 +32,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``wrinkles`` argument parser with every subcommand."""
     from .. import __version__
 
     parser = _Parser(

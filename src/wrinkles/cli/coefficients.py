@@ -18,6 +18,7 @@ THRESHOLD = 0.1
 
 
 def add_parser(sub) -> None:
+    """Register ``wrinkles coefficients``."""
     p = sub.add_parser("coefficients", help=HELP, description=HELP + ".")
     p.add_argument("character", metavar="CHARACTER", help="a skinned .gltf or .glb")
     p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
@@ -55,6 +56,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    """Print (or save) each reference pose's alpha and coefficient counts for one pose."""
     from ..animate import load_curve
     from ..io import atomic_write_bytes, check_output_path
     from ..io.jsonfile import read_json
@@ -95,7 +97,9 @@ def run(args) -> int:
         "reference_poses": [
             {
                 "name": name,
-                "alpha": {n: round(float(alpha[k, j]), 6) for n, j in zip(names, joints) if alpha[k, j] > 0},
+                "alpha": {
+                    n: round(float(alpha[k, j]), 6) for n, j in zip(names, joints, strict=False) if alpha[k, j] > 0
+                },
                 "vertices_above_0.1": int(reached[k]),
             }
             for k, name in enumerate(rig.reference_names)

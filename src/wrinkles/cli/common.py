@@ -14,11 +14,13 @@ class Progress:
         self.command, self.quiet, self.t0 = command, quiet, time.perf_counter()
 
     def __call__(self, message: str) -> None:
+        """Print ``message`` with the seconds since the command started (unless quiet)."""
         if not self.quiet:
             print(f"[{time.perf_counter() - self.t0:6.2f}s] {message}", file=sys.stderr, flush=True)
 
 
 def number_or_path(text: str) -> float | Path:
+    """An option that is a number or a file: the float when it parses, else the path."""
     try:
         return float(text)
     except ValueError:

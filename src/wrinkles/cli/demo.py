@@ -11,6 +11,7 @@ HELP = (
 
 
 def add_parser(sub) -> None:
+    """Register ``wrinkles demo``."""
     p = sub.add_parser("demo", help=HELP, description=HELP + ".")
     p.add_argument("-o", "--output", metavar="DIR", default="demo-out", help="folder to write (default demo-out)")
     p.add_argument(
@@ -22,6 +23,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    """Build the acquisition demo and the face demo into the output folder."""
     from ..demo import build_acquisition_demo, build_face_demo
     from ..io import check_output_dir
 

@@ -32,7 +32,7 @@ def run(args) -> int:
     )
     for m in info["meshes"]:
         print(f"  mesh {m['name']!r}: {m['primitives']} primitive(s), {', '.join(['POSITION'] + m['attributes'])}")
-    for name, dur in zip(info["animation_names"], info["animation_durations"]):
+    for name, dur in zip(info["animation_names"], info["animation_durations"], strict=False):
         print(f"  animation {name!r}: {dur:.3f} s")
     for m in info["materials"]:
         print(

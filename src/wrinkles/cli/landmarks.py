@@ -12,6 +12,7 @@ HELP_MASK = "a soft wrinkle-zone mask of a photo from its face mesh (grey PNG), 
 
 
 def add_parsers(sub) -> None:
+    """Register ``wrinkles landmarks`` and ``wrinkles mask``."""
     p = sub.add_parser(
         "landmarks",
         help=HELP_LM,
@@ -54,6 +55,7 @@ def _detect(path, say):
 
 
 def run_landmarks(args) -> int:
+    """Detect the 478 face-mesh landmarks of a photo and write them (and a preview)."""
     from ..io import check_output_path, write_landmarks, write_png
     from ..landmarks import SCHEME, landmarks_preview
 
@@ -73,6 +75,7 @@ def run_landmarks(args) -> int:
 
 
 def run_mask(args) -> int:
+    """Write the wrinkle-zone mask of a photo (landmarks detected or read from a file)."""
     from ..io import check_output_path, read_image, read_landmark_file, to_uint8, write_png
     from ..landmarks import parse_regions, region_masks, regions_preview
 

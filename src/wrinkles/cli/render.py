@@ -22,6 +22,7 @@ views: shaded, normals, influence (pose 1 red, pose 2 green), weights:BONE, coef
 
 
 def add_pose_args(p) -> None:
+    """The arguments ``render`` and ``view`` share: character, poses file, head bone, modes, curve."""
     p.add_argument("character", metavar="CHARACTER", help="a skinned .gltf or .glb with UVs")
     p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
     p.add_argument(
@@ -45,6 +46,7 @@ def add_pose_args(p) -> None:
 
 
 def add_parser(sub) -> None:
+    """Register ``wrinkles render``."""
     p = sub.add_parser(
         "render",
         help=HELP,
@@ -99,6 +101,7 @@ def add_parser(sub) -> None:
 
 
 def parse_size(text: str) -> tuple[int, int]:
+    """``N`` or ``WxH`` to ``(W, H)``, each side 16 to 8192 pixels."""
     try:
         if "x" in text.lower():
             w, h = (int(v) for v in text.lower().split("x"))
@@ -126,6 +129,7 @@ def load_scene(args):
 
 
 def check_writable(path: Path) -> None:
+    """Refuse an output whose folder (or the file itself) cannot be written, before any work."""
     parent = path.parent if str(path.parent) else Path(".")
     if not os.access(parent, os.W_OK):
         raise WrinklesError(f"output {str(path)!r}: folder {str(parent)!r} is not writable")
@@ -134,6 +138,7 @@ def check_writable(path: Path) -> None:
 
 
 def run(args) -> int:
+    """Render one pose to a PNG, or go through the expressions into an MP4."""
     from ..io import check_output_path, write_png
     from ..render import Renderer, offscreen_context, parse_view
 
@@ -195,7 +200,7 @@ def run(args) -> int:
 
     rest = character.skeleton.rest_pose()
     exprs = [(n, s.resolve(character, n)) for n, s in poses.expressions.items()]
-    n = max(1, int(round(args.animate * args.fps)))
+    n = max(1, round(args.animate * args.fps))
 
     def frames():
         for i, (k, pose) in enumerate(expression_cycle(rest, [p for _, p in exprs], n)):

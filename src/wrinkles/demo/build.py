@@ -43,6 +43,7 @@ def _poses_doc(maps: dict[str, str]) -> dict:
 
 
 def write_face(out: Path) -> Path:
+    """Build the demo face and write it as ``demo-face.glb`` in ``out``; returns the path."""
     face = F.build_face()
     normals = vertex_normals(face.positions, face.triangles)
     tangents = tangents_from_uvs(face.positions, normals, face.uvs, face.triangles)
@@ -90,7 +91,7 @@ def _landmark_vertices(ch, step: int = 7) -> np.ndarray:
     )
     idx = np.flatnonzero(ok)
     # one per cell of a coarse grid, so the spline is not fitted to near-duplicates
-    cells = {}
+    cells: dict[tuple[int, int], int] = {}
     for i in idx:
         key = (int(pts[i, 0] // (PHOTO_SIZE / 40)), int(pts[i, 1] // (PHOTO_SIZE / 40)))
         cells.setdefault(key, i)
@@ -117,7 +118,7 @@ def acquire_maps(out: Path, ch, say: Callable[[str], None]) -> dict[str, str]:
     lm_n = _project(ch.skinned_positions(rest)[0][lm])
     uv_px = ch.primitives[0].uvs[lm] * F.TEXTURE - 0.5
     maps = {}
-    for k, (name, pose) in enumerate(zip(rig.reference_names, rig.reference_local)):
+    for k, (name, pose) in enumerate(zip(rig.reference_names, rig.reference_local, strict=False)):
         beta = [0.0, 0.0, 0.0, 0.0]
         beta[k] = 1.0
         photo = r.render(pose, "photo", beta_override=beta)
@@ -160,11 +161,12 @@ def _label_grid(rows: list[list[tuple[str, np.ndarray]]]) -> np.ndarray:
 
 
 def figures(out: Path, ch, poses, rig, maps: list[np.ndarray], say) -> dict:
+    """Figures 3, 6 and 7 of the paper redone on the demo face; returns what they show."""
     ctx = offscreen_context()
     r = Renderer(ctx, ch, rig, maps, size=(FIGURE_SIZE, FIGURE_SIZE))
     r.set_camera(points=face_points(ch), margin=1.05)
     rest = ch.skeleton.rest_pose()
-    refs = dict(zip(rig.reference_names, rig.reference_local))
+    refs = dict(zip(rig.reference_names, rig.reference_local, strict=False))
     say("figure 3: skinning influence of two brow bones, and a reference pose's influence")
     fig3 = _label_grid(
         [
@@ -177,7 +179,7 @@ def figures(out: Path, ch, poses, rig, maps: list[np.ndarray], say) -> dict:
     )
     write_png(out / "figure3.png", fig3)
     say("figure 6: neutral and the two reference poses, without and with wrinkles")
-    cols = [("neutral", rest)] + list(refs.items())
+    cols = [("neutral", rest), *list(refs.items())]
     fig6 = _label_grid(
         [
             [(f"{n}, no wrinkles", r.render(p, wrinkles=False)) for n, p in cols],
@@ -201,6 +203,7 @@ def figures(out: Path, ch, poses, rig, maps: list[np.ndarray], say) -> dict:
 
 
 def expressions_video(out: Path, ch, poses, rig, maps, seconds: float = 12.0, size: int = 512, fps: int = 30) -> Path:
+    """``expressions.mp4``: neutral to each expression and back, with wrinkles."""
     from ..render.video import write_mp4
 
     ctx = offscreen_context()
@@ -217,6 +220,7 @@ def expressions_video(out: Path, ch, poses, rig, maps, seconds: float = 12.0, si
 
 
 def build_face_demo(out: Path, progress: Callable[[str], None] = print, video_seconds: float = 12.0) -> dict:
+    """The whole face demo: the glb, its photos acquired into wrinkle maps, the poses file, figures, video."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

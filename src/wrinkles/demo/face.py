@@ -51,6 +51,7 @@ def surface(t: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def uv_of(t, p):
+    """UVs of surface points given by polar angle ``t`` and azimuth ``p`` (more texels on the face)."""
     return np.stack([0.5 + 0.5 * np.sin(p / 2), 0.5 - t / np.pi], axis=-1)
 
 
@@ -89,6 +90,8 @@ def head_mesh() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class Bone:
+    """One bone of the demo rig: its name, parent, where it sits and how far its weights reach."""
+
     name: str
     parent: str | None
     at: tuple  # ("surface", t, p, depth) or ("point", x, y, z)
@@ -121,6 +124,7 @@ BONES = [
 
 
 def bone_positions_rest() -> dict[str, np.ndarray]:
+    """Every bone's rest position in model space, by name."""
     out = {}
     for b in BONES:
         if b.at[0] == "point":
@@ -144,13 +148,13 @@ def skin_weights(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if b.radius > 0:
             d2 = np.sum((p - rest[b.name]) ** 2, axis=1)
             w[:, j] = np.exp(-d2 / (2 * b.radius**2)) * front
-    jaw = [i for i, b in enumerate(BONES) if b.name == "jaw"][0]
+    jaw = next(i for i, b in enumerate(BONES) if b.name == "jaw")
     below = np.clip((-0.40 - t) / 0.12, 0, 1) * np.clip((np.cos(lon) + 0.3) / 0.6, 0, 1)
     w[:, jaw] = 0.9 * below * (1 - w.sum(axis=1).clip(0, 1))
     total = w.sum(axis=1)
     over = total > 1
     w[over] /= total[over, None]
-    head = [i for i, b in enumerate(BONES) if b.name == "head"][0]
+    head = next(i for i, b in enumerate(BONES) if b.name == "head")
     w[:, head] = np.clip(1 - w.sum(axis=1), 0, 1)
     order = np.argsort(-w, axis=1)[:, :4]
     ww = np.take_along_axis(w, order, axis=1)
@@ -302,11 +306,14 @@ def crease_height(kind: str, size: int = TEXTURE) -> np.ndarray:
 
 
 def crease_normals(kind: str, size: int = TEXTURE) -> np.ndarray:
+    """The true crease normal map of one kind (``forehead`` or ``glabella``), ``size`` texels square."""
     return _height_normals(crease_height(kind, size))
 
 
 @dataclass
 class DemoFace:
+    """The demo face's mesh, UVs, skin and bones, ready to write as glTF."""
+
     positions: np.ndarray
     triangles: np.ndarray
     uvs: np.ndarray
@@ -321,6 +328,7 @@ class DemoFace:
 
 
 def build_face() -> DemoFace:
+    """Build the demo face: mesh, UVs, skinning weights, bones and textures."""
     pos, tri, uvs = head_mesh()
     joints, weights = skin_weights(pos)
     rest = bone_positions_rest()

@@ -49,12 +49,16 @@ class Primitive:
 
 @dataclass
 class Mesh:
+    """A glTF mesh: its name and primitives."""
+
     name: str
     primitives: list[Primitive]
 
 
 @dataclass
 class Node:
+    """A glTF node: its local transform (TRS, or a matrix), children, mesh and skin."""
+
     name: str
     children: list[int]
     translation: np.ndarray  # (3,)
@@ -67,6 +71,8 @@ class Node:
 
 @dataclass
 class Skin:
+    """A glTF skin: its joints (node indices) and their inverse bind matrices."""
+
     name: str
     joints: np.ndarray  # (J,) node indices
     inverse_bind: np.ndarray  # (J, 4, 4)
@@ -75,6 +81,8 @@ class Skin:
 
 @dataclass
 class Channel:
+    """One animated property of one node: key times and values, and how they interpolate."""
+
     node: int
     path: str  # "translation", "rotation", "scale" (or "weights")
     times: np.ndarray  # (F,)
@@ -84,11 +92,14 @@ class Channel:
 
 @dataclass
 class Animation:
+    """A named glTF animation: its channels."""
+
     name: str
     channels: list[Channel]
 
     @property
     def duration(self) -> float:
+        """The last key time over the channels, in seconds."""
         return max((float(c.times[-1]) for c in self.channels if len(c.times)), default=0.0)
 
 
@@ -101,6 +112,7 @@ class Texture:
     source: str  # "embedded" or the external file's path
 
     def decode(self) -> np.ndarray:
+        """The image as an ``(H, W, 3)`` or ``(H, W, 4)`` uint8 array."""
         import io as _io
 
         from PIL import Image
@@ -111,6 +123,8 @@ class Texture:
 
 @dataclass
 class Material:
+    """What the renderer uses of a glTF material: base colour, its texture, the normal map."""
+
     name: str
     base_color_factor: np.ndarray  # (4,)
     base_color_texture: int | None = None  # index into GltfData.textures
@@ -121,6 +135,8 @@ class Material:
 
 @dataclass
 class GltfData:
+    """Everything :func:`load_gltf` read from a file, as NumPy arrays and plain dataclasses."""
+
     path: Path
     meshes: list[Mesh]
     nodes: list[Node]
@@ -132,6 +148,7 @@ class GltfData:
     parents: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # (N,) -1 for roots
 
     def node_names(self) -> list[str]:
+        """The nodes' names, in node order."""
         return [n.name for n in self.nodes]
 
 

@@ -17,6 +17,8 @@ FLOAT, USHORT, UINT = 5126, 5123, 5125
 
 @dataclass
 class SkinnedMeshData:
+    """One skinned mesh and its skeleton, as :func:`glb_bytes` writes them."""
+
     positions: np.ndarray  # (V, 3)
     normals: np.ndarray  # (V, 3)
     tangents: np.ndarray  # (V, 4)
@@ -63,6 +65,7 @@ class _Bin:
 
 
 def glb_bytes(m: SkinnedMeshData) -> bytes:
+    """A glTF 2.0 binary (``.glb``) of one skinned mesh with its skeleton, textures and material."""
     b = _Bin()
     attrs = {
         "POSITION": b.add(m.positions.astype(np.float32), FLOAT, "VEC3", 34962, minmax=True),
@@ -83,7 +86,7 @@ def glb_bytes(m: SkinnedMeshData) -> bytes:
     nj = len(m.joint_names)
     nodes = []
     for j, name in enumerate(m.joint_names):
-        node = {"name": name, "translation": [float(v) for v in m.joint_translations[j]]}
+        node: dict[str, object] = {"name": name, "translation": [float(v) for v in m.joint_translations[j]]}
         kids = [k for k, p in enumerate(m.joint_parents) if p == j]
         if kids:
             node["children"] = kids
@@ -93,7 +96,7 @@ def glb_bytes(m: SkinnedMeshData) -> bytes:
     doc = {
         "asset": {"version": "2.0", "generator": "wrinkles"},
         "scene": 0,
-        "scenes": [{"nodes": roots + [nj]}],
+        "scenes": [{"nodes": [*roots, nj]}],
         "nodes": nodes,
         "meshes": [{"name": m.name, "primitives": [{"attributes": attrs, "indices": indices, "material": 0}]}],
         "skins": [{"name": "face", "joints": list(range(nj)), "inverseBindMatrices": ibm_acc, "skeleton": roots[0]}],

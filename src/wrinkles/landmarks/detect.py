@@ -31,6 +31,8 @@ MIN_SIZE = 48  # pixels: smaller images cannot hold a face the models find
 
 @dataclass
 class FaceLandmarks:
+    """The 478 face-mesh landmarks of one photo, the face box and any warnings."""
+
     points: np.ndarray  # (478, 2)
     image_size: tuple[int, int]  # (W, H)
     box: tuple[float, float, float, float] | None = None  # x, y, w, h of the detected face (pixels)
@@ -110,13 +112,13 @@ def detect_landmarks(image: np.ndarray, source: str = "the image", *, irises: bo
         bx, by, bw, bh = max(boxes, key=lambda b: b[2] * b[3])
         side = CROP_MARGIN * max(bw, bh)
         cx, cy = bx + bw / 2, by + bh / 2
-        x0, y0 = int(round(cx - side / 2)), int(round(cy - side / 2))
-        x1, y1 = int(round(cx + side / 2)), int(round(cy + side / 2))
+        x0, y0 = round(cx - side / 2), round(cy - side / 2)
+        x1, y1 = round(cx + side / 2), round(cy + side / 2)
         # pad where the crop leaves the photo, so the face stays centred
         pad = [max(0, -y0), max(0, y1 - h), max(0, -x0), max(0, x1 - w)]
         crop = img[max(0, y0) : min(h, y1), max(0, x0) : min(w, x1)]
         if any(pad):
-            crop = cv2.copyMakeBorder(crop, *pad, cv2.BORDER_CONSTANT, value=(0, 0, 0))
+            crop = cv2.copyMakeBorder(crop, pad[0], pad[1], pad[2], pad[3], cv2.BORDER_CONSTANT, value=(0, 0, 0))
         k = MESH_SIZE / crop.shape[0]
         crop_s = cv2.resize(crop, (MESH_SIZE, MESH_SIZE), interpolation=cv2.INTER_AREA if k < 1 else cv2.INTER_LINEAR)
         pts = _mesh_points(mesh, crop_s)

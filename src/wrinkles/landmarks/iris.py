@@ -61,6 +61,7 @@ def eye_crop_matrix(a, b, *, mirror: bool, scale: float = EYE_SCALE, centre=None
 
 
 def apply_affine(m: np.ndarray, pts) -> np.ndarray:
+    """Points ``(N, 2)`` through a 2x3 affine matrix."""
     return np.asarray(pts, float) @ m[:, :2].T + m[:, 2]
 
 
@@ -90,7 +91,8 @@ def cut_crops(image: np.ndarray, mats: list[np.ndarray], size: int = CROP) -> li
             out[i] = cv2.warpAffine(
                 roi, local, (size, size), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_REPLICATE
             )
-    return out
+    assert all(o is not None for o in out)
+    return out  # type: ignore[return-value]
 
 
 def limbus_edges(
@@ -260,8 +262,8 @@ def refine_irises(image: np.ndarray, points: np.ndarray) -> np.ndarray:
     jobs = [jittered_crops(image, out[ia], out[ib], mirror=mirror) for ia, ib, _, mirror in EYES]
     with _mediapipe.quiet():
         found = iris_network()([crops for crops, _ in jobs])
-    for (ia, ib, first, mirror), (_, mats), pts in zip(EYES, jobs, found):
-        iris = np.mean([apply_affine(m, p) for m, p in zip(mats, pts)], axis=0)  # the 15 crops' mean
+    for (ia, ib, first, mirror), (_, mats), pts in zip(EYES, jobs, found, strict=False):
+        iris = np.mean([apply_affine(m, p) for m, p in zip(mats, pts, strict=False)], axis=0)  # the 15 crops' mean
         centre = iris[0]
         radius = float(np.linalg.norm(iris[1:] - centre, axis=1).mean())
         if not (np.all(np.isfinite(iris)) and radius >= 1.0):

@@ -54,7 +54,7 @@ def landmarks_preview(image: np.ndarray, points: np.ndarray, max_side: int = 120
 def regions_preview(image: np.ndarray, masks: dict[str, np.ndarray]) -> np.ndarray:
     """Each region tinted in its colour over the photo, with a legend."""
     img = _rgb(image).astype(np.float32)
-    for k, (name, m) in enumerate(masks.items()):
+    for k, m in enumerate(masks.values()):
         c = np.array(COLOURS[k % len(COLOURS)], np.float32)
         a = 0.55 * m[..., None]
         img = img * (1 - a) + c * a

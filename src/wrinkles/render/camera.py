@@ -13,6 +13,7 @@ import numpy as np
 
 
 def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
+    """A view matrix (world to camera) looking from ``eye`` at ``target``."""
     eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye, target, up))
     f = target - eye
     f /= np.linalg.norm(f)
@@ -26,6 +27,7 @@ def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
 
 
 def perspective(fovy_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """An OpenGL perspective projection matrix."""
     f = 1.0 / math.tan(math.radians(fovy_deg) / 2)
     m = np.zeros((4, 4))
     m[0, 0], m[1, 1] = f / aspect, f
@@ -36,6 +38,7 @@ def perspective(fovy_deg: float, aspect: float, near: float, far: float) -> np.n
 
 
 def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
+    """An OpenGL orthographic projection matrix."""
     m = np.eye(4)
     m[0, 0] = 2 / (right - left)
     m[1, 1] = 2 / (top - bottom)
@@ -46,12 +49,15 @@ def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
 
 @dataclass
 class Camera:
+    """A view and a projection matrix, and the eye position (for specular light)."""
+
     view: np.ndarray
     proj: np.ndarray
     eye: np.ndarray
 
     @property
     def view_proj(self) -> np.ndarray:
+        """Projection times view: world to clip space."""
         return self.proj @ self.view
 
 

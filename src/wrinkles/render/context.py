@@ -15,7 +15,7 @@ def offscreen_context():
     except ImportError as e:
         raise WrinklesError(f"moderngl is not installed ({e}); run `make demo` or pip install moderngl") from None
     try:
-        ctx = moderngl.create_context(standalone=True, backend="egl", require=REQUIRE)
+        ctx = moderngl.create_context(standalone=True, backend="egl", require=REQUIRE)  # type: ignore[arg-type]
     except Exception as e:  # moderngl / glcontext raise several kinds when no EGL or GL is usable
         raise WrinklesError(
             f"no usable OpenGL {REQUIRE // 100}.{REQUIRE % 100 // 10} through EGL ({str(e).strip()[:80]}); "
@@ -25,5 +25,6 @@ def offscreen_context():
 
 
 def describe(ctx) -> str:
+    """The context's renderer and OpenGL version, for messages and benchmarks."""
     info = ctx.info
     return f"{info.get('GL_RENDERER', '?')} ({info.get('GL_VERSION', '?')})"

@@ -192,7 +192,7 @@ def _rgba(img: np.ndarray) -> np.ndarray:
     if img.ndim == 2:
         img = np.repeat(img[..., None], 3, axis=2)
     if img.shape[2] == 3:
-        img = np.concatenate([img, np.full(img.shape[:2] + (1,), 255, img.dtype)], axis=2)
+        img = np.concatenate([img, np.full((*img.shape[:2], 1), 255, img.dtype)], axis=2)
     return img.astype(np.uint8)
 
 

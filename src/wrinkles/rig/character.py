@@ -40,6 +40,8 @@ class SkinnedPrimitive:
 
 @dataclass
 class Character:
+    """A rigged character: skeleton, skins, skinned primitives, animations, materials, textures."""
+
     path: Path
     skeleton: Skeleton
     skins: list[Skin]
@@ -47,7 +49,7 @@ class Character:
     animations: list[Animation]
     materials: list[Material]
     textures: list[Texture]
-    data: GltfData = field(repr=False, default=None)
+    data: GltfData = field(repr=False)
 
     @property
     def joint_nodes(self) -> np.ndarray:
@@ -57,6 +59,7 @@ class Character:
         return np.unique(np.concatenate([s.joints for s in self.skins]))
 
     def animation(self, name: str) -> Animation:
+        """The animation named ``name`` (a :class:`WrinklesError` naming those there are, if none)."""
         for a in self.animations:
             if a.name == name:
                 return a
@@ -64,9 +67,11 @@ class Character:
         raise WrinklesError(f"{self.path.name} has no animation {name!r} (it has: {names})")
 
     def pose_at(self, animation: str, time: float) -> Pose:
+        """The skeleton pose of an animation at ``time`` seconds."""
         return sample_animation(self.animation(animation), float(time), self.skeleton.rest_pose())
 
     def require_skin(self) -> Character:
+        """This character, or a :class:`WrinklesError` when it has no skinned mesh."""
         if not self.primitives:
             raise WrinklesError(f"{self.path.name} has no skinned mesh (no skin with joints and weights)")
         return self
@@ -102,7 +107,7 @@ class Character:
         bind_world = rest_world.copy()
         bind_world[s.joints] = g @ np.linalg.inv(s.inverse_bind)
         pose = sk.rest_pose()
-        for k, j in enumerate(s.joints):
+        for j in s.joints:
             p = sk.parents[j]
             parent = bind_world[p] if p >= 0 else np.eye(4)
             t, r, sc, _ = matrix_to_trs(np.linalg.inv(parent) @ bind_world[j])
@@ -110,6 +115,7 @@ class Character:
         return pose
 
     def skin_matrices(self, world: np.ndarray, skin: int) -> np.ndarray:
+        """Skinning matrices of one skin: joint world transforms times inverse bind matrices."""
         s = self.skins[skin]
         return world[s.joints] @ s.inverse_bind
 

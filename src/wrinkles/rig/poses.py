@@ -47,6 +47,8 @@ class PoseSpec:
 
 @dataclass
 class ReferencePose:
+    """A reference pose of a poses file: its name, its wrinkle map and its skeleton pose."""
+
     name: str
     wrinkle_map: Path
     pose: PoseSpec
@@ -54,6 +56,8 @@ class ReferencePose:
 
 @dataclass
 class PosesFile:
+    """A poses file read and checked: head bone, bone position mode, reference poses, expressions."""
+
     path: Path
     head_bone: str | None
     bone_position: str
@@ -61,6 +65,7 @@ class PosesFile:
     expressions: dict[str, PoseSpec]
 
     def expression(self, name: str) -> PoseSpec:
+        """The expression named ``name`` (a :class:`WrinklesError` listing those there are, if none)."""
         if name not in self.expressions:
             have = ", ".join(self.expressions) or "none"
             raise WrinklesError(f"unknown expression {name!r} (the poses file has: {have})")

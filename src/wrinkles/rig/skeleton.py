@@ -2,8 +2,10 @@
 
 A :class:`Skeleton` is the glTF node tree (joints are nodes): names, parents, rest local
 transforms. A :class:`Pose` holds every node's local translation, rotation and scale; joints a
-pose does not name keep their rest values. Forward kinematics runs level by level (all nodes of
-one depth in one batched product), so it costs a few dozen NumPy calls whatever the joint count.
+pose does not name keep their rest values. Forward kinematics uses pointer jumping (each pass
+multiplies every inner node by the product at its ``2^s``-th ancestor: ``ceil(log2 depth)``
+batched products, then one for the leaves), so it costs a few dozen NumPy calls whatever the
+joint count (:meth:`Skeleton.world`).
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ _EYE4 = np.eye(4)
 
 @dataclass
 class Skeleton:
+    """The node tree as arrays: names, parents and rest transforms, in node order."""
+
     names: list[str]
     parents: np.ndarray  # (N,) int, -1 for roots
     rest_translation: np.ndarray  # (N, 3)
@@ -45,6 +49,7 @@ class Skeleton:
 
     @classmethod
     def from_nodes(cls, nodes, parents) -> Skeleton:
+        """A skeleton from glTF nodes and their parent indices."""
         n = len(nodes)
         t, r, s = np.zeros((n, 3)), np.tile([0, 0, 0, 1.0], (n, 1)), np.ones((n, 3))
         mats = np.zeros((n, 4, 4))
@@ -64,15 +69,18 @@ class Skeleton:
         return len(self.names)
 
     def index(self, name: str) -> int:
+        """The index of the node named ``name`` (a :class:`WrinklesError` if there is none)."""
         try:
             return self._index[name]
         except KeyError:
             raise WrinklesError(f"the skeleton has no joint named {name!r}") from None
 
     def children(self, i: int) -> np.ndarray:
+        """The indices of node ``i``'s children."""
         return np.flatnonzero(self.parents == i)
 
     def rest_pose(self) -> Pose:
+        """A new pose holding the rest transforms."""
         return Pose(
             self,
             self.rest_translation.copy(),
@@ -116,6 +124,7 @@ class Skeleton:
         n = len(self.names)
         if self._jumps is None:
             self._plan()
+        assert self._jumps is not None
         inner_ext, inner, leaves, jumps, leaf_parent = self._jumps
         if len(local) == n:
             local = np.concatenate([local, np.eye(4)[None]])
@@ -139,6 +148,7 @@ class Pose:
     use_rest_matrix: np.ndarray  # (N,) bool
 
     def copy(self) -> Pose:
+        """An independent copy of this pose."""
         return Pose(
             self.skeleton, self.translation.copy(), self.rotation.copy(), self.scale.copy(), self.use_rest_matrix.copy()
         )

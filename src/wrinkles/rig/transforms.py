@@ -9,6 +9,7 @@ import numpy as np
 
 
 def quat_normalize(q: np.ndarray) -> np.ndarray:
+    """Quaternions ``(..., 4)`` scaled to unit length."""
     q = np.asarray(q, dtype=np.float64)
     n = np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
     if np.all(n > 0):
@@ -47,8 +48,8 @@ def quat_to_matrix(q: np.ndarray, unit: bool = False) -> np.ndarray:
     what makes per-frame forward kinematics cheap. ``unit=True`` skips the normalisation.
     """
     q = np.asarray(q, dtype=np.float64) if unit else quat_normalize(q)
-    outer = (q[..., :, None] * q[..., None, :]).reshape(q.shape[:-1] + (16,))
-    return (outer @ _QUAD).reshape(q.shape[:-1] + (3, 3))
+    outer = (q[..., :, None] * q[..., None, :]).reshape((*q.shape[:-1], 16))
+    return (outer @ _QUAD).reshape((*q.shape[:-1], 3, 3))
 
 
 def matrix_to_quat(m: np.ndarray) -> np.ndarray:
@@ -73,7 +74,7 @@ def matrix_to_quat(m: np.ndarray) -> np.ndarray:
         out[i] = q
     out = quat_normalize(out)
     out[out[:, 3] < 0] *= -1
-    return out.reshape(m.shape[:-2] + (4,))
+    return out.reshape((*m.shape[:-2], 4))
 
 
 def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -92,6 +93,7 @@ def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def axis_angle_quat(axis, degrees) -> np.ndarray:
+    """The quaternion ``(x, y, z, w)`` of a turn by ``degrees`` about ``axis``."""
     axis = np.asarray(axis, dtype=np.float64)
     axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
     half = np.radians(np.asarray(degrees, dtype=np.float64))[..., None] / 2
@@ -102,7 +104,7 @@ def trs_to_matrix(t: np.ndarray, r: np.ndarray, s: np.ndarray, unit: bool = Fals
     """``T * R * S`` (glTF's order) as ``(..., 4, 4)`` matrices (``unit``: r is already unit)."""
     t, s = np.asarray(t, np.float64), np.asarray(s, np.float64)
     rot = quat_to_matrix(r, unit)
-    m = np.zeros(rot.shape[:-2] + (4, 4))
+    m = np.zeros((*rot.shape[:-2], 4, 4))
     m[..., :3, :3] = rot * s[..., None, :]
     m[..., :3, 3] = t
     m[..., 3, 3] = 1.0

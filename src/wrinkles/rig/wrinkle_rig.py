@@ -16,6 +16,8 @@ from .skeleton import Pose
 
 @dataclass
 class WrinkleRig:
+    """A character with its reference poses, ready for Eq. 4 and 5 every frame."""
+
     character: Character
     poses: PosesFile
     head: int
@@ -30,6 +32,7 @@ class WrinkleRig:
     def build(
         cls, character: Character, poses: PosesFile, head_bone: str | None = None, bone_position: str | None = None
     ) -> WrinkleRig:
+        """The rig of ``character`` for the reference poses of ``poses`` (Eq. 4 terms precomputed)."""
         head = character.find_head(head_bone or poses.head_bone)
         mode = bone_position or poses.bone_position
         tails = tail_offsets(character.skeleton) if mode == "tail" else None
@@ -39,11 +42,12 @@ class WrinkleRig:
         ref_pos = (
             np.stack([bone_positions(p.world(), head, mode, tails) for p in refs])
             if refs
-            else np.zeros((0,) + neutral.shape)
+            else np.zeros((0, *neutral.shape))
         )
         return cls(character, poses, head, mode, [r.name for r in poses.reference_poses], refs, neutral, ref_pos, tails)
 
     def positions(self, pose: Pose) -> np.ndarray:
+        """Every node's bone position in the head bone's frame for ``pose``, ``(N, 3)``."""
         return bone_positions(pose.world(), self.head, self.bone_position, self.tails)
 
     def __post_init__(self):

@@ -39,6 +39,8 @@ class Crease:
 
 @dataclass(frozen=True)
 class SkinConfig:
+    """The parameters of one synthetic flash photo pair (size, creases, motion, camera effects)."""
+
     height: int = 384
     width: int = 512
     seed: int = 0
@@ -84,15 +86,18 @@ class SkinPair:
 
     @property
     def tilt_deg(self) -> np.ndarray:
+        """The true normal's tilt from the surface normal, in degrees, per pixel."""
         return np.degrees(np.arccos(np.clip(self.true_normals[..., 2], -1, 1)))
 
     def crease_pixels(self, min_tilt_deg: float = 3.0, border: int = 0) -> np.ndarray:
+        """Pixels whose true tilt exceeds ``min_tilt_deg``, leaving out a ``border``."""
         m = self.tilt_deg > min_tilt_deg
         if border:
             m[:border], m[-border:], m[:, :border], m[:, -border:] = False, False, False, False
         return m
 
     def true_map(self, points: np.ndarray) -> np.ndarray:
+        """The true registration: neutral pixel positions to where they are in the expression."""
         return _motion(self.config)(points)
 
 
@@ -123,6 +128,7 @@ def _inverse_motion(cfg: SkinConfig, q: np.ndarray) -> np.ndarray:
 
 
 def random_creases(cfg: SkinConfig, rng: np.random.Generator) -> tuple[Crease, ...]:
+    """Creases placed at random across the patch, as the config asks."""
     h, w = cfg.height, cfg.width
     out = []
     ys = np.linspace(0.22 * h, 0.78 * h, cfg.n_creases)

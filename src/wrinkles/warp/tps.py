@@ -97,6 +97,7 @@ class ThinPlateSpline:
         return (np.asarray(pts, dtype=np.float64) - self.centre) / self.scale
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
+        """The spline at ``points`` ``(N, 2)``: where each maps to, ``(N, 2)``."""
         pts = self._normalise(np.asarray(points, dtype=np.float64).reshape(-1, 2))
         out = np.empty_like(pts)
         for s in range(0, len(pts), _CHUNK):
