@@ -476,28 +476,16 @@ def acquire(
 ) -> AcquisitionResult:
     """Two photos of one face, neutral and with an expression, to a wrinkle normal map.
 
-    Parameters
-    ----------
-    neutral, expression : (H, W, 3) or (H, W) array, or a path
-        The photos (uint8 / uint16 code values or floats in [0, 1]); they may differ in size. The
-        output has the neutral's size.
-    landmarks_neutral, landmarks_expression : (N, 2) array of (x, y), a landmark file path, or None
-        Corresponding points on the two photos (JSON, ``.pts``, ``.tem`` or CSV files). Both None:
-        detected on both photos (MediaPipe's 478-point face mesh).
-    mask : (H, W) array in [0, 1], a grey image path, or None
-        Where details are extracted (feathered). None: the wrinkle regions when the landmarks were
-        detected, else the neutral landmarks' convex hull.
-    regions : "all", a list or comma-separated names of wrinkle regions, or None
-        Build the mask from these regions of the face mesh (needs detected or 478-point landmarks);
-        the ratio is then also normalised by its median in each region.
-    nz : float, (H, W) array or grey image path
-        The neutral normal's z (Eq. 2); 1 = skin parallel to the image plane.
-    options : AcquisitionOptions
-        The tuning knobs (method, blurs, flattening, ...); default ``AcquisitionOptions()``.
-    progress : callable
-        Called with a short message as each stage starts.
-    **knobs
-        Fields of :class:`AcquisitionOptions` that override ``options`` (``method="literal"``).
+    ``neutral``, ``expression``: ``(H, W, 3)`` or ``(H, W)`` arrays (uint8 / uint16 code values or
+    floats in [0, 1]) or paths; they may differ in size, the output has the neutral's size.
+    ``landmarks_neutral``, ``landmarks_expression``: ``(N, 2)`` arrays of ``(x, y)`` or landmark
+    files (JSON, ``.pts``, ``.tem``, CSV); both None: detected (MediaPipe's 478-point mesh).
+    ``mask``: ``(H, W)`` in [0, 1] or a grey image path, where details are kept (feathered); None:
+    the wrinkle regions with detected landmarks, else the landmarks' convex hull. ``regions``:
+    "all" or names of wrinkle zones (478-point landmarks), which also normalise the ratio zone by
+    zone. ``nz``: the neutral normal's z (Eq. 2), a number or a map. ``options``: the tuning knobs
+    (:class:`AcquisitionOptions`); ``**knobs`` override its fields (``method="literal"``).
+    ``progress``: called with a short message as each stage starts.
 
     The stages, each a function of this module: :func:`read_inputs`, :func:`register`,
     :func:`detail_mask`, :func:`luminances`, the warp, :func:`clean_ratio`,
@@ -521,11 +509,8 @@ def acquire(
     m, zones = detail_mask(inputs, reg.valid, opts.feather)
     clock.lap("mask")
 
-    say(
-        "luminance, less the specular"
-        if opts.specular and inputs.neutral.ndim == 3 == inputs.expression.ndim
-        else "luminance"
-    )
+    split = opts.specular and inputs.neutral.ndim == 3 == inputs.expression.ndim
+    say("luminance, less the specular" if split else "luminance")
     y_n, y_e, colour = luminances(inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear)
     clock.lap("luminance")
 
