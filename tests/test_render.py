@@ -32,10 +32,16 @@ def ctx():
 
 @pytest.fixture(autouse=True)
 def gl_errors(request):
-    yield
-    if "ctx" in request.fixturenames:
-        err = request.getfixturevalue("ctx").error
-        assert err == "GL_NO_ERROR", f"OpenGL error after the test: {err}"
+    """Make the module's context current for a test that uses it (the CLI makes contexts of its own),
+    and check no OpenGL error is left after it."""
+    if "ctx" not in request.fixturenames:
+        yield
+        return
+    c = request.getfixturevalue("ctx")
+    with c:
+        yield
+        err = c.error
+    assert err == "GL_NO_ERROR", f"OpenGL error after the test: {err}"
 
 
 @pytest.fixture(scope="module")
@@ -311,3 +317,52 @@ def test_the_demo_files_exist_and_load_back(tmp_path):
     assert summary["max_coefficient_per_expression"]["surprise"][0] > 0.9
     assert summary["max_coefficient_per_expression"]["joy"] == [0.0, 0.0]
     assert read_image(tmp_path / "figure7.png").shape[1] > read_image(tmp_path / "figure6.png").shape[1]
+
+
+def _released(obj) -> bool:
+    return type(obj.mglo).__name__ == "InvalidObject"
+
+
+def test_uniforms_are_checked_when_the_program_is_built(ctx, face):
+    from wrinkles.errors import ShaderError
+    from wrinkles.render import renderer as R
+    from wrinkles.render import shaders
+
+    _, ch, _, rig, maps = face
+    with Renderer(ctx, ch, rig, maps, size=(32, 32), samples=1) as r:
+        with pytest.raises(ValueError, match="u_view_projj"):
+            r.prog.set(u_view_projj=np.eye(4, dtype="f4").tobytes())  # a misspelt name never renders silently
+        defines = {**r.defines, "VIEW": 0, "WRINKLES": 1, "BLEND": 0}
+        raw = shaders.program(ctx, R.SHADER, defines)
+        with pytest.raises(ShaderError, match="u_specular is declared and used but the renderer never sets it"):
+            R.Program(raw, R.UNIFORMS - {"u_specular"})
+        with pytest.raises(ShaderError, match="u_gloss, which the shader does not declare"):
+            R.Program(raw, R.UNIFORMS | {"u_gloss"})
+        raw.release()
+
+
+def test_release_resize_and_the_with_form_free_what_they_made(ctx, face):
+    _, ch, _, rig, maps = face
+    with Renderer(ctx, ch, rig, maps, size=(32, 32), samples=4) as r:
+        old = [r.fbo, r.color_tex, r.depth_rb, r.resolve]
+        r.resize((48, 40))
+        assert all(_released(o) for o in old) and not _released(r.fbo)
+        assert r.render(ch.skeleton.rest_pose()).shape == (40, 48, 3)
+        kept = [r.fbo, r.ubo_joints, r.curve_tex, r.wrinkle_tex, r.prog.prog, r.draws[0].ibo]
+    assert all(_released(o) for o in kept)
+
+
+def test_a_shader_that_does_not_compile_is_an_internal_error(face, tmp_path, capsys, monkeypatch):
+    from wrinkles.render import shaders
+
+    real = shaders.assemble
+    monkeypatch.setattr(
+        shaders, "assemble", lambda *a: real(*a).replace("void main()", "void main() { oops; }\nvoid x()", 1)
+    )
+    out = tmp_path / "x.png"
+    assert main(_args(face, "--expression", "joy", "-o", str(out))) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "internal error" in err and "does not compile" in err and "Traceback" not in err
+    assert main(["--debug", *_args(face, "--expression", "joy", "-o", str(out))]) == 1
+    assert "Traceback" in capsys.readouterr().err
+    assert not out.exists()

@@ -137,10 +137,24 @@ def check_writable(path: Path) -> None:
         raise WrinklesError(f"output {str(path)!r} is not writable")
 
 
-def run(args) -> int:
-    """Render one pose to a PNG, or go through the expressions into an MP4."""
-    from ..io import check_output_path, write_png
-    from ..render import Renderer, offscreen_context, parse_view
+def _pose(args, character, poses):
+    """The one pose asked for (--expression, --pose or --animation), or None for --animate."""
+    if args.expression:
+        return poses.expression(args.expression).resolve(character, f"expression {args.expression!r}")
+    if args.pose:
+        from ..io.jsonfile import read_json
+        from ..rig.poses import parse_pose_spec
+
+        spec = parse_pose_spec(Path(args.pose), "pose", read_json(args.pose, "pose file"), "pose file")
+        return spec.resolve(character, "pose file")
+    if args.animation:
+        return character.pose_at(args.animation, args.time)
+    return None
+
+
+def _check_args(args) -> Path:
+    """Check the flags before any file is read; returns the output path."""
+    from ..io import check_output_path
 
     out = check_output_path(
         args.output,
@@ -149,7 +163,6 @@ def run(args) -> int:
         what="output",
     )
     check_writable(out)
-    size = parse_size(args.size)
     if args.animate is None and not (args.expression or args.pose or args.animation):
         raise WrinklesError(
             "give the pose: --expression NAME, --pose FILE, --animation NAME --time T, or --animate SECONDS"
@@ -158,43 +171,12 @@ def run(args) -> int:
         raise WrinklesError("--animation and --time go together")
     if args.animate is not None and not (0 < args.animate <= 600):
         raise WrinklesError("--animate takes 0 to 600 seconds")
-    say = Progress("render", args.quiet)
-    character, poses, rig, maps, curve = load_scene(args)
-    view = parse_view(args.view, character.skeleton.names, len(rig.reference_names))
-    if args.animate is not None and not poses.expressions:
-        raise WrinklesError(f"poses file {args.poses!r} has no expressions to animate")
-    pose = None
-    if args.expression:
-        pose = poses.expression(args.expression).resolve(character, f"expression {args.expression!r}")
-    elif args.pose:
-        from ..io.jsonfile import read_json
-        from ..rig.poses import parse_pose_spec
-
-        pose = parse_pose_spec(Path(args.pose), "pose", read_json(args.pose, "pose file"), "pose file").resolve(
-            character, "pose file"
-        )
-    elif args.animation:
-        pose = character.pose_at(args.animation, args.time)
-    ctx = offscreen_context()
     if args.anisotropy is not None and not 1.0 <= args.anisotropy <= 16.0:
         raise WrinklesError("--anisotropy takes 1 to 16")
-    r = Renderer(
-        ctx,
-        character,
-        rig,
-        maps,
-        size=size,
-        mode=args.mode,
-        curve=curve,
-        samples=args.samples,
-        anisotropy=args.anisotropy,
-    )
-    r.set_camera(args.yaw)
-    if pose is not None:
-        img = r.render(pose, view, wrinkles=not args.no_wrinkles, blend=args.blend)
-        write_png(out, img)
-        say(f"wrote {out} ({size[0]}x{size[1]}, {args.view}, wrinkles {'off' if args.no_wrinkles else 'on'})")
-        return 0
+    return out
+
+
+def _write_video(r, out: Path, args, character, poses, view, say) -> None:
     from ..render.video import write_mp4
     from ..rig import expression_cycle
 
@@ -208,6 +190,36 @@ def run(args) -> int:
                 say(f"frame {i + 1}/{n}: {exprs[k][0]}")
             yield r.render(pose, view, wrinkles=not args.no_wrinkles, blend=args.blend)
 
-    write_mp4(out, frames(), args.fps, size)
-    say(f"wrote {out} ({n} frames at {args.fps} fps, {size[0]}x{size[1]})")
+    write_mp4(out, frames(), args.fps, r.size)
+    say(f"wrote {out} ({n} frames at {args.fps} fps, {r.size[0]}x{r.size[1]})")
+
+
+def run(args) -> int:
+    """Render one pose to a PNG, or go through the expressions into an MP4."""
+    from ..io import write_png
+    from ..render import Renderer, offscreen_context, parse_view
+
+    out = _check_args(args)
+    size = parse_size(args.size)
+    say = Progress("render", args.quiet)
+    character, poses, rig, maps, curve = load_scene(args)
+    view = parse_view(args.view, character.skeleton.names, len(rig.reference_names))
+    if args.animate is not None and not poses.expressions:
+        raise WrinklesError(f"poses file {args.poses!r} has no expressions to animate")
+    pose = _pose(args, character, poses)
+    ctx = offscreen_context()
+    try:
+        with Renderer(
+            ctx, character, rig, maps, size=size, mode=args.mode, curve=curve, samples=args.samples,
+            anisotropy=args.anisotropy,
+        ) as r:  # fmt: skip
+            r.set_camera(args.yaw)
+            if pose is None:
+                _write_video(r, out, args, character, poses, view, say)
+                return 0
+            img = r.render(pose, view, wrinkles=not args.no_wrinkles, blend=args.blend)
+    finally:
+        ctx.release()
+    write_png(out, img)
+    say(f"wrote {out} ({size[0]}x{size[1]}, {args.view}, wrinkles {'off' if args.no_wrinkles else 'on'})")
     return 0

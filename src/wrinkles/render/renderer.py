@@ -378,6 +378,9 @@ class Renderer:
         for obj in self._targets:
             obj.release()
         self._targets = []
+        # GL unbinds a deleted framebuffer, but moderngl still holds it as bound and would bind its
+        # freed id again when the next framebuffer is created: hold what GL has bound now instead
+        self.ctx.detect_framebuffer().use()
 
     def resize(self, size) -> None:
         """Make the framebuffers ``size`` = (W, H), freeing the ones they replace."""
@@ -399,7 +402,7 @@ class Renderer:
             self._targets += [self.resolve, resolved]
         else:
             self.resolve = self.fbo
-        # free the replaced targets once none is bound (moderngl rebinds the bound one on creation)
+        # free the replaced targets once none of them is bound (see _release_targets)
         self.fbo.use()
         for obj in old:
             obj.release()

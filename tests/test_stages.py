@@ -1,0 +1,142 @@
+"""Each stage of the acquisition pipeline on its own, and the options that drive them."""
+
+from dataclasses import asdict, replace
+
+import numpy as np
+import pytest
+
+from wrinkles import AcquisitionOptions, WrinklesError, acquire
+from wrinkles.acquisition import pipeline as P
+from wrinkles.synthetic import CLEAN, render_pair
+
+
+@pytest.fixture(scope="module")
+def pair():
+    return render_pair(replace(CLEAN, seed=1))
+
+
+@pytest.fixture(scope="module")
+def inputs(pair):
+    return P.read_inputs(
+        pair.neutral,
+        pair.expression,
+        pair.landmarks_neutral,
+        pair.landmarks_expression,
+        None,
+        None,
+        1.0,
+        lambda m: None,
+    )
+
+
+def test_options_resolve_to_the_methods_defaults():
+    robust = AcquisitionOptions().resolved(detected=False)
+    assert (robust.blur, robust.direction_blur, robust.flatten, robust.specular, robust.smoothing) == (
+        P.DEFAULT_BLUR,
+        P.DEFAULT_DIRECTION_BLUR,
+        P.DEFAULT_FLATTEN,
+        True,
+        0.0,
+    )
+    assert AcquisitionOptions().resolved(detected=True).smoothing == P.DETECTED_SMOOTHING
+    literal = AcquisitionOptions(method="literal", flatten=10).resolved(detected=False)
+    assert (literal.direction_blur, literal.flatten, literal.specular) == (0.0, 0.0, False)
+    assert AcquisitionOptions(blur=2.5).resolved(False).blur == 2.5
+    with pytest.raises(WrinklesError, match="unknown method"):
+        AcquisitionOptions(method="magic")
+    with pytest.raises(TypeError):  # a misspelt knob is a programming error, not bad input
+        replace(AcquisitionOptions(), blurr=1)
+
+
+def test_options_are_frozen_and_written_back_to_the_report(pair):
+    opts = AcquisitionOptions(blur=2.0, flatten=0)
+    with pytest.raises(AttributeError):
+        opts.blur = 3.0  # type: ignore[misc]
+    res = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, options=opts)
+    params = res.report["parameters"]
+    assert {k: params[k] for k in asdict(opts)} == asdict(opts.resolved(detected=False))
+    # keyword knobs override the options object
+    res2 = acquire(
+        pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, options=opts, blur=1.0
+    )
+    assert res2.report["parameters"]["blur"] == 1.0 and res2.report["parameters"]["flatten"] == 0.0
+
+
+def test_read_inputs_checks_and_reads(pair, inputs):
+    assert inputs.neutral.shape == pair.neutral.shape and not inputs.detected
+    assert np.array_equal(inputs.points_neutral, pair.landmarks_neutral) and inputs.regions == []
+    with pytest.raises(WrinklesError, match="both photos, or for neither"):
+        P.read_inputs(pair.neutral, pair.expression, pair.landmarks_neutral, None, None, None, 1.0, print)
+    with pytest.raises(WrinklesError, match="nz must be"):
+        P.read_inputs(
+            pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, None, None, 2, print
+        )
+
+
+def test_register_maps_the_neutral_onto_the_expression(pair, inputs):
+    reg = P.register(
+        inputs.points_neutral, inputs.points_expression, pair.neutral.shape[:2], pair.expression.shape, 0.0
+    )
+    x, y = inputs.points_neutral[:, 0].round().astype(int), inputs.points_neutral[:, 1].round().astype(int)
+    mapped = np.stack([reg.map_x[y, x], reg.map_y[y, x]], axis=1)
+    truth = pair.true_map(np.stack([x, y], axis=1).astype(float))
+    assert np.abs(mapped - truth).max() < 0.5  # the landmark motion, at the landmarks' own pixels
+    assert reg.valid.dtype == bool and reg.valid.mean() > 0.9
+
+
+def test_detail_mask_is_the_landmark_hull_inside_the_valid_warp(pair, inputs):
+    valid = np.ones(pair.neutral.shape[:2], bool)
+    valid[:, :50] = False
+    m, zones = P.detail_mask(inputs, valid, None)
+    assert zones is None and m.dtype == np.float32 and m.min() >= 0 and m.max() <= 1
+    assert m[:, :50].max() == 0
+    cx, cy = inputs.points_neutral.mean(axis=0).astype(int)
+    assert m[cy, cx] == 1
+
+
+def test_luminances_without_specular_are_the_rec709_luminance(pair):
+    y_n, y_e, colour = P.luminances(
+        pair.neutral, pair.expression, np.ones(pair.neutral.shape[:2], np.float32), False, False
+    )
+    assert colour is None and y_n.shape == pair.neutral.shape[:2]
+    from wrinkles.acquisition import luminance
+
+    assert np.array_equal(y_n, luminance(pair.neutral)) and np.array_equal(y_e, luminance(pair.expression))
+    _, _, colour = P.luminances(pair.neutral, pair.expression, np.ones(pair.neutral.shape[:2], np.float32), True, False)
+    assert colour is not None and colour.shape == (3,)
+
+
+def test_clean_ratio_normalises_to_a_median_of_one():
+    rng = np.random.default_rng(0)
+    raw = (0.8 + 0.01 * rng.normal(size=(120, 160))).astype(np.float32)
+    mask = np.ones_like(raw)
+    opts = AcquisitionOptions(method="literal").resolved(False)
+    r = P.clean_ratio(raw.copy(), mask, mask > 0, None, opts)
+    assert r.median == pytest.approx(0.8, abs=0.002)
+    assert np.median(r.tilt) == pytest.approx(1.0, abs=0.002) and r.noise == 0.0
+    robust = P.clean_ratio(raw.copy(), mask, mask > 0, None, AcquisitionOptions().resolved(False))
+    assert robust.noise > 0 and robust.direction.shape == raw.shape
+
+
+def test_normalize_by_regions_gives_each_zone_its_own_median():
+    ratio = np.ones((100, 100), np.float32)
+    ratio[:, 50:] = 1.2
+    left, right = np.zeros_like(ratio), np.zeros_like(ratio)
+    left[:, :50], right[:, 50:] = 1, 1
+    out, med = P.normalize_by_regions(ratio.copy(), {"l": left, "r": right}, np.ones_like(ratio, bool))
+    assert med == {"l": pytest.approx(1.0), "r": pytest.approx(1.2)}
+    assert np.allclose(out, 1.0)
+
+
+def test_ratio_to_normals_is_flat_on_a_flat_ratio():
+    flat = np.ones((64, 64), np.float32)
+    ratio = P.CleanRatio(flat.copy(), flat.copy(), 0.0, 1.0, {})
+    n = P.ratio_to_normals(ratio, np.ones_like(flat), 1.0, AcquisitionOptions().resolved(False))
+    assert np.allclose(n, [0, 0, 1])
+
+
+def test_build_report_has_the_sections(pair, inputs):
+    res = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
+    assert set(res.report) == {"neutral", "expression", "landmarks", "parameters", "warnings", "ratio", "seconds"}
+    assert res.report["parameters"]["mask"] == "landmark hull"
+    assert res.report["seconds"]["total"] >= sum(v for k, v in res.report["seconds"].items() if k != "total") - 1e-3
