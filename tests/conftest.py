@@ -19,3 +19,31 @@ def shared_data(*parts: str) -> Path:
 @pytest.fixture
 def data():
     return shared_data
+
+
+@pytest.fixture(scope="session")
+def demo_out(tmp_path_factory):
+    """`wrinkles demo` built once per test run (a short video), shared by the tests that read it."""
+    from wrinkles.cli import main
+
+    out = tmp_path_factory.mktemp("demo") / "demo-out"
+    assert main(["demo", "-o", str(out), "-q", "--video", "1"]) == 0
+    return out
+
+
+@pytest.fixture(scope="session")
+def synthetic_pair():
+    """``synthetic_pair(config, seed)``: a ground-truth pair of ``wrinkles.synthetic``, rendered once per run."""
+    from dataclasses import replace
+
+    from wrinkles.synthetic import render_pair
+
+    cache: dict = {}
+
+    def get(config, seed: int):
+        key = (config, seed)
+        if key not in cache:
+            cache[key] = render_pair(replace(config, seed=seed))
+        return cache[key]
+
+    return get

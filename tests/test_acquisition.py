@@ -19,15 +19,21 @@ def run(pair, **kw):
 
 
 @pytest.fixture(scope="module")
-def clean_pairs():
-    return [render_pair(replace(CLEAN, seed=s)) for s in range(2)]
+def clean_pairs(synthetic_pair):
+    return [synthetic_pair(CLEAN, s) for s in range(2)]
 
 
 @pytest.fixture(scope="module")
-def realistic_pairs():
-    return [render_pair(replace(REALISTIC, seed=s)) for s in range(2)]
+def realistic_pairs(synthetic_pair):
+    return [synthetic_pair(REALISTIC, s) for s in range(2)]
 
 
+@pytest.fixture(scope="module")
+def clean_pair(synthetic_pair):
+    return synthetic_pair(CLEAN, 0)
+
+
+@pytest.mark.slow
 def test_clean_pairs_error_below_threshold_and_well_below_literal(clean_pairs):
     robust = np.mean([crease_error(p, run(p).normals) for p in clean_pairs])
     literal = np.mean([crease_error(p, run(p, method="literal").normals) for p in clean_pairs])
@@ -35,6 +41,7 @@ def test_clean_pairs_error_below_threshold_and_well_below_literal(clean_pairs):
     assert robust < 0.6 * literal
 
 
+@pytest.mark.slow
 def test_realistic_pairs_error_below_threshold_and_well_below_literal(realistic_pairs):
     robust = np.mean([crease_error(p, run(p).normals) for p in realistic_pairs])
     literal = np.mean([crease_error(p, run(p, method="literal").normals) for p in realistic_pairs])
@@ -47,6 +54,7 @@ def _single_valley():
     return render_pair(replace(CLEAN, creases=(crease,), seed=3))
 
 
+@pytest.mark.slow
 def test_a_single_valley_gives_the_right_sign():
     pair = _single_valley()
     right = crease_error(pair, run(pair, sign="valley").normals)
@@ -59,6 +67,7 @@ def test_a_single_valley_gives_the_right_sign():
     assert (above < -0.1).mean() > 0.9 and (below > 0.1).mean() > 0.9
 
 
+@pytest.mark.slow
 def test_literal_sign_is_the_same_convention():
     pair = _single_valley()
     n = run(pair, method="literal").normals
@@ -66,8 +75,8 @@ def test_literal_sign_is_the_same_convention():
     assert (n[192 - 6, 200:312, 1] < 0).mean() > 0.9
 
 
-def test_identical_photos_give_a_flat_map(clean_pairs):
-    p = clean_pairs[0]
+def test_identical_photos_give_a_flat_map(clean_pair):
+    p = clean_pair
     for method in ("robust", "literal"):
         res = acquire(p.neutral, p.neutral, p.landmarks_neutral, p.landmarks_neutral, method=method)
         assert np.abs(res.normals - [0, 0, 1]).max() < 1e-6
@@ -86,8 +95,8 @@ def test_outputs_are_unit_and_finite_even_on_noise():
     assert res.warped.shape == (90, 120, 3) and res.ratio.shape == res.mask.shape == (90, 120)
 
 
-def test_outside_the_mask_the_normal_is_flat(clean_pairs):
-    p = clean_pairs[0]
+def test_outside_the_mask_the_normal_is_flat(clean_pair):
+    p = clean_pair
     mask = np.zeros(p.neutral.shape[:2], np.float32)
     mask[:, : mask.shape[1] // 2] = 1.0
     n = run(p, mask=mask, feather=4).normals
@@ -96,16 +105,16 @@ def test_outside_the_mask_the_normal_is_flat(clean_pairs):
     assert angular_error_deg(n[:, : mask.shape[1] // 2 - 8], np.array([0, 0, 1.0])).max() > 10
 
 
-def test_photos_of_different_sizes(clean_pairs):
-    p = clean_pairs[0]
+def test_photos_of_different_sizes(clean_pair):
+    p = clean_pair
     big = np.repeat(np.repeat(p.expression, 2, axis=0), 2, axis=1)
     res = acquire(p.neutral, big, p.landmarks_neutral, p.landmarks_expression * 2 + 0.5)
     assert res.normals.shape[:2] == p.neutral.shape[:2]
     assert crease_error(p, res.normals) < CLEAN_MAX_DEG + 2
 
 
-def test_nz_scales_the_tilt(clean_pairs):
-    p = clean_pairs[0]
+def test_nz_scales_the_tilt(clean_pair):
+    p = clean_pair
     base = run(p, nz=1.0).normals
     low = run(p, nz=0.9).normals  # N'z = R * Nz: a smaller Nz means a larger tilt everywhere it is dark
     sel = p.crease_pixels()
@@ -114,8 +123,8 @@ def test_nz_scales_the_tilt(clean_pairs):
     assert np.allclose(run(p, nz=nz_map).normals, low, atol=1e-5)
 
 
-def test_exposure_change_is_normalised_away(clean_pairs):
-    p = clean_pairs[0]
+def test_exposure_change_is_normalised_away(clean_pair):
+    p = clean_pair
     dim = (p.expression.astype(np.float32) * 0.8).astype(np.uint8)
     a = crease_error(p, run(p).normals)
     b = acquire(p.neutral, dim, p.landmarks_neutral, p.landmarks_expression).normals
@@ -124,8 +133,8 @@ def test_exposure_change_is_normalised_away(clean_pairs):
     assert crease_error(p, no_norm.normals) > crease_error(p, b) + 5
 
 
-def test_report_has_residuals_and_stage_times(clean_pairs):
-    rep = run(clean_pairs[0]).report
+def test_report_has_residuals_and_stage_times(clean_pair):
+    rep = run(clean_pair).report
     assert rep["landmarks"]["count"] == 48
     assert 0 < rep["landmarks"]["leave_one_out_residual_px"]["mean"] < 5
     assert rep["seconds"]["total"] > 0 and {"register", "warp", "ratio", "normals"} <= set(rep["seconds"])
@@ -141,9 +150,9 @@ def test_report_has_residuals_and_stage_times(clean_pairs):
         ({"mask": np.ones((5, 5))}, "same size"),
     ],
 )
-def test_bad_arguments(clean_pairs, kw, words):
+def test_bad_arguments(clean_pair, kw, words):
     with pytest.raises(WrinklesError, match=words):
-        run(clean_pairs[0], **kw)
+        run(clean_pair, **kw)
 
 
 def test_linear_photos_match_the_srgb_path(clean_pairs):

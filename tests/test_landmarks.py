@@ -12,6 +12,8 @@ from wrinkles.io import read_image, read_landmark_file, read_landmarks
 from wrinkles.landmarks import REGIONS, detect_landmarks, parse_regions, region_masks
 from wrinkles.landmarks import scheme as S
 
+pytestmark = pytest.mark.landmarks
+
 IDS = ("021", "024", "107", "136")
 FRL = "frl_london_neutral_smiling"
 IRIS_MAX_PX = 3.0  # issue 5: each iris centre within 3 px of the template's hand-placed pupil

@@ -1,4 +1,4 @@
-"""The renderer against the NumPy reference, its invariants, golden images, and the demo."""
+"""The renderer against the NumPy reference, its invariants, golden images, its CLI and window."""
 
 import json
 import os
@@ -18,6 +18,8 @@ from wrinkles.demo.build import write_face
 from wrinkles.io import read_image, read_normal_map, write_normal_map, write_png
 from wrinkles.render import Renderer, offscreen_context
 from wrinkles.rig import WrinkleRig, load_character, load_poses
+
+pytestmark = pytest.mark.gl
 
 GOLDEN = Path(__file__).parent / "golden"
 ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
@@ -172,6 +174,7 @@ def _args(face, *more):
     return ["render", str(d / "demo-face.glb"), "--poses", str(d / "poses.json"), *more, "-q"]
 
 
+@pytest.mark.slow
 def test_render_png_and_mp4(face, tmp_path):
     assert (
         main(_args(face, "--expression", "surprise", "--size", "96x64", "--yaw", "25", "-o", str(tmp_path / "a.png")))
@@ -263,6 +266,7 @@ def test_render_bad_inputs(face, tmp_path, capsys, data, monkeypatch):
 
 
 @pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run is not installed (make test installs it)")
+@pytest.mark.slow
 def test_view_opens_a_window_under_xvfb(face):
     d = face[0]
     r = subprocess.run(
@@ -293,30 +297,6 @@ def test_view_without_a_display(face, capsys, monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     d = face[0]
     one_line_error(capsys, ["view", str(d / "demo-face.glb"), "--poses", str(d / "poses.json")], "no display")
-
-
-def test_the_demo_files_exist_and_load_back(tmp_path):
-    from wrinkles.demo import build_face_demo
-
-    summary = build_face_demo(tmp_path, progress=lambda m: None, video_seconds=0.5)
-    for f in ("demo-face.glb", "demo-poses.json", "figure3.png", "figure6.png", "figure7.png", "expressions.mp4"):
-        assert (tmp_path / f).stat().st_size > 0, f
-    ch = load_character(tmp_path / "demo-face.glb")
-    assert 9000 <= len(ch.primitives[0].triangles) <= 11000 and len(ch.joint_nodes) == 21
-    poses = load_poses(tmp_path / "demo-poses.json")  # checks the acquired wrinkle maps are normal maps
-    assert [r.name for r in poses.reference_poses] == ["brows_up", "frown"]
-    assert sorted(poses.expressions) == sorted(["joy", "sad", "disgust", "surprise", "fear", "angry"])
-    # the acquired forehead map has its detail on the forehead
-    m = read_normal_map(tmp_path / "wrinkles-brows_up.png")
-    tilt = np.degrees(np.arccos(np.clip(m[..., 2], -1, 1)))
-    t, p = F.tp_of_uv(
-        *np.meshgrid((np.arange(m.shape[1]) + 0.5) / m.shape[1], (np.arange(m.shape[0]) + 0.5) / m.shape[0])
-    )
-    forehead = (t > 0.38) & (t < 0.64) & (np.abs(p) < 0.35)
-    assert tilt[forehead].mean() > 3 * tilt[~forehead].mean()
-    assert summary["max_coefficient_per_expression"]["surprise"][0] > 0.9
-    assert summary["max_coefficient_per_expression"]["joy"] == [0.0, 0.0]
-    assert read_image(tmp_path / "figure7.png").shape[1] > read_image(tmp_path / "figure6.png").shape[1]
 
 
 def _released(obj) -> bool:

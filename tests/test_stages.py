@@ -7,12 +7,12 @@ import pytest
 
 from wrinkles import AcquisitionOptions, WrinklesError, acquire
 from wrinkles.acquisition import pipeline as P
-from wrinkles.synthetic import CLEAN, render_pair
+from wrinkles.synthetic import CLEAN
 
 
 @pytest.fixture(scope="module")
-def pair():
-    return render_pair(replace(CLEAN, seed=1))
+def pair(synthetic_pair):
+    return synthetic_pair(CLEAN, 0)
 
 
 @pytest.fixture(scope="module")

@@ -61,6 +61,7 @@ def test_identity_warp_leaves_the_image_unchanged():
     assert np.abs(warp_image(img, mx, my) - img).max() < 1e-5
 
 
+@pytest.mark.slow
 def test_known_head_motion_is_recovered_to_a_tenth_of_a_pixel():
     pair = render_pair(CLEAN)
     tps = fit_tps(pair.landmarks_neutral, pair.landmarks_expression)
