@@ -17,7 +17,7 @@ import numpy as np
 from ..choices import ACQUISITION_METHODS
 from ..errors import WrinklesError
 from ..io.images import read_grey, read_image
-from ..io.landmarks import read_landmark_file
+from ..io.landmarks import check_points_on_image, read_landmark_file
 from ..warp import dense_map, fit_tps, inside, warp_image
 from ..warp.tps import ThinPlateSpline, check_landmark_pair
 from . import masks as _masks
@@ -288,6 +288,9 @@ def read_inputs(
         pts_n = _load_points(landmarks_neutral, "neutral landmarks", img_n, src_n)
         pts_e = _load_points(landmarks_expression, "expression landmarks", img_e, src_e)
     pts_n, pts_e = check_landmark_pair(pts_n, pts_e, "neutral landmarks", "expression landmarks")
+    if not detected:
+        check_points_on_image(pts_n, img_n.shape, "neutral landmarks", src_n)
+        check_points_on_image(pts_e, img_e.shape, "expression landmarks", src_e)
     if region_names and len(pts_n) != 478:
         raise WrinklesError(
             f"regions need the 478 MediaPipe landmarks, the landmark files have {len(pts_n)} points "

@@ -49,6 +49,13 @@ class SampledCurve:
         return np.clip(np.interp(_clip(v), self.x, self.y), 0.0, 1.0)
 
 
+def _numbers(value, path: Path, field: str) -> np.ndarray:
+    ok = isinstance(value, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    if not ok:
+        raise WrinklesError(f"curve file {str(path)!r}: {field!r} must be a list of numbers")
+    return np.asarray(value, dtype=np.float64)
+
+
 def load_curve(spec: str | os.PathLike):
     """A curve by analytic name (``theta``, ``linear``, ``smoothstep``, ``ease-in``, ``ease-out``)
     or from a JSON file: ``{"x": [...], "y": [...]}`` or ``{"samples": [...]}`` (uniform on [0, 1])."""
@@ -59,10 +66,10 @@ def load_curve(spec: str | os.PathLike):
         raise WrinklesError(f"unknown curve {str(spec)!r} (use one of: {', '.join(ANALYTIC)}, or a .json table)")
     data = read_json(path, "curve file")
     if isinstance(data, dict) and "samples" in data:
-        y = np.asarray(data["samples"], dtype=np.float64)
+        y = _numbers(data["samples"], path, "samples")
         x = np.linspace(0.0, 1.0, len(y))
     elif isinstance(data, dict) and "x" in data and "y" in data:
-        x, y = np.asarray(data["x"], dtype=np.float64), np.asarray(data["y"], dtype=np.float64)
+        x, y = _numbers(data["x"], path, "x"), _numbers(data["y"], path, "y")
     else:
         raise WrinklesError(f'curve file {str(path)!r}: expected {{"x": [...], "y": [...]}} or {{"samples": [...]}}')
     if x.ndim != 1 or len(x) < 2 or x.shape != y.shape or not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)):

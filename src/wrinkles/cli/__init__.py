@@ -9,6 +9,7 @@ needs them.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import traceback
 
@@ -65,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     except WrinklesError as e:
         print(f"{PROG} {args.command}: error: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        raise  # the reader of stdout went away: entry_point ends quietly
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
@@ -78,5 +81,12 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def entry_point() -> None:
-    """The ``wrinkles`` console script."""
-    sys.exit(main())
+    """The ``wrinkles`` console script; a closed stdout (``wrinkles info ... | head``) ends quietly."""
+    try:
+        code = main()
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # the reader went away: point stdout at /dev/null so the interpreter's final flush is silent
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        code = 0
+    sys.exit(code)

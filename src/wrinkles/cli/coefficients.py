@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import choices
 from ..errors import WrinklesError
-from .common import Progress
+from .common import Progress, json_safe
 
 HELP = "per-bone alpha of every reference pose (Eq. 4) for a pose, and the vertices each one reaches"
 THRESHOLD = 0.1
@@ -21,6 +21,11 @@ def add_parser(sub) -> None:
     """Register ``wrinkles coefficients``."""
     p = sub.add_parser("coefficients", help=HELP, description=HELP + ".")
     p.add_argument("character", metavar="CHARACTER", help="a skinned .gltf or .glb")
+    p.add_argument(
+        "--allow-outside-uris",
+        action="store_true",
+        help="read buffers and images a uri places outside the asset's folder (absolute or ../ paths); only for assets you trust",
+    )
     p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
     which = p.add_mutually_exclusive_group(required=True)
     which.add_argument("--expression", metavar="NAME", help="a named expression of the poses file")
@@ -71,7 +76,7 @@ def run(args) -> int:
     if args.output:
         out = check_output_path(args.output, extensions=[".npy"], inputs=[args.character, args.poses, args.pose])
     curve = load_curve(args.curve)
-    character = load_character(args.character).require_skin()
+    character = load_character(args.character, args.allow_outside_uris).require_skin()
     poses = load_poses(args.poses)
     rig = WrinkleRig.build(character, poses, args.head_bone, args.bone_position)
     if args.expression:
@@ -111,7 +116,7 @@ def run(args) -> int:
         atomic_write_bytes(out, buf.getvalue())
         Progress("coefficients")(f"wrote alpha {alpha[:, joints].shape} to {out}")
     elif args.json:
-        print(json.dumps(result, indent=2))
+        print(json.dumps(json_safe(result), indent=2, allow_nan=False))
     else:
         print(
             f"head bone {result['head_bone']!r}, bone position {rig.bone_position}, {result['vertices']} skinned vertices"

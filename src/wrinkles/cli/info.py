@@ -12,6 +12,11 @@ def add_parser(sub) -> None:
     p = sub.add_parser("info", help=HELP, description=HELP + " (.gltf or .glb).")
     p.add_argument("file", metavar="FILE", help="a .gltf or .glb file")
     p.add_argument(
+        "--allow-outside-uris",
+        action="store_true",
+        help="read buffers and images a uri places outside the asset's folder (absolute or ../ paths); only for assets you trust",
+    )
+    p.add_argument(
         "--json", action="store_true", help="print JSON (counts under vertices, triangles, joints, skins, animations)"
     )
     p.set_defaults(run=run)
@@ -20,10 +25,11 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     """Print the summary of one glTF file, as text or JSON."""
     from ..rig.summary import summarize
+    from .common import json_safe
 
-    info = summarize(args.file)
+    info = summarize(args.file, args.allow_outside_uris)
     if args.json:
-        print(json.dumps(info, indent=2))
+        print(json.dumps(json_safe(info), indent=2, allow_nan=False))
         return 0
     print(f"{info['file']}")
     print(

@@ -9,6 +9,7 @@ from .common import Progress
 
 HELP_LM = "detect the 478 MediaPipe face-mesh landmarks of a photo (JSON), with a preview"
 HELP_MASK = "a soft wrinkle-zone mask of a photo from its face mesh (grey PNG), with a preview"
+PREVIEW_SIZE = 2048  # the mask preview is drawn at most this large (long side)
 
 
 def add_parsers(sub) -> None:
@@ -77,6 +78,7 @@ def run_landmarks(args) -> int:
 def run_mask(args) -> int:
     """Write the wrinkle-zone mask of a photo (landmarks detected or read from a file)."""
     from ..io import check_output_path, read_image, read_landmark_file, to_uint8, write_png
+    from ..io.landmarks import check_points_on_image
     from ..landmarks import parse_regions, region_masks, regions_preview
 
     names = parse_regions(args.regions)
@@ -98,14 +100,22 @@ def run_mask(args) -> int:
                 f"image, {args.image!r} is {img.shape[1]}x{img.shape[0]}"
             )
         points = lm.points
+        check_points_on_image(points, img.shape, f"landmarks {args.landmarks!r}", repr(args.image))
     else:
         img, res = _detect(args.image, say)
         points = res.points
-    masks = region_masks(points, img.shape, names)
+    import cv2
     import numpy as np
 
-    write_png(out, to_uint8(np.maximum.reduce(list(masks.values()))))
+    h, w = img.shape[:2]
+    small = region_masks(points, img.shape, names, full_size=False)  # drawn small, scaled up once
+    union = np.maximum.reduce(list(small.values()))
+    write_png(out, to_uint8(np.clip(cv2.resize(union, (w, h), interpolation=cv2.INTER_LINEAR), 0, 1)))
     if prev:
-        write_png(prev, regions_preview(img, masks))
+        s = min(1.0, PREVIEW_SIZE / max(h, w))
+        size = (max(1, round(w * s)), max(1, round(h * s)))
+        shown = cv2.resize(img, size, interpolation=cv2.INTER_AREA) if s < 1 else img
+        masks = {k: np.clip(cv2.resize(m, size, interpolation=cv2.INTER_LINEAR), 0, 1) for k, m in small.items()}
+        write_png(prev, regions_preview(shown, masks))
     say(f"wrote {out} ({', '.join(names)})")
     return 0

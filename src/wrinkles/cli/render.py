@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
 
 from .. import choices
@@ -24,6 +25,11 @@ views: shaded, normals, influence (pose 1 red, pose 2 green), weights:BONE, coef
 def add_pose_args(p) -> None:
     """The arguments ``render`` and ``view`` share: character, poses file, head bone, modes, curve."""
     p.add_argument("character", metavar="CHARACTER", help="a skinned .gltf or .glb with UVs")
+    p.add_argument(
+        "--allow-outside-uris",
+        action="store_true",
+        help="read buffers and images a uri places outside the asset's folder (absolute or ../ paths); only for assets you trust",
+    )
     p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
     p.add_argument(
         "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
@@ -118,13 +124,25 @@ def load_scene(args):
     """Character, poses, rig and wrinkle maps from the common arguments."""
     from ..animate import load_curve
     from ..io import read_normal_map
+    from ..io.images import image_size
+    from ..limits import MAX_TEXTURE_SIZE
     from ..rig import WrinkleRig, load_character, load_poses
 
     curve = load_curve(args.curve)
-    character = load_character(args.character).require_skin()
+    character = load_character(args.character, args.allow_outside_uris).require_skin()
     poses = load_poses(args.poses)
     rig = WrinkleRig.build(character, poses, args.head_bone, args.bone_position)
-    maps = [read_normal_map(r.wrinkle_map) for r in poses.reference_poses]
+    maps = []
+    for r in poses.reference_poses:
+        m = read_normal_map(r.wrinkle_map, max_size=MAX_TEXTURE_SIZE)
+        w, h = image_size(r.wrinkle_map)
+        if max(w, h) > MAX_TEXTURE_SIZE:
+            print(
+                f"wrinkles: warning: wrinkle map {str(r.wrinkle_map)!r} is {w}x{h}; shrunk to "
+                f"{m.shape[1]}x{m.shape[0]} (MAX_TEXTURE_SIZE {MAX_TEXTURE_SIZE})",
+                file=sys.stderr,
+            )
+        maps.append(m)
     return character, poses, rig, maps, curve
 
 

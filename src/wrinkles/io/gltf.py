@@ -1,6 +1,7 @@
 """glTF 2.0 reading (``.gltf`` with external buffers or data URIs, and ``.glb``) into plain NumPy.
 
-pygltflib parses the JSON and the GLB container; this module decodes accessors (byte strides,
+The JSON and the GLB container are parsed here, once, and every field is checked by
+:mod:`wrinkles.io.gltf_validate` before anything is decoded; this module decodes accessors (byte strides,
 normalised integers, sparse storage), primitives, the node tree, skins, animations, materials and
 their textures. Nothing here knows about skinning maths: that is :mod:`wrinkles.rig`.
 
@@ -14,16 +15,18 @@ from __future__ import annotations
 import base64
 import json
 import os
+import re
 import struct
 import urllib.parse
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import WrinklesError
-from .gltf_validate import validate_document
+from ..limits import MAX_ACCESSOR_BYTES, MAX_FILE_BYTES, MAX_JSON_DEPTH
+from .gltf_validate import ARRAYS, validate_document
+from .jsonfile import json_depth
 
 COMPONENT_DTYPES = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
 TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
@@ -113,11 +116,9 @@ class Texture:
 
     def decode(self) -> np.ndarray:
         """The image as an ``(H, W, 3)`` or ``(H, W, 4)`` uint8 array."""
-        import io as _io
+        from .images import open_image
 
-        from PIL import Image
-
-        with Image.open(_io.BytesIO(self.data)) as im:
+        with open_image(self.data, f"texture image ({self.source})") as im:
             return np.asarray(im.convert("RGBA" if im.mode in ("RGBA", "LA", "P") else "RGB"))
 
 
@@ -162,6 +163,9 @@ def _read_document(path: Path) -> tuple[dict, bytes | None]:
         raise _bad(path, "no such file")
     if path.is_dir():
         raise _bad(path, "is a folder")
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise _bad(path, f"is {size} bytes, over the {MAX_FILE_BYTES} limit (MAX_FILE_BYTES)")
     data = path.read_bytes()
     blob = None
     if data[:4] == GLB_MAGIC:
@@ -175,7 +179,9 @@ def _read_document(path: Path) -> tuple[dict, bytes | None]:
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise _bad(path, f"not a glTF file (not glb and not JSON: {str(e)[:60]})") from None
     except RecursionError:
-        raise _bad(path, "its JSON is nested too deeply") from None
+        raise _bad(path, f"its JSON is nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)") from None
+    if json_depth(doc) > MAX_JSON_DEPTH:
+        raise _bad(path, f"its JSON is nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)")
     if not isinstance(doc, dict) or "asset" not in doc:
         raise _bad(path, "not a glTF file (JSON without an 'asset' object)")
     version = str(doc["asset"].get("version", "")) if isinstance(doc["asset"], dict) else ""
@@ -206,15 +212,46 @@ def _glb_chunks(path: Path, data: bytes) -> tuple[bytes, bytes | None]:
     return chunks[0][1], blob
 
 
-class _Reader:
-    """Bytes of buffers, buffer views and accessors, read once and checked against their sizes."""
+URI_SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
 
-    def __init__(self, gltf, path: Path, blob: bytes | None):
+
+class _Reader:
+    """Bytes of buffers, buffer views and accessors, read once and checked against their sizes.
+
+    External files are read only inside the asset's folder (after ``..``, percent-decoding and
+    symlinks are resolved) unless ``allow_outside_uris``; data URIs always.
+    """
+
+    def __init__(self, gltf, path: Path, blob: bytes | None, allow_outside_uris: bool = False):
         self.g, self.path, self.blob = gltf, path, blob
+        self.allow_outside = allow_outside_uris
         self._buffers: dict[int, bytes] = {}
 
-    def _uri_bytes(self, uri: str, what: str) -> tuple[bytes, str]:
+    def uri_file(self, uri: str, what: str) -> Path:
+        """The file an external uri names, refused (without opening it) outside the asset's folder."""
+        hint = " (pass --allow-outside-uris for an asset you trust)"
+        if URI_SCHEME.match(uri) and not uri.lower().startswith("file:"):
+            raise _bad(
+                self.path,
+                f"{what}: uri {uri[:60]!r} is not a file in the asset's folder; only relative paths and data: URIs are read",
+            )
+        rel = urllib.parse.unquote(uri[5:] if uri.lower().startswith("file:") else uri)
+        if "\x00" in rel:
+            raise _bad(self.path, f"{what}: uri {uri[:60]!r} holds a NUL character")
+        folder = self.path.parent.resolve()
+        file = (folder / rel).resolve()
+        outside = uri.lower().startswith("file:") or os.path.isabs(rel) or not file.is_relative_to(folder)
+        if outside and not self.allow_outside:
+            raise _bad(self.path, f"{what}: uri {uri[:60]!r} points outside the asset's folder{hint}")
+        if not file.is_file():
+            raise _bad(self.path, f"{what} {uri[:60]!r} is missing (looked for {str(file)!r})")
+        return file
+
+    def _uri_bytes(self, uri: str, what: str, need: int | None = None) -> tuple[bytes, str]:
+        """The bytes a uri holds (at most ``need`` of them) and where they came from."""
         if uri.startswith("data:"):
+            if len(uri) > MAX_FILE_BYTES * 4 // 3 + 1024:
+                raise _bad(self.path, f"{what}: data URI over the {MAX_FILE_BYTES} byte limit (MAX_FILE_BYTES)")
             try:
                 header, payload = uri.split(",", 1)
             except ValueError:
@@ -225,12 +262,17 @@ class _Reader:
                 except ValueError:
                     raise _bad(self.path, f"{what}: bad base64 in data URI") from None
             return urllib.parse.unquote_to_bytes(payload), "embedded"
-        file = self.path.parent / urllib.parse.unquote(uri)
-        if not file.is_file():
-            raise _bad(self.path, f"{what} {uri!r} is missing (looked for {str(file)!r})")
-        return file.read_bytes(), str(file)
+        file = self.uri_file(uri, what)
+        size = file.stat().st_size
+        if need is None and size > MAX_FILE_BYTES:
+            raise _bad(
+                self.path, f"{what} {uri[:60]!r} is {size} bytes, over the {MAX_FILE_BYTES} limit (MAX_FILE_BYTES)"
+            )
+        with open(file, "rb") as f:
+            return f.read(need if need is not None else size), str(file)
 
     def buffer(self, i: int) -> bytes:
+        """Buffer ``i``'s bytes (the GLB binary chunk, a data URI or a file), checked against its byteLength."""
         if i not in self._buffers:
             b = self.g.buffers[i]
             if b.uri is None:
@@ -238,13 +280,14 @@ class _Reader:
                     raise _bad(self.path, f"buffer {i} has no uri and the file has no binary chunk")
                 data = self.blob
             else:
-                data, _ = self._uri_bytes(b.uri, f"buffer {i}")
+                data, _ = self._uri_bytes(b.uri, f"buffer {i}", need=b.byteLength or 0)
             if len(data) < (b.byteLength or 0):
                 raise _bad(self.path, f"buffer {i} holds {len(data)} bytes, expected {b.byteLength} (truncated?)")
             self._buffers[i] = data
         return self._buffers[i]
 
     def view_bytes(self, view_index: int) -> tuple[bytes, int, int, int | None]:
+        """A buffer view's buffer, offset, length and stride, the view checked to fit its buffer."""
         v = self.g.bufferViews[view_index]
         data = self.buffer(v.buffer)
         off = v.byteOffset or 0
@@ -255,6 +298,11 @@ class _Reader:
     def _raw(self, view_index: int, offset: int, count: int, dtype, ncomp: int) -> np.ndarray:
         data, voff, vlen, stride = self.view_bytes(view_index)
         itemsize = np.dtype(dtype).itemsize * ncomp
+        if stride is not None and stride < itemsize:
+            raise _bad(
+                self.path,
+                f"bufferView {view_index}: byteStride {stride} is smaller than its elements ({itemsize} bytes)",
+            )
         stride = stride or itemsize
         start = voff + offset
         need = stride * (count - 1) + itemsize if count else 0
@@ -278,6 +326,14 @@ class _Reader:
         if dtype is None or a.type not in TYPE_SIZES:
             raise _bad(self.path, f"accessor {index} has an unknown component type or type")
         n = TYPE_SIZES[a.type]
+        size = a.count * n * np.dtype(dtype).itemsize
+        if size > MAX_ACCESSOR_BYTES:
+            raise _bad(
+                self.path,
+                f"accessor {index} holds {size} bytes, over the {MAX_ACCESSOR_BYTES} limit (MAX_ACCESSOR_BYTES)",
+            )
+        if a.sparse is not None and a.sparse.count > a.count:
+            raise _bad(self.path, f"accessor {index}: {a.sparse.count} sparse values for {a.count} elements")
         if a.bufferView is not None:
             out = self._raw(a.bufferView, a.byteOffset or 0, a.count, dtype, n)
         else:
@@ -329,27 +385,36 @@ def top4(joints: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return joints.astype(np.int64), weights
 
 
+def _finite(path: Path, arr: np.ndarray, what: str) -> np.ndarray:
+    if arr.dtype.kind == "f" and not np.isfinite(arr).all():
+        raise _bad(path, f"{what} holds NaN or infinite values")
+    return arr
+
+
 def _primitive(r: _Reader, p, path: Path) -> Primitive:
-    attrs = p.attributes
+    attrs = p.attributes or _Obj({})
     if attrs.POSITION is None:
         raise _bad(path, "a primitive has no POSITION")
-    pos = r.accessor(attrs.POSITION).astype(np.float32)
+    pos = _finite(path, r.accessor(attrs.POSITION).astype(np.float32), f"POSITION accessor {attrs.POSITION}")
     mode = TRIANGLES if p.mode is None else int(p.mode)
     idx = r.accessor(p.indices)[:, 0].astype(np.int64) if p.indices is not None else np.arange(len(pos))
     if idx.size and (idx.max() >= len(pos) or idx.min() < 0):
         raise _bad(path, "a primitive's indices point past its vertices")
     prim = Primitive(positions=pos, triangles=_triangles(idx, mode), material=p.material, mode=mode)
     if attrs.NORMAL is not None:
-        prim.normals = r.accessor(attrs.NORMAL).astype(np.float32)
+        prim.normals = _finite(path, r.accessor(attrs.NORMAL).astype(np.float32), "a NORMAL accessor")
     if attrs.TANGENT is not None:
-        prim.tangents = r.accessor(attrs.TANGENT).astype(np.float32)
+        prim.tangents = _finite(path, r.accessor(attrs.TANGENT).astype(np.float32), "a TANGENT accessor")
     if attrs.TEXCOORD_0 is not None:
-        prim.uvs = r.accessor(attrs.TEXCOORD_0).astype(np.float32)
+        prim.uvs = _finite(path, r.accessor(attrs.TEXCOORD_0).astype(np.float32), "a TEXCOORD_0 accessor")
     sets = []
     for js, ws in (("JOINTS_0", "WEIGHTS_0"), ("JOINTS_1", "WEIGHTS_1")):
         ja, wa = getattr(attrs, js, None), getattr(attrs, ws, None)
         if ja is not None and wa is not None:
-            sets.append((r.accessor(ja, as_float=False), r.accessor(wa).astype(np.float32)))
+            weights = _finite(path, r.accessor(wa).astype(np.float32), f"{ws} accessor {wa}")
+            if (weights < 0).any():
+                raise _bad(path, f"{ws} accessor {wa} holds negative weights")
+            sets.append((r.accessor(ja, as_float=False), weights))
     if sets:
         joints = np.concatenate([s[0] for s in sets], axis=1)
         weights = np.concatenate([s[1] for s in sets], axis=1)
@@ -383,24 +448,48 @@ def _texture(r: _Reader, tex_index: int | None, cache: dict, textures: list) -> 
     return cache[src]
 
 
-def load_gltf(path: str | os.PathLike) -> GltfData:
+class _Obj:
+    """Attribute access over a validated glTF JSON object: ``obj.member``, None when absent.
+
+    Nested objects and lists are wrapped on first access and kept, so looking up ``g.accessors[i]``
+    again costs nothing.
+    """
+
+    __slots__ = ("_cache", "_d")
+
+    def __init__(self, d: dict):
+        self._d: dict = d
+        self._cache: dict = {}
+
+    def __getattr__(self, name: str):
+        cache = self._cache
+        if name not in cache:
+            cache[name] = _wrap(self._d.get(name))
+        return cache[name]
+
+
+def _wrap(v):
+    if isinstance(v, dict):
+        return _Obj(v)
+    if isinstance(v, list) and v and isinstance(v[0], (dict, list)):
+        return [_wrap(x) for x in v]
+    return v
+
+
+def load_gltf(path: str | os.PathLike, allow_outside_uris: bool = False) -> GltfData:
     """Read a ``.gltf`` or ``.glb`` file; raises :class:`WrinklesError` on a bad file.
 
     The JSON is parsed once and checked explicitly (:func:`validate_document`) before anything is
     decoded; an exception other than :class:`WrinklesError` from here on is a bug of the loader.
+    External buffers and images are read only from the file's folder unless ``allow_outside_uris``.
     """
-    import pygltflib
-
     path = Path(path)
     doc, blob = _read_document(path)
     validate_document(doc, lambda why: _bad(path, why))
-    try:
-        g = _from_dict(pygltflib, doc)
-    except Exception as e:  # a third-party parser: it raises many kinds on fields we do not check
-        raise _bad(path, f"cannot be parsed ({type(e).__name__}: {str(e)[:80]})") from None
-    r = _Reader(g, path, blob)
+    g = _Obj({**doc, **{k: doc.get(k) or [] for k in ARRAYS}})
+    r = _Reader(g, path, blob, allow_outside_uris)
     meshes = [
-        Mesh(m.name or f"mesh{i}", [_primitive(r, p, path) for p in m.primitives]) for i, m in enumerate(g.meshes)
+        Mesh(m.name or f"mesh{i}", [_primitive(r, p, path) for p in m.primitives or []]) for i, m in enumerate(g.meshes)
     ]
     nodes = [_node(i, n) for i, n in enumerate(g.nodes)]
     parents = np.full(len(nodes), -1, dtype=np.int64)
@@ -418,18 +507,6 @@ def load_gltf(path: str | os.PathLike) -> GltfData:
     else:
         roots = [i for i in range(len(nodes)) if parents[i] < 0]
     return GltfData(path, meshes, nodes, roots, skins, animations, materials, textures, parents)
-
-
-def _from_dict(pygltflib, doc: dict):
-    """pygltflib's object from the parsed document (what its ``from_json`` does, without parsing again)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # pygltflib's own: null fields it does not model
-        g = pygltflib.GLTF2.from_dict(doc, infer_missing=True)
-    for mesh in g.meshes:
-        for prim in mesh.primitives:
-            if isinstance(prim.attributes, dict):
-                prim.attributes = pygltflib.Attributes(**prim.attributes)
-    return g
 
 
 def _node(i: int, n) -> Node:
@@ -454,6 +531,7 @@ def _skin(r: _Reader, i: int, s) -> Skin:
         if acc.type != "MAT4":
             raise _bad(r.path, f"skin {i}: inverse bind matrices must be MAT4, not {acc.type}")
         ibm = r.accessor(s.inverseBindMatrices).reshape(-1, 4, 4).transpose(0, 2, 1).astype(np.float64)
+        _finite(r.path, ibm, f"skin {i}'s inverse bind matrices")
     else:
         ibm = np.tile(np.eye(4), (len(joints), 1, 1))
     if len(ibm) != len(joints):
@@ -463,16 +541,19 @@ def _skin(r: _Reader, i: int, s) -> Skin:
 
 def _animation(r: _Reader, i: int, a) -> Animation:
     chans = []
-    for c in a.channels:
+    for c in a.channels or []:
         smp = a.samplers[c.sampler]
         if c.target.node is None:
             continue
-        times = r.accessor(smp.input)[:, 0].astype(np.float64)
-        vals = r.accessor(smp.output).astype(np.float64)
+        times = _finite(r.path, r.accessor(smp.input)[:, 0].astype(np.float64), f"animation {i}'s key times")
+        vals = _finite(r.path, r.accessor(smp.output).astype(np.float64), f"animation {i}'s key values")
         interp = smp.interpolation or "LINEAR"
         keys = 3 * len(times) if interp == "CUBICSPLINE" else len(times)
-        if len(times) == 0 or len(vals) % keys:
+        exact = c.target.path != "weights"  # morph weights: several values per key
+        if len(times) == 0 or (len(vals) != keys if exact else len(vals) % keys):
             raise _bad(r.path, f"animation {i}: {len(times)} key times but {len(vals)} values")
+        if (np.diff(times) <= 0).any():
+            raise _bad(r.path, f"animation {i}: key times must increase")
         if interp == "CUBICSPLINE":
             vals = vals.reshape(len(times), 3, -1)
         elif c.target.path == "weights":

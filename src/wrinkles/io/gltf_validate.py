@@ -11,12 +11,27 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from ..limits import MAX_HIERARCHY_DEPTH, MAX_JOINTS, MAX_NODES, MAX_VERTICES
+
 COMPONENT_TYPES = (5120, 5121, 5122, 5123, 5125, 5126)
 INDEX_COMPONENT_TYPES = (5121, 5123, 5125)
 ACCESSOR_TYPES = ("SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4")
 PRIMITIVE_MODES = range(7)  # POINTS .. TRIANGLE_FAN
 INTERPOLATIONS = ("LINEAR", "STEP", "CUBICSPLINE")
 TARGET_PATHS = ("translation", "rotation", "scale", "weights")
+SUPPORTED_REQUIRED_EXTENSIONS = ("KHR_mesh_quantization",)  # what the reader decodes correctly
+FLOAT, UBYTE, USHORT = 5126, 5121, 5123
+# attribute -> (types, component types) glTF allows; KHR_mesh_quantization widens the first three
+ATTRIBUTE_TYPES = {
+    "POSITION": (("VEC3",), (FLOAT,)),
+    "NORMAL": (("VEC3",), (FLOAT,)),
+    "TANGENT": (("VEC4",), (FLOAT,)),
+    "TEXCOORD": (("VEC2",), (FLOAT, UBYTE, USHORT)),
+    "JOINTS": (("VEC4",), (UBYTE, USHORT)),
+    "WEIGHTS": (("VEC4",), (FLOAT, UBYTE, USHORT)),
+}
+QUANTIZED = (5120, 5121, 5122, 5123, FLOAT)
+SAMPLER_OUTPUT = {"translation": "VEC3", "scale": "VEC3", "rotation": "VEC4", "weights": "SCALAR"}
 ARRAYS = (
     "accessors", "animations", "buffers", "bufferViews", "images", "materials", "meshes", "nodes",
     "samplers", "scenes", "skins", "textures",
@@ -26,6 +41,10 @@ ARRAYS = (
 class _Checker:
     def __init__(self, doc: dict, bad):
         self.doc, self.bad = doc, bad
+        self.quantized = False
+
+    def accessor(self, i: int) -> dict:
+        return self.doc["accessors"][i]
 
     def count(self, array: str) -> int:
         return len(self.doc.get(array) or [])
@@ -78,14 +97,22 @@ def validate_document(doc: dict, bad) -> None:
     c = _Checker(doc, bad)
     for name in ARRAYS:
         c.items(name)
+    required = _list(c, doc.get("extensionsRequired"), "'extensionsRequired'")
+    for ext in required:
+        if ext not in SUPPORTED_REQUIRED_EXTENSIONS:
+            raise bad(f"requires the extension {str(ext)[:60]!r}, which wrinkles does not support")
+    c.quantized = "KHR_mesh_quantization" in required
     c.index(doc.get("scene"), "scenes", "'scene'")
     for i, s in c.items("scenes"):
         for n in _list(c, s.get("nodes"), f"scenes[{i}].nodes"):
             c.index(n, "nodes", f"scenes[{i}].nodes")
+    if c.count("nodes") > MAX_NODES:
+        raise bad(f"has {c.count('nodes')} nodes, over the limit of {MAX_NODES} (MAX_NODES)")
     _buffers(c)
     _accessors(c)
     _meshes(c)
     _nodes(c)
+    _hierarchy(c)
     _skins(c)
     _animations(c)
     _materials(c)
@@ -152,9 +179,37 @@ def _meshes(c: _Checker) -> None:
             attrs = c.obj(p.get("attributes", {}), f"{w}.attributes")
             for name, acc in attrs.items():
                 c.index(acc, "accessors", f"{w}.attributes.{name}", optional=False)
+            _attributes(c, attrs, w)
             c.index(p.get("indices"), "accessors", f"{w}.indices")
+            if p.get("indices") is not None:
+                a = c.accessor(p["indices"])
+                if a.get("type") != "SCALAR" or a.get("componentType") not in INDEX_COMPONENT_TYPES:
+                    raise c.bad(f"{w}.indices must be an unsigned SCALAR accessor")
             c.index(p.get("material"), "materials", f"{w}.material")
             c.enum(p.get("mode"), PRIMITIVE_MODES, f"{w}.mode")
+
+
+def _attributes(c: _Checker, attrs: dict, where: str) -> None:
+    """Each attribute's accessor of the type glTF gives it, and all of one vertex count."""
+    counts = {}
+    for name, acc in attrs.items():
+        a = c.accessor(acc)
+        kind = name.split("_")[0] if name.split("_")[-1].isdigit() else name
+        if kind in ATTRIBUTE_TYPES:
+            types, comps = ATTRIBUTE_TYPES[kind]
+            if c.quantized and kind in ("POSITION", "NORMAL", "TANGENT"):
+                comps = QUANTIZED
+            if a.get("type") not in types or a.get("componentType") not in comps:
+                raise c.bad(
+                    f"{where}.attributes.{name} is {a.get('type')} of component type {a.get('componentType')}; "
+                    f"glTF wants {'/'.join(types)} of {', '.join(map(str, comps))}"
+                )
+        counts[name] = int(a.get("count") or 0)
+    if counts.get("POSITION", 0) > MAX_VERTICES:
+        raise c.bad(f"{where} has {counts['POSITION']} vertices, over the limit of {MAX_VERTICES} (MAX_VERTICES)")
+    if "POSITION" in counts and len(set(counts.values())) > 1:
+        short = min(counts, key=lambda k: counts[k])
+        raise c.bad(f"{where}: {short} has {counts[short]} elements, POSITION {counts['POSITION']} (they must match)")
 
 
 def _nodes(c: _Checker) -> None:
@@ -166,8 +221,34 @@ def _nodes(c: _Checker) -> None:
         c.index(n.get("skin"), "skins", f"{w}.skin")
         for key, size in (("translation", 3), ("rotation", 4), ("scale", 3), ("matrix", 16)):
             c.numbers(n.get(key), f"{w}.{key}", size)
+        if n.get("rotation") is not None and sum(v * v for v in n["rotation"]) < 1e-12:
+            raise c.bad(f"{w}.rotation is not a rotation (a zero quaternion)")
         if n.get("name") is not None and not isinstance(n["name"], str):
             raise c.bad(f"{w}.name must be a string")
+
+
+def _hierarchy(c: _Checker) -> None:
+    """The node tree is a forest (one parent at most, no cycle) no deeper than the limit; linear time."""
+    nodes = c.doc.get("nodes") or []
+    parent = [-1] * len(nodes)
+    for i, n in enumerate(nodes):
+        for ch in n.get("children") or []:
+            if parent[ch] != -1 or ch == i:
+                raise c.bad(f"node {ch} has two parents or is its own child (the node tree must be a forest)")
+            parent[ch] = i
+    depth = [0] * len(nodes)
+    todo = [i for i in range(len(nodes)) if parent[i] < 0]
+    seen = len(todo)
+    while todo:
+        i = todo.pop()
+        for ch in nodes[i].get("children") or []:
+            depth[ch] = depth[i] + 1
+            if depth[ch] > MAX_HIERARCHY_DEPTH:
+                raise c.bad(f"the node tree is over {MAX_HIERARCHY_DEPTH} levels deep (MAX_HIERARCHY_DEPTH)")
+            todo.append(ch)
+            seen += 1
+    if seen != len(nodes):
+        raise c.bad("the node tree has a cycle")
 
 
 def _skins(c: _Checker) -> None:
@@ -175,9 +256,17 @@ def _skins(c: _Checker) -> None:
         joints = _list(c, s.get("joints"), f"skins[{i}].joints")
         if not joints:
             raise c.bad(f"skins[{i}] has no joints")
+        if len(joints) > MAX_JOINTS:
+            raise c.bad(f"skins[{i}] has {len(joints)} joints, over the limit of {MAX_JOINTS} (MAX_JOINTS)")
         for j in joints:
             c.index(j, "nodes", f"skins[{i}].joints")
         c.index(s.get("inverseBindMatrices"), "accessors", f"skins[{i}].inverseBindMatrices")
+        if s.get("inverseBindMatrices") is not None:
+            a = c.accessor(s["inverseBindMatrices"])
+            if a.get("type") != "MAT4" or a.get("componentType") != FLOAT:
+                raise c.bad(f"skins[{i}].inverseBindMatrices must be a float MAT4 accessor")
+            if a.get("count") != len(joints):
+                raise c.bad(f"skins[{i}] has {len(joints)} joints but {a.get('count')} inverse bind matrices")
         c.index(s.get("skeleton"), "nodes", f"skins[{i}].skeleton")
 
 
@@ -190,6 +279,9 @@ def _animations(c: _Checker) -> None:
             c.index(s.get("input"), "accessors", f"{w}.input", optional=False)
             c.index(s.get("output"), "accessors", f"{w}.output", optional=False)
             c.enum(s.get("interpolation"), INTERPOLATIONS, f"{w}.interpolation")
+            inp = c.accessor(s["input"])
+            if inp.get("type") != "SCALAR" or inp.get("componentType") != FLOAT:
+                raise c.bad(f"{w}.input must be a float SCALAR accessor (key times)")
         for k, ch in enumerate(_list(c, a.get("channels"), f"animations[{i}].channels")):
             w = f"animations[{i}].channels[{k}]"
             ch = c.obj(ch, w)
@@ -199,6 +291,10 @@ def _animations(c: _Checker) -> None:
             target = c.obj(ch.get("target"), f"{w}.target")
             c.index(target.get("node"), "nodes", f"{w}.target.node")
             c.enum(target.get("path"), TARGET_PATHS, f"{w}.target.path")
+            out = c.accessor(c.obj(samplers[smp], w)["output"])
+            want = SAMPLER_OUTPUT.get(str(target.get("path")))
+            if want and out.get("type") != want:
+                raise c.bad(f"{w}: a {target.get('path')} channel needs {want} values, not {out.get('type')}")
 
 
 def _materials(c: _Checker) -> None:

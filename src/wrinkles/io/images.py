@@ -6,6 +6,7 @@ row 0 at the top. Photos are returned as stored (uint8 or uint16 code values, us
 
 from __future__ import annotations
 
+import io
 import os
 import warnings
 from pathlib import Path
@@ -15,9 +16,45 @@ import numpy as np
 from PIL import Image, ImageOps, UnidentifiedImageError
 
 from ..errors import WrinklesError
+from ..limits import MAX_IMAGE_PIXELS
 from .atomic import atomic_write_bytes
 
 PNG_COMPRESSION = 1  # zlib level: large maps encode several times faster than at 6, ~10 % larger.
+
+
+def open_image(source, label: str) -> Image.Image:
+    """A decoded Pillow image from a file object or bytes, its pixel count checked from the header
+    against :data:`~wrinkles.limits.MAX_IMAGE_PIXELS` before anything is decoded."""
+    if isinstance(source, (bytes, bytearray, memoryview)):
+        source = io.BytesIO(source)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # our own limit below
+            saved, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None
+            try:
+                im = Image.open(source)
+            finally:
+                Image.MAX_IMAGE_PIXELS = saved
+        if im.width * im.height > MAX_IMAGE_PIXELS:
+            raise WrinklesError(
+                f"{label} is {im.width}x{im.height} pixels, over the limit of {MAX_IMAGE_PIXELS} (MAX_IMAGE_PIXELS)"
+            )
+        im.load()
+    except UnidentifiedImageError:
+        raise WrinklesError(f"{label} is not an image (format not recognised)") from None
+    except (OSError, SyntaxError, ValueError, Image.DecompressionBombError) as e:
+        if isinstance(e, WrinklesError):
+            raise
+        raise WrinklesError(f"{label} is truncated or corrupt ({str(e)[:80]})") from None
+    if im.width < 1 or im.height < 1:
+        raise WrinklesError(f"{label} has no pixels")
+    return im
+
+
+def image_size(path: str | os.PathLike) -> tuple[int, int]:
+    """An image file's ``(W, H)`` from its header alone."""
+    with Image.open(path) as im:
+        return im.width, im.height
 
 
 def _open(path: str | os.PathLike, what: str) -> Image.Image:
@@ -28,18 +65,8 @@ def _open(path: str | os.PathLike, what: str) -> Image.Image:
         raise WrinklesError(f"{what} {str(path)!r} is a folder, not an image")
     if path.stat().st_size == 0:
         raise WrinklesError(f"{what} {str(path)!r} is empty")
-    try:
-        with warnings.catch_warnings(), open(path, "rb") as f:
-            warnings.simplefilter("error", Image.DecompressionBombWarning)
-            im = Image.open(f)
-            im.load()
-    except UnidentifiedImageError:
-        raise WrinklesError(f"{what} {str(path)!r} is not an image (format not recognised)") from None
-    except (OSError, SyntaxError, ValueError, Image.DecompressionBombWarning) as e:
-        raise WrinklesError(f"{what} {str(path)!r} is truncated or corrupt ({e})") from None
-    if im.width < 1 or im.height < 1:
-        raise WrinklesError(f"{what} {str(path)!r} has no pixels")
-    return im
+    with open(path, "rb") as f:
+        return open_image(f, f"{what} {str(path)!r}")
 
 
 def read_image(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:

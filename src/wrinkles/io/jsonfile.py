@@ -1,4 +1,4 @@
-"""Reading small JSON files with errors that name the file."""
+"""Reading JSON files with errors that name the file, within the size and depth limits."""
 
 from __future__ import annotations
 
@@ -7,16 +7,50 @@ import os
 from pathlib import Path
 
 from ..errors import WrinklesError
+from ..limits import MAX_JSON_DEPTH, MAX_TEXT_FILE_BYTES
+
+
+def json_depth(value) -> int:
+    """How deeply lists and objects nest in a parsed JSON value (a scalar is 0); iterative."""
+    deepest, todo = 0, [(value, 0)]
+    while todo:
+        v, d = todo.pop()
+        if isinstance(v, dict):
+            v = list(v.values())
+        if isinstance(v, list):
+            deepest = max(deepest, d + 1)
+            todo.extend((x, d + 1) for x in v if isinstance(x, (dict, list)))
+    return deepest
+
+
+def parse_json(text: str, label: str):
+    """Parse JSON text; a :class:`WrinklesError` naming ``label`` when malformed or nested too deeply."""
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise WrinklesError(f"{label}: malformed JSON ({e.msg} at line {e.lineno})") from None
+    except RecursionError:
+        raise WrinklesError(f"{label}: JSON nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)") from None
+    if json_depth(value) > MAX_JSON_DEPTH:
+        raise WrinklesError(f"{label}: JSON nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)")
+    return value
+
+
+def read_text(path: str | os.PathLike, label: str) -> str:
+    """A small text file's content (UTF-8, a BOM allowed), refused over ``MAX_TEXT_FILE_BYTES``."""
+    path = Path(path)
+    if not path.is_file():
+        raise WrinklesError(f"{label}: {'is a folder' if path.is_dir() else 'no such file'}")
+    size = path.stat().st_size
+    if size > MAX_TEXT_FILE_BYTES:
+        raise WrinklesError(f"{label} is {size} bytes, over the {MAX_TEXT_FILE_BYTES} limit (MAX_TEXT_FILE_BYTES)")
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise WrinklesError(f"{label}: not a text file") from None
 
 
 def read_json(path: str | os.PathLike, what: str):
-    """The parsed content of a JSON file; :class:`WrinklesError` if missing or malformed."""
-    path = Path(path)
-    if not path.is_file():
-        raise WrinklesError(f"{what} {str(path)!r}: no such file")
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise WrinklesError(f"{what} {str(path)!r}: not a text file") from None
-    except json.JSONDecodeError as e:
-        raise WrinklesError(f"{what} {str(path)!r}: malformed JSON ({e.msg} at line {e.lineno})") from None
+    """The parsed content of a JSON file; :class:`WrinklesError` if missing, too large or malformed."""
+    label = f"{what} {str(path)!r}"
+    return parse_json(read_text(path, label), label)

@@ -18,10 +18,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import WrinklesError
+from ..limits import MAX_JSON_DEPTH, MAX_LANDMARKS
 from .atomic import atomic_write_bytes
+from .jsonfile import json_depth, read_text
 
 FORMATS = (".json", ".pts", ".tem", ".csv")
 PTS_ORIGIN = 1.0
+ON_IMAGE_MARGIN = 0.02  # how far past the photo's edge a given landmark may lie, as a share of its size
 
 
 @dataclass(frozen=True)
@@ -42,6 +45,10 @@ def _parse_json(text: str, path: Path) -> Landmarks:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise _bad(path, f"unreadable JSON ({e.msg} at line {e.lineno} column {e.colno})") from None
+    except RecursionError:
+        raise _bad(path, f"JSON nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)") from None
+    if json_depth(data) > MAX_JSON_DEPTH:
+        raise _bad(path, f"JSON nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)")
     if isinstance(data, list):
         data = {"points": data}
     if not isinstance(data, dict) or "points" not in data:
@@ -152,13 +159,35 @@ def read_landmark_file(path: str | os.PathLike) -> Landmarks:
         raise _bad(path, "no such file")
     if path.is_dir():
         raise _bad(path, "is a folder")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise _bad(path, "is not a text file") from None
+    text = read_text(path, f"landmark file {str(path)!r}")
     if not text.strip():
         raise _bad(path, "is empty")
-    return parser(text, path)
+    lm = parser(text, path)
+    if len(lm.points) > MAX_LANDMARKS:
+        raise _bad(path, f"{len(lm.points)} points, over the limit of {MAX_LANDMARKS} (MAX_LANDMARKS)")
+    return lm
+
+
+def check_points_on_image(points: np.ndarray, image_shape: tuple[int, ...], what: str, source: str | None) -> None:
+    """Given landmarks must lie on their photo (within ``ON_IMAGE_MARGIN`` of its size past an edge: a
+    point moved by the expression may leave the frame a little): a photo too small for its
+    landmarks, or landmarks of another photo, is refused rather than warped into garbage."""
+    h, w = image_shape[:2]
+    m = max(1.0, ON_IMAGE_MARGIN * max(h, w))
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise WrinklesError(f"{what}: expected (x, y) points, got shape {pts.shape}")
+    bad = ~np.isfinite(pts).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise WrinklesError(f"{what}: point {i} has a NaN or infinite coordinate")
+    out = (pts[:, 0] < -m) | (pts[:, 0] > w - 1 + m) | (pts[:, 1] < -m) | (pts[:, 1] > h - 1 + m)
+    if out.any():
+        i = int(np.flatnonzero(out)[0])
+        raise WrinklesError(
+            f"{what}: point {i} at {pts[i].round(2).tolist()} lies outside {source or 'the photo'} ({w}x{h} pixels); "
+            f"{int(out.sum())} of {len(pts)} points do"
+        )
 
 
 def read_landmarks(path: str | os.PathLike) -> np.ndarray:

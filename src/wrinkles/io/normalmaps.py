@@ -41,18 +41,27 @@ def write_normal_map(
     return atomic_write_bytes(path, encode_normal_map(normals, convention, bit_depth))
 
 
-def read_normal_map_codes(path: str | os.PathLike) -> np.ndarray:
-    """A normal-map image's colours as vectors ``2 * rgb - 1`` (not normalised), ``(H, W, 3)`` float32."""
+def read_normal_map_codes(path: str | os.PathLike, max_size: int | None = None) -> np.ndarray:
+    """A normal-map image's colours as vectors ``2 * rgb - 1`` (not normalised), ``(H, W, 3)`` float32.
+
+    ``max_size``: a map wider or taller is shrunk (area average of its codes) before it is turned
+    into floats, so a huge map never fills memory.
+    """
     path = Path(path)
     _open(path, "normal map")
     arr = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
     if arr is None or arr.ndim != 3 or arr.shape[2] < 3:
         raise WrinklesError(f"normal map {str(path)!r} is not an RGB image")
     arr = cv2.cvtColor(np.ascontiguousarray(arr[..., :3]), cv2.COLOR_BGR2RGB)
+    h, w = arr.shape[:2]
+    if max_size is not None and max(h, w) > max_size:
+        s = max_size / max(h, w)
+        arr = cv2.resize(arr, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA)
     top = 65535.0 if arr.dtype == np.uint16 else 255.0
     return arr.astype(np.float32) * np.float32(2.0 / top) - 1.0
 
 
-def read_normal_map(path: str | os.PathLike, convention: str = "opengl") -> np.ndarray:
-    """Read a PNG normal map as unit normals ``(H, W, 3)`` float32 in the OpenGL frame."""
-    return decode_normals((read_normal_map_codes(path) + 1.0) * 0.5, convention)
+def read_normal_map(path: str | os.PathLike, convention: str = "opengl", max_size: int | None = None) -> np.ndarray:
+    """Read a PNG normal map as unit normals ``(H, W, 3)`` float32 in the OpenGL frame
+    (shrunk to ``max_size`` on its long side first when it is larger)."""
+    return decode_normals((read_normal_map_codes(path, max_size) + 1.0) * 0.5, convention)

@@ -139,9 +139,13 @@ def _exclusions(pts: np.ndarray, fr: _Frame) -> list[np.ndarray]:
 
 
 def region_masks(
-    points: np.ndarray, shape: tuple[int, int], regions=REGIONS, feather: float = 0.06
+    points: np.ndarray, shape: tuple[int, int], regions=REGIONS, feather: float = 0.06, full_size: bool = True
 ) -> dict[str, np.ndarray]:
-    """One soft mask per region, ``(H, W)`` float32; ``feather`` is the blur in units of ``D``."""
+    """One soft mask per region, ``(H, W)`` float32; ``feather`` is the blur in units of ``D``.
+
+    With ``full_size=False`` the masks stay at the size they are drawn at (the long side at most
+    ``WORK`` pixels), for a caller that scales up only what it needs.
+    """
     pts = np.asarray(points, dtype=np.float64)
     if pts.shape != (S.COUNT, 2):
         raise WrinklesError(
@@ -162,7 +166,8 @@ def region_masks(
         canvas = np.zeros((sh, sw), np.float32)
         (_hull if kind == "hull" else _poly)(canvas, poly, s)
         m = cv2.GaussianBlur(canvas, (0, 0), sigma) * (1 - cut)
-        out[name] = np.clip(cv2.resize(m, (w, h), interpolation=cv2.INTER_LINEAR), 0, 1) if s < 1 else m
+        full = s < 1 and full_size
+        out[name] = np.clip(cv2.resize(m, (w, h), interpolation=cv2.INTER_LINEAR), 0, 1) if full else m
     return out
 
 

@@ -20,6 +20,8 @@ import numpy as np
 from .. import choices
 from ..animate import bake, theta
 from ..errors import ShaderError, WrinklesError
+from ..limits import MAX_TEXTURE_SIZE
+from ..rig.skeleton import descendants
 from . import shaders
 from .camera import Camera, frame_points
 from .geometry import tangents_from_uvs, vertex_normals
@@ -264,7 +266,9 @@ class Renderer:
         self.curve_tex = self._curve_texture(curve)
         self.wrinkle_tex = self._wrinkle_texture(maps)
         self.prog = self.program(View("shaded"), True, "whiteout")
-        self.draws = [self._primitive(p) for p in character.primitives]
+        self.draws = [self._primitive(p) for p in character.primitives if len(p.triangles)]
+        if not self.draws:
+            raise WrinklesError(f"{character.path.name} has no triangles to draw (only points or lines)")
         self.resize(size)
         self._frame_points = np.concatenate(character.skinned_positions(character.skeleton.rest_pose()))
         self.camera = frame_points(self._focus_points(), self.size[0] / self.size[1])
@@ -322,6 +326,10 @@ class Renderer:
         key = (index, srgb)
         if key not in self._textures:
             img = fallback if index is None else self.character.textures[index].decode()
+            h, w = img.shape[:2]
+            if max(h, w) > MAX_TEXTURE_SIZE:  # shrunk on the CPU, in its own 8 bits
+                s = MAX_TEXTURE_SIZE / max(h, w)
+                img = cv2.resize(img, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA)
             self._textures[key] = _texture_rgba(self.ctx, _rgba(img), srgb, self.anisotropy, self.trilinear)
         return self._textures[key]
 
@@ -362,14 +370,9 @@ class Renderer:
             head = self.rig.head if self.rig is not None else ch.find_head()
         except WrinklesError:
             return self._frame_points
-        below = {head}
-        changed = True
-        while changed:
-            n0 = len(below)
-            below |= {i for i, p in enumerate(ch.skeleton.parents) if p in below}
-            changed = len(below) != n0
+        below = descendants(ch.skeleton.parents, head)
         joints, weights = ch.all_joints_weights()
-        mask = np.isin(joints, list(below))
+        mask = np.isin(joints, below)
         share = (weights * mask).sum(axis=1)
         pts = self._frame_points[share > 0.5]
         return pts if len(pts) > 10 else self._frame_points

@@ -39,7 +39,10 @@ def bone_positions(world: np.ndarray, head: int, mode: str = "origin", tails: np
     """
     if mode not in MODES:
         raise WrinklesError(f"unknown bone position {mode!r} (use one of: {', '.join(MODES)})")
-    to_head = np.linalg.inv(world[head])
+    try:
+        to_head = np.linalg.inv(world[head])
+    except np.linalg.LinAlgError:
+        raise WrinklesError(f"the head bone (node {head}) has a singular transform (a scale of 0?)") from None
     if mode == "origin":
         points = world[:, :3, 3]
     elif tails is None:

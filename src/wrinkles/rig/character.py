@@ -105,11 +105,18 @@ class Character:
         roots = [k for k, j in enumerate(s.joints) if sk.parents[j] not in joint_set]
         g = rest_world[s.joints[roots[0]]] @ s.inverse_bind[roots[0]]
         bind_world = rest_world.copy()
-        bind_world[s.joints] = g @ np.linalg.inv(s.inverse_bind)
+        try:
+            bind_world[s.joints] = g @ np.linalg.inv(s.inverse_bind)
+        except np.linalg.LinAlgError:
+            raise WrinklesError(f"{self.path.name}: skin {skin} has a singular inverse bind matrix") from None
         pose = sk.rest_pose()
         for j in s.joints:
             p = sk.parents[j]
             parent = bind_world[p] if p >= 0 else np.eye(4)
+            if abs(np.linalg.det(parent[:3, :3])) < 1e-300:
+                raise WrinklesError(
+                    f"{self.path.name}: joint {sk.names[j]!r} has a parent with a singular bind transform"
+                )
             t, r, sc, _ = matrix_to_trs(np.linalg.inv(parent) @ bind_world[j])
             pose.set(int(j), translation=t, rotation=r, scale=sc)
         return pose
@@ -149,9 +156,12 @@ def lbs(positions: np.ndarray, joints: np.ndarray, weights: np.ndarray, matrices
     return transform_points(blended, positions)
 
 
-def load_character(path: str | os.PathLike) -> Character:
-    """Read a glTF character. Meshes without a skin are left out of :attr:`Character.primitives`."""
-    data = load_gltf(path)
+def load_character(path: str | os.PathLike, allow_outside_uris: bool = False) -> Character:
+    """Read a glTF character. Meshes without a skin are left out of :attr:`Character.primitives`.
+
+    ``allow_outside_uris``: read external files outside the asset's folder (trusted assets only).
+    """
+    data = load_gltf(path, allow_outside_uris)
     skeleton = Skeleton.from_nodes(data.nodes, data.parents)
     prims = []
     for ni, node in enumerate(data.nodes):

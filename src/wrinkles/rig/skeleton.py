@@ -20,6 +20,45 @@ from .transforms import matrix_to_trs, quat_normalize, quat_to_matrix, trs_to_ma
 _EYE4 = np.eye(4)
 
 
+def node_depths(parents: np.ndarray) -> np.ndarray:
+    """Each node's depth (roots 0) from its parent index (-1 for roots), in linear time.
+
+    A :class:`WrinklesError` when the parents hold a cycle (some node never reached from a root).
+    """
+    parents = np.asarray(parents, np.int64)
+    n = len(parents)
+    children: list[list[int]] = [[] for _ in range(n)]
+    for i, p in enumerate(parents.tolist()):
+        if p >= 0:
+            children[p].append(i)
+    depth = np.full(n, -1, np.int64)
+    todo = np.flatnonzero(parents < 0).tolist()
+    depth[todo] = 0
+    while todo:
+        i = todo.pop()
+        for c in children[i]:
+            depth[c] = depth[i] + 1
+            todo.append(c)
+    if (depth < 0).any():
+        raise WrinklesError("the node tree has a cycle")
+    return depth
+
+
+def descendants(parents: np.ndarray, root: int) -> np.ndarray:
+    """``root`` and every node below it, in linear time."""
+    parents = np.asarray(parents, np.int64)
+    children: list[list[int]] = [[] for _ in range(len(parents))]
+    for i, p in enumerate(parents.tolist()):
+        if p >= 0:
+            children[p].append(i)
+    out, todo = [], [root]
+    while todo:
+        i = todo.pop()
+        out.append(i)
+        todo.extend(children[i])
+    return np.array(sorted(out), np.int64)
+
+
 @dataclass
 class Skeleton:
     """The node tree as arrays: names, parents and rest transforms, in node order."""
@@ -35,14 +74,7 @@ class Skeleton:
 
     def __post_init__(self):
         if not self.levels:
-            depth = np.zeros(len(self.parents), int)
-            for i in range(len(self.parents)):
-                j, d = i, 0
-                while self.parents[j] >= 0:
-                    j, d = self.parents[j], d + 1
-                    if d > len(self.parents):
-                        raise WrinklesError("the node tree has a cycle")
-                depth[i] = d
+            depth = node_depths(self.parents)
             self.levels = [np.flatnonzero(depth == d) for d in range(depth.max() + 1 if len(depth) else 0)]
         self._index = {n: i for i, n in enumerate(self.names)}
         self._jumps = None

@@ -8,14 +8,14 @@ from .character import load_character
 from .transforms import transform_points
 
 
-def summarize(path) -> dict:
+def summarize(path, allow_outside_uris: bool = False) -> dict:
     """What a glTF file holds, as plain JSON-ready values (what ``wrinkles info --json`` prints).
 
     Counts under ``vertices``, ``triangles``, ``joints``, ``skins``, ``animations``; the names of
     meshes, skins, joints and animations; materials, textures and the rest-pose bounding box.
     """
 
-    ch = load_character(path)
+    ch = load_character(path, allow_outside_uris)
     d = ch.data
     world = ch.skeleton.rest_pose().world()
     pts = []

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import WrinklesError
+from ..limits import MAX_LANDMARKS
 
 _CHUNK = 1 << 15
 
@@ -26,6 +27,8 @@ def check_landmarks(points, name: str = "landmarks") -> np.ndarray:
         raise WrinklesError(f"{name}: expected an (N, 2) array of (x, y) points, got shape {pts.shape}")
     if len(pts) < 3:
         raise WrinklesError(f"{name}: {len(pts)} points; a thin-plate warp needs at least 3")
+    if len(pts) > MAX_LANDMARKS:
+        raise WrinklesError(f"{name}: {len(pts)} points, over the limit of {MAX_LANDMARKS} (MAX_LANDMARKS)")
     bad = ~np.isfinite(pts).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
