@@ -34,6 +34,10 @@ test: sysdeps $(STAMP)
 test-fast: sysdeps $(STAMP)
 	$(PY) -m pytest -q -m "not slow and not landmarks"
 
+# the full fuzz set of hostile inputs (tests/fuzz); a quick subset of it runs in `make test`
+fuzz: sysdeps $(STAMP)
+	WRINKLES_FUZZ=full $(PY) -m pytest -q -s tests/test_fuzz.py
+
 lint: $(STAMP)
 	.venv/bin/ruff check .
 	.venv/bin/ruff format --check .

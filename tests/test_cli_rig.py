@@ -137,3 +137,12 @@ def test_bad_inputs(data, tmp_path, capsys):
     one_line_error(
         capsys, ["coefficients", rb, "--poses", str(tmp_path / "bad.json"), "--expression", "s"], "malformed JSON"
     )
+
+
+def test_a_closed_stdout_ends_quietly(data):
+    import subprocess
+    import sys
+
+    cmd = f"{sys.executable} -m wrinkles info {data(*ROCKETBOX)} --json | head -c 10"
+    r = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout == '{\n  "file"' and r.stderr == "", r.stderr

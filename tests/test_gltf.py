@@ -279,3 +279,46 @@ def test_malformed_fields_are_named_before_anything_is_decoded(tmp_path, damage,
     path = b.write_glb(tmp_path / "bad.glb")
     with pytest.raises(WrinklesError, match=words):
         load_gltf(path)
+
+
+def test_uris_outside_the_asset_folder_are_refused_unless_allowed(tmp_path):
+    b = two_bone_strip()
+    (tmp_path / "asset").mkdir()
+    (tmp_path / "outside").mkdir()
+    gltf = b.write_gltf(tmp_path / "asset" / "rig.gltf", external=True)
+    doc = json.loads(gltf.read_text())
+    bin_name = doc["buffers"][0]["uri"]
+    (tmp_path / "asset" / bin_name).rename(tmp_path / "outside" / "x.bin")
+    for uri in ("../outside/x.bin", str(tmp_path / "outside" / "x.bin"), "..%2Foutside%2Fx.bin"):
+        doc["buffers"][0]["uri"] = uri
+        gltf.write_text(json.dumps(doc))
+        with pytest.raises(WrinklesError, match="outside the asset's folder"):
+            load_gltf(gltf)
+        assert len(load_gltf(gltf, allow_outside_uris=True).meshes) == 1  # the user's own, trusted asset
+    # a symlink inside the folder that points outside is outside too
+    (tmp_path / "asset" / "link.bin").symlink_to(tmp_path / "outside" / "x.bin")
+    doc["buffers"][0]["uri"] = "link.bin"
+    gltf.write_text(json.dumps(doc))
+    with pytest.raises(WrinklesError, match="outside the asset's folder"):
+        load_gltf(gltf)
+    doc["buffers"][0]["uri"] = "http://example.com/x.bin"
+    gltf.write_text(json.dumps(doc))
+    with pytest.raises(WrinklesError, match="only relative paths and data: URIs"):
+        load_gltf(gltf, allow_outside_uris=True)
+
+
+def test_a_deep_node_chain_is_walked_in_linear_time(tmp_path):
+    import time
+
+    b = two_bone_strip()
+    start = len(b.doc["nodes"])
+    depth = 990
+    for k in range(depth):
+        b.doc["nodes"].append({"name": f"c{k}", "children": [start + k + 1]})
+    b.doc["nodes"][-1]["children"] = list(b.doc["scenes"][0]["nodes"])
+    b.doc["scenes"][0]["nodes"] = [start]
+    t = time.perf_counter()
+    ch = load_character(b.write_glb(tmp_path / "deep.glb"))
+    ch.skinned_positions(ch.skeleton.rest_pose())
+    assert len(ch.skeleton.levels) == depth + 2  # the chain, then root and strip, then child
+    assert time.perf_counter() - t < 5  # it took 3 s at depth 1000 when the walk was quadratic

@@ -22,9 +22,10 @@ from .atomic import atomic_write_bytes
 PNG_COMPRESSION = 1  # zlib level: large maps encode several times faster than at 6, ~10 % larger.
 
 
-def open_image(source, label: str) -> Image.Image:
+def open_image(source, label: str, decode: bool = True) -> Image.Image:
     """A decoded Pillow image from a file object or bytes, its pixel count checked from the header
-    against :data:`~wrinkles.limits.MAX_IMAGE_PIXELS` before anything is decoded."""
+    against :data:`~wrinkles.limits.MAX_IMAGE_PIXELS` before anything is decoded (``decode=False``:
+    the header alone, for a caller that decodes with OpenCV)."""
     if isinstance(source, (bytes, bytearray, memoryview)):
         source = io.BytesIO(source)
     try:
@@ -39,7 +40,8 @@ def open_image(source, label: str) -> Image.Image:
             raise WrinklesError(
                 f"{label} is {im.width}x{im.height} pixels, over the limit of {MAX_IMAGE_PIXELS} (MAX_IMAGE_PIXELS)"
             )
-        im.load()
+        if decode:
+            im.load()
     except UnidentifiedImageError:
         raise WrinklesError(f"{label} is not an image (format not recognised)") from None
     except (OSError, SyntaxError, ValueError, Image.DecompressionBombError) as e:
@@ -57,7 +59,7 @@ def image_size(path: str | os.PathLike) -> tuple[int, int]:
         return im.width, im.height
 
 
-def _open(path: str | os.PathLike, what: str) -> Image.Image:
+def _open(path: str | os.PathLike, what: str, decode: bool = True) -> Image.Image:
     path = Path(path)
     if not path.exists():
         raise WrinklesError(f"{what} {str(path)!r}: no such file")
@@ -66,7 +68,7 @@ def _open(path: str | os.PathLike, what: str) -> Image.Image:
     if path.stat().st_size == 0:
         raise WrinklesError(f"{what} {str(path)!r} is empty")
     with open(path, "rb") as f:
-        return open_image(f, f"{what} {str(path)!r}")
+        return open_image(f, f"{what} {str(path)!r}", decode)
 
 
 def read_image(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
@@ -99,10 +101,10 @@ def read_image(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
 def read_grey(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
     """Read a greyscale image (a mask, an N_z map) as float32 in [0, 1], ``(H, W)``."""
     path = Path(path)
-    _open(path, what)  # the checks and messages
+    _open(path, what, decode=False)  # the checks and messages, from the header
     arr = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
     if arr is None:
-        arr = read_image(path, what=what)
+        arr = read_image(path, what=what)  # Pillow's formats, or its message for a broken file
     if arr.ndim == 3:
         if arr.shape[2] == 4:
             arr = arr[..., :3]

@@ -54,6 +54,8 @@ def _parse_json(text: str, path: Path) -> Landmarks:
     if not isinstance(data, dict) or "points" not in data:
         raise _bad(path, 'JSON has no "points" list')
     pts = data["points"]
+    if isinstance(pts, list) and len(pts) > MAX_LANDMARKS:
+        raise _bad(path, f"{len(pts)} points, over the limit of {MAX_LANDMARKS} (MAX_LANDMARKS)")
     if not isinstance(pts, list) or not all(isinstance(p, (list, tuple)) and len(p) == 2 for p in pts):
         raise _bad(path, '"points" must be a list of [x, y] pairs')
     try:

@@ -48,8 +48,10 @@ def read_normal_map_codes(path: str | os.PathLike, max_size: int | None = None) 
     into floats, so a huge map never fills memory.
     """
     path = Path(path)
-    _open(path, "normal map")
+    _open(path, "normal map", decode=False)  # the checks, from the header
     arr = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+    if arr is None:
+        _open(path, "normal map")  # names a truncated or corrupt file
     if arr is None or arr.ndim != 3 or arr.shape[2] < 3:
         raise WrinklesError(f"normal map {str(path)!r} is not an RGB image")
     arr = cv2.cvtColor(np.ascontiguousarray(arr[..., :3]), cv2.COLOR_BGR2RGB)

@@ -169,6 +169,9 @@ def load_poses(path: str | os.PathLike, *, check_maps: bool = True) -> PosesFile
     return PosesFile(path, head, mode, refs, exprs)
 
 
+CHECK_SIZE = 1024  # a wrinkle map is checked on a copy this large at most
+
+
 def check_wrinkle_map(path: Path, where: str) -> None:
     """A wrinkle map must exist and look like a tangent-space normal map (unit-ish, z up)."""
     from ..io.normalmaps import read_normal_map_codes
@@ -176,7 +179,7 @@ def check_wrinkle_map(path: Path, where: str) -> None:
     if not path.is_file():
         raise WrinklesError(f"{where}: wrinkle map {str(path)!r} is missing")
     try:
-        v = read_normal_map_codes(path)
+        v = read_normal_map_codes(path, max_size=CHECK_SIZE)
     except WrinklesError as e:
         raise WrinklesError(f"{where}: wrinkle map {str(path)!r} is not a normal map ({e})") from None
     step = max(1, int(np.sqrt(v.shape[0] * v.shape[1] / 65536)))
