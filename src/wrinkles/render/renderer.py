@@ -198,10 +198,14 @@ def _rgba(img: np.ndarray) -> np.ndarray:
     return img.astype(np.uint8)
 
 
-def pack_wrinkle_maps(maps: list[np.ndarray]) -> np.ndarray:
+def pack_wrinkle_maps(maps: list[np.ndarray], max_size: int | None = None) -> np.ndarray:
     """Unit normal maps ``(H, W, 3)`` to texture-array layers ``(L, H, W, 4)`` uint8: two poses per
-    layer, x and y of each (z is rebuilt from the unit length in the shader)."""
+    layer, x and y of each (z is rebuilt from the unit length in the shader). The layers take the
+    first map's size, shrunk to ``max_size`` on its long side when larger."""
     h, w = maps[0].shape[:2]
+    if max_size is not None and max(h, w) > max_size:
+        s = max_size / max(h, w)
+        h, w = max(1, round(h * s)), max(1, round(w * s))
     layers = np.full(((len(maps) + 1) // 2, h, w, 4), 128, np.uint8)
     for k, m in enumerate(maps):
         if m.shape[:2] != (h, w):
@@ -304,7 +308,8 @@ class Renderer:
 
     def _wrinkle_texture(self, maps: list):
         if maps:
-            layers = pack_wrinkle_maps(maps)
+            gpu_max = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE", MAX_TEXTURE_SIZE) or MAX_TEXTURE_SIZE)
+            layers = pack_wrinkle_maps(maps, min(MAX_TEXTURE_SIZE, gpu_max))
             size = (layers.shape[2], layers.shape[1], layers.shape[0])
             tex = self.ctx.texture_array(size, 4, layers.tobytes())
         else:
