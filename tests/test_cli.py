@@ -150,13 +150,6 @@ BAD = {
         ),
         "collinear",
     ),
-    "duplicates": (
-        lambda d: (
-            _pts(d / "n.json", [[1, 1], [50, 9], [30, 60], [50, 9]]),
-            _pts(d / "e.pts", [[1, 1], [50, 9], [30, 60], [51, 9]]),
-        ),
-        "duplicates",
-    ),
     "nan": (lambda d: (d / "n.json").write_text('{"points": [[1, 1], [50, 9], [NaN, 60]]}'), "nan"),
     "infinite": (lambda d: (d / "n.json").write_text('{"points": [[1, 1], [50, 9], [Infinity, 60]]}'), "infinite"),
     "unreadable json": (lambda d: (d / "n.json").write_text('{"points": [[1, 1], '), "unreadable json"),

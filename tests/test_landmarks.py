@@ -239,3 +239,21 @@ def test_acquire_with_one_landmark_file_is_an_error(frl, tmp_path, capsys):
         == 0
     )
     assert read_image(tmp_path / "o.png").shape == (1350, 1350, 3)
+
+
+def test_real_templates_with_coincident_points_pair_and_an_identity_pair_is_flat(data, tmp_path, capsys):
+    folder = data(FRL)
+    for i in IDS:
+        tem = read_landmarks(folder / f"{i}_03.tem")
+        key = {tuple(p) for p in tem.round(6).tolist()}
+        assert len(key) < len(tem)  # the FRL templates hold coincident points
+    photo, tem = folder / "136_03.jpg", folder / "136_03.tem"
+    res = acquire(photo, photo, tem, tem)
+    dropped = res.report["landmarks"]["dropped_coincident"]
+    assert dropped and res.report["landmarks"]["count"] == len(read_landmarks(tem)) - len(dropped)
+    assert any("pairs dropped" in w for w in res.report["warnings"])
+    assert np.abs(res.normals - np.array([0, 0, 1], np.float32)).max() < 1e-6  # the identity pair: flat
+    out = tmp_path / "flat.png"
+    argv = ["acquire", str(photo), str(photo), "--landmarks-neutral", str(tem), "--landmarks-expression", str(tem)]
+    assert main([*argv, "-q", "-o", str(out)]) == 0
+    assert f"{len(dropped)} landmark pairs dropped" in capsys.readouterr().err

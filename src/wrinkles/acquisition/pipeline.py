@@ -19,7 +19,7 @@ from ..errors import WrinklesError
 from ..io.images import read_grey, read_image
 from ..io.landmarks import check_points_on_image, read_landmark_file
 from ..warp import dense_map, fit_tps, inside, warp_image
-from ..warp.tps import ThinPlateSpline, check_landmark_pair
+from ..warp.tps import ThinPlateSpline, check_landmark_pair, drop_coincident
 from . import masks as _masks
 from .normals import SIGNS, normals_from_ratio
 from .ratio import blur as _blur
@@ -217,6 +217,7 @@ class Inputs:
     user_mask: np.ndarray | None
     nz: float | np.ndarray
     warnings: list[str] = field(default_factory=list)
+    dropped: list[int] = field(default_factory=list)  # landmark pairs left out: coincident points
 
 
 @dataclass
@@ -287,6 +288,13 @@ def read_inputs(
     else:
         pts_n = _load_points(landmarks_neutral, "neutral landmarks", img_n, src_n)
         pts_e = _load_points(landmarks_expression, "expression landmarks", img_e, src_e)
+    pts_n, pts_e, dropped = drop_coincident(pts_n, pts_e)
+    if dropped:
+        notes = [
+            *notes,
+            f"{len(dropped)} landmark pairs dropped: their points coincide with others' "
+            f"(indices {', '.join(map(str, dropped[:8]))}{', ...' if len(dropped) > 8 else ''})",
+        ]
     pts_n, pts_e = check_landmark_pair(pts_n, pts_e, "neutral landmarks", "expression landmarks")
     if not detected:
         check_points_on_image(pts_n, img_n.shape, "neutral landmarks", src_n)
@@ -304,7 +312,7 @@ def read_inputs(
         nz_v: float | np.ndarray = float(nz)
     else:
         nz_v = np.clip(_load_plane(nz, "nz map", shape), 0.0, 1.0)
-    return Inputs(img_n, img_e, src_n, src_e, pts_n, pts_e, detected, region_names, user_mask, nz_v, notes)
+    return Inputs(img_n, img_e, src_n, src_e, pts_n, pts_e, detected, region_names, user_mask, nz_v, notes, dropped)
 
 
 def register(
@@ -443,6 +451,7 @@ def build_report(
                 "max": float(np.max(loo)),
             },
             "fit_residual_px_max": float(np.max(reg.tps.fit_residuals)),
+            "dropped_coincident": inputs.dropped,
         },
         "parameters": {
             **asdict(opts),

@@ -47,6 +47,30 @@ def check_landmarks(points, name: str = "landmarks") -> np.ndarray:
     return pts
 
 
+def drop_coincident(src, dst, tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    """Drop every pair whose point coincides with an earlier one's in either set, from both sets.
+
+    Real templates hold coincident points (Psychomorph ``.tem`` files list some twice; closed lips
+    put upper and lower lip points on one spot); a thin-plate spline cannot pass one point to two
+    places, so the later of each coinciding pair goes, consistently from both sets. Returns the
+    kept points and the dropped indices. Non-finite points are left for :func:`check_landmarks`.
+    """
+    a, b = np.asarray(src, dtype=np.float64), np.asarray(dst, dtype=np.float64)
+    if a.ndim != 2 or b.ndim != 2 or a.shape != b.shape or a.shape[1] != 2:
+        return a, b, []
+    drop = np.zeros(len(a), bool)
+    for pts in (a, b):
+        key = np.round(pts / tol).astype(np.int64) if np.isfinite(pts).all() else None
+        if key is None:
+            continue
+        _, first = np.unique(key, axis=0, return_index=True)
+        seen = np.zeros(len(pts), bool)
+        seen[first] = True
+        drop |= ~seen
+    keep = ~drop
+    return a[keep], b[keep], np.flatnonzero(drop).tolist()
+
+
 def check_landmark_pair(src, dst, src_name: str = "landmarks_neutral", dst_name: str = "landmarks_expression"):
     """Validate two corresponding landmark sets; returns both as float64 arrays."""
     a, b = check_landmarks(src, src_name), check_landmarks(dst, dst_name)
