@@ -48,6 +48,7 @@ bench: sysdeps $(STAMP)
 	$(PY) benchmarks/runtime.py
 	$(PY) benchmarks/render.py
 	$(PY) benchmarks/landmarks.py
+	$(PY) benchmarks/adapt.py
 
 clean:
 	rm -rf demo-out .pytest_cache benchmarks/out

@@ -25,4 +25,6 @@ REGIONS = (  # wrinkle zones of the face mesh (left and right: the subject's)
     "chin",
 )
 # the files `acquire --intermediates` writes
-ACQUISITION_INTERMEDIATES = ("registered.png", "ratio.png", "mask.png", "preview.png", "report.json")
+ACQUISITION_INTERMEDIATES = (
+    "registered.png", "ratio.png", "mask.png", "preview.png", "report.json", "landmarks-neutral.json",
+)  # fmt: skip

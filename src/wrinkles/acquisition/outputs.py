@@ -9,7 +9,7 @@ import json
 from pathlib import Path
 
 from ..choices import ACQUISITION_INTERMEDIATES
-from ..io import atomic_write_bytes, read_image, to_uint8, write_normal_map, write_png
+from ..io import atomic_write_bytes, read_image, to_uint8, write_landmarks, write_normal_map, write_png
 from .pipeline import AcquisitionResult
 from .preview import normals_picture, ratio_picture, side_by_side
 
@@ -23,7 +23,8 @@ def write_map(path: Path, res: AcquisitionResult, convention: str = "opengl", bi
 
 
 def write_intermediates(folder: Path, res: AcquisitionResult, neutral, expression) -> None:
-    """``registered.png``, ``ratio.png``, ``mask.png``, ``preview.png`` and ``report.json`` in ``folder``.
+    """``registered.png``, ``ratio.png``, ``mask.png``, ``preview.png``, ``report.json`` and
+    ``landmarks-neutral.json`` (the landmarks used, detected or given, for ``wrinkles adapt``) in ``folder``.
 
     ``neutral`` and ``expression`` are the photos (paths or arrays) shown in the preview.
     """
@@ -45,4 +46,8 @@ def write_intermediates(folder: Path, res: AcquisitionResult, neutral, expressio
         ]
     )
     write_png(folder / "preview.png", picture)
+    h, w = res.normals.shape[:2]
+    scheme = "mediapipe-478" if res.report["parameters"]["landmarks"].startswith("detected") else None
+    if res.landmarks_neutral is not None:
+        write_landmarks(folder / "landmarks-neutral.json", res.landmarks_neutral, scheme=scheme, image_size=(w, h))
     atomic_write_bytes(folder / "report.json", (json.dumps(res.report, indent=2) + "\n").encode())

@@ -69,6 +69,7 @@ class AcquisitionResult:
     mask: np.ndarray
     report: dict = field(default_factory=dict)
     warp: ThinPlateSpline | None = None
+    landmarks_neutral: np.ndarray | None = None  # (N, 2) as given or detected, before any pair was dropped
     _expression: np.ndarray | None = field(default=None, repr=False)
     _maps: tuple | None = field(default=None, repr=False)
     _warped: np.ndarray | None = field(default=None, repr=False)
@@ -218,6 +219,7 @@ class Inputs:
     nz: float | np.ndarray
     warnings: list[str] = field(default_factory=list)
     dropped: list[int] = field(default_factory=list)  # landmark pairs left out: coincident points
+    raw_neutral: np.ndarray | None = None  # the neutral landmarks before any pair was dropped
 
 
 @dataclass
@@ -288,6 +290,7 @@ def read_inputs(
     else:
         pts_n = _load_points(landmarks_neutral, "neutral landmarks", img_n, src_n)
         pts_e = _load_points(landmarks_expression, "expression landmarks", img_e, src_e)
+    raw_neutral = np.asarray(pts_n, dtype=np.float64).copy()
     pts_n, pts_e, dropped = drop_coincident(pts_n, pts_e)
     if dropped:
         notes = [
@@ -312,7 +315,9 @@ def read_inputs(
         nz_v: float | np.ndarray = float(nz)
     else:
         nz_v = np.clip(_load_plane(nz, "nz map", shape), 0.0, 1.0)
-    return Inputs(img_n, img_e, src_n, src_e, pts_n, pts_e, detected, region_names, user_mask, nz_v, notes, dropped)
+    return Inputs(
+        img_n, img_e, src_n, src_e, pts_n, pts_e, detected, region_names, user_mask, nz_v, notes, dropped, raw_neutral
+    )
 
 
 def register(
@@ -548,6 +553,7 @@ def acquire(
         mask=m,
         report=report,
         warp=reg.tps,
+        landmarks_neutral=inputs.raw_neutral,
         _expression=inputs.expression,
         _maps=(reg.map_x, reg.map_y),
     )

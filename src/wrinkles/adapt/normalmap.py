@@ -16,15 +16,20 @@ from ..warp import dense_map, fit_tps, inside, warp_image
 def jacobian_rotation(map_x: np.ndarray, map_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cosine and sine of the rotation part (polar decomposition) of the map's local Jacobian, in
     the y-up frame. The map sends output pixels to input pixels."""
+    map_x, map_y = map_x.astype(np.float32, copy=False), map_y.astype(np.float32, copy=False)
     dxdu = np.gradient(map_x, axis=1)
     dxdv = np.gradient(map_x, axis=0)
     dydu = np.gradient(map_y, axis=1)
     dydv = np.gradient(map_y, axis=0)
     # y up in both frames: flip the sign of the terms that mix one y
     a, b, c, d = dxdu, -dxdv, -dydu, dydv
-    # rotation of [[a, b], [c, d]]: angle of (a + d, c - b)
-    ang = np.arctan2(c - b, a + d)
-    return np.cos(ang).astype(np.float32), np.sin(ang).astype(np.float32)
+    # rotation of [[a, b], [c, d]]: the direction of (a + d, c - b)
+    cos, sin = (a + d).astype(np.float32), (c - b).astype(np.float32)
+    r = np.sqrt(cos * cos + sin * sin)
+    ok = r > 1e-12
+    cos = np.divide(cos, r, out=np.ones_like(cos), where=ok)
+    sin = np.divide(sin, r, out=np.zeros_like(sin), where=ok)
+    return cos, sin
 
 
 def warp_normals(normals: np.ndarray, map_x: np.ndarray, map_y: np.ndarray, rotate: bool = True) -> np.ndarray:
@@ -39,8 +44,17 @@ def warp_normals(normals: np.ndarray, map_x: np.ndarray, map_y: np.ndarray, rota
         x, y = out[..., 0].copy(), out[..., 1].copy()
         out[..., 0] = cos * x + sin * y
         out[..., 1] = -sin * x + cos * y
-    n = np.linalg.norm(out, axis=2, keepdims=True)
-    return np.where(n > 1e-6, out / np.maximum(n, 1e-6), np.array([0, 0, 1.0], np.float32)).astype(np.float32)
+    return _unit(out)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    """Normalise ``(H, W, 3)`` vectors in place (float32); a vanishing one becomes ``(0, 0, 1)``."""
+    n = np.sqrt(np.einsum("ijk,ijk->ij", v, v))
+    small = n <= 1e-6
+    n[small] = 1.0
+    v /= n[..., None]
+    v[small] = (0.0, 0.0, 1.0)
+    return v
 
 
 def adapt_normal_map(

@@ -15,6 +15,7 @@ import traceback
 
 from ..errors import InternalError, WrinklesError
 from . import acquire as _acquire
+from . import adapt as _adapt
 from . import coefficients as _coefficients
 from . import demo as _demo
 from . import info as _info
@@ -46,6 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     _acquire.add_parser(sub)
     _landmarks.add_parsers(sub)
+    _adapt.add_parser(sub)
     _info.add_parser(sub)
     _coefficients.add_parser(sub)
     _render.add_parser(sub)

@@ -118,7 +118,9 @@ def _add_output_args(o) -> None:
     o.add_argument(
         "--intermediates",
         metavar="DIR",
-        help="also write " + ", ".join(choices.ACQUISITION_INTERMEDIATES) + " here",
+        help="also write "
+        + ", ".join(choices.ACQUISITION_INTERMEDIATES)
+        + " here (the landmarks used, for `wrinkles adapt`)",
     )
     o.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
 
