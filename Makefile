@@ -49,6 +49,7 @@ bench: sysdeps $(STAMP)
 	$(PY) benchmarks/render.py
 	$(PY) benchmarks/landmarks.py
 	$(PY) benchmarks/adapt.py
+	$(PY) benchmarks/uv_landmarks.py
 
 clean:
 	rm -rf demo-out .pytest_cache benchmarks/out

@@ -21,6 +21,7 @@ from . import demo as _demo
 from . import info as _info
 from . import landmarks as _landmarks
 from . import render as _render
+from . import uvlandmarks as _uvlandmarks
 from . import view as _view
 
 PROG = "wrinkles"
@@ -47,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     _acquire.add_parser(sub)
     _landmarks.add_parsers(sub)
+    _uvlandmarks.add_parser(sub)
     _adapt.add_parser(sub)
     _info.add_parser(sub)
     _coefficients.add_parser(sub)

@@ -235,6 +235,8 @@ class Renderer:
         (llvmpipe), where it costs more than the rest of the frame
     trilinear : blend between mipmap levels; default on, off on a software rasterizer (the
         nearest level, bilinear within it: half the texel reads)
+    plain_color : linear RGB that replaces every material's base colour (a textureless character
+        shown to the face detector)
 
     The GL objects it makes are freed by :meth:`release`, or on leaving a ``with`` block.
     """
@@ -251,8 +253,10 @@ class Renderer:
         samples: int = 4,
         anisotropy: float | None = None,
         trilinear: bool | None = None,
+        plain_color: tuple[float, float, float] | None = None,
     ):
         self.ctx, self.character, self.rig = ctx, character, rig
+        self.plain_color = plain_color
         soft = software_rasterizer(ctx)
         self.anisotropy = float(anisotropy if anisotropy is not None else (1.0 if soft else 8.0))
         self.trilinear = not soft if trilinear is None else bool(trilinear)
@@ -357,6 +361,13 @@ class Renderer:
         ibo = ctx.buffer(p.triangles.astype("u4").tobytes())
         mats = self.character.materials
         mat = mats[p.material] if p.material is not None and p.material < len(mats) else None
+        if self.plain_color is not None:  # every surface one colour, its normal map kept
+            white = np.full((1, 1, 3), 255, np.uint8)
+            return DrawItem(
+                p, bufs, ibo, self._texture(None, True, white),
+                self._texture(mat.normal_texture if mat else None, False, FLAT_RGB), (*self.plain_color, 1.0),
+                float(mat.normal_scale) if mat else 1.0, bool(mat.double_sided) if mat else False,
+            )  # fmt: skip
         return DrawItem(
             prim=p,
             buffers=bufs,

@@ -156,15 +156,28 @@ def lbs(positions: np.ndarray, joints: np.ndarray, weights: np.ndarray, matrices
     return transform_points(blended, positions)
 
 
-def load_character(path: str | os.PathLike, allow_outside_uris: bool = False) -> Character:
-    """Read a glTF character. Meshes without a skin are left out of :attr:`Character.primitives`.
+def load_character(path: str | os.PathLike, allow_outside_uris: bool = False, static_meshes: bool = False) -> Character:
+    """Read a glTF character. Meshes without a skin are left out of :attr:`Character.primitives`,
+    unless ``static_meshes``: then each gets a skin of its own node alone (weight 1, identity bind),
+    so it is drawn where the node places it (a scanned head with no skeleton, for one).
 
     ``allow_outside_uris``: read external files outside the asset's folder (trusted assets only).
     """
     data = load_gltf(path, allow_outside_uris)
     skeleton = Skeleton.from_nodes(data.nodes, data.parents)
     prims = []
+    skins = list(data.skins)
     for ni, node in enumerate(data.nodes):
+        if node.mesh is not None and node.skin is None and static_meshes:
+            skins.append(Skin(f"static {node.name}", np.array([ni]), np.eye(4)[None], None))
+            for p in data.meshes[node.mesh].primitives:
+                one = np.zeros((len(p.positions), 4), np.int64)
+                w = np.zeros((len(p.positions), 4), np.float32)
+                w[:, 0] = 1.0
+                prims.append(
+                    SkinnedPrimitive(data.meshes[node.mesh].name, ni, len(skins) - 1, p.positions, p.triangles, one, w,
+                                     np.full((len(p.positions), 4), ni), p.normals, p.tangents, p.uvs, p.material)
+                )  # fmt: skip
         if node.mesh is None or node.skin is None:
             continue
         skin = data.skins[node.skin]
@@ -192,4 +205,4 @@ def load_character(path: str | os.PathLike, allow_outside_uris: bool = False) ->
                     material=p.material,
                 )
             )
-    return Character(Path(path), skeleton, data.skins, prims, data.animations, data.materials, data.textures, data)
+    return Character(Path(path), skeleton, skins, prims, data.animations, data.materials, data.textures, data)
