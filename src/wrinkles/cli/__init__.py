@@ -18,6 +18,7 @@ from . import acquire as _acquire
 from . import adapt as _adapt
 from . import coefficients as _coefficients
 from . import demo as _demo
+from . import fitpose as _fitpose
 from . import info as _info
 from . import landmarks as _landmarks
 from . import render as _render
@@ -50,6 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     _landmarks.add_parsers(sub)
     _uvlandmarks.add_parser(sub)
     _adapt.add_parser(sub)
+    _fitpose.add_parser(sub)
     _info.add_parser(sub)
     _coefficients.add_parser(sub)
     _render.add_parser(sub)

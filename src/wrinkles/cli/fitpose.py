@@ -1,0 +1,61 @@
+"""``wrinkles fit-pose``: a reference pose fitted to a photographed expression (beyond the paper)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from ..errors import WrinklesError
+from .common import Progress
+
+HELP = "fit the facial bones' pose to the landmark motion between a neutral and an expression photo"
+DESCRIPTION = """\
+The photo landmarks' displacement from neutral to expression, scaled into model units through the
+landmarks' rest positions (`wrinkles uv-landmarks`), is matched by the facial bones' local
+translations (and, for a jaw, rotation) under linear blend skinning, by regularised least squares,
+together with a similarity of the whole face (the head's own motion between the shots). The bones
+are the head's descendants that weight the face (--bones to choose). Writes {"pose": {bone:
+{"offset": [...], "rotate": [...]}}}, a poses-file pose block.
+"""
+
+
+def add_parser(sub) -> None:
+    """Register ``wrinkles fit-pose``."""
+    p = sub.add_parser(
+        "fit-pose", help=HELP, description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("character", metavar="CHARACTER", help="a skinned .glb or .gltf")
+    p.add_argument("--uv-landmarks", required=True, metavar="UVLM.json", help="the character's UV landmarks")
+    p.add_argument("--neutral", required=True, metavar="N_LM", help="the neutral photo's landmarks (pixels)")
+    p.add_argument("--expression", required=True, metavar="E_LM", help="the expression photo's landmarks (pixels)")
+    p.add_argument(
+        "--bones", metavar="LIST", help="comma-separated bone names (default: the face's bones below the head)"
+    )
+    p.add_argument("--head-bone", metavar="NAME", help="the head bone (default: found by name)")
+    p.add_argument("-o", "--output", required=True, metavar="POSE.json", help="the pose block to write")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    """Fit and write the pose."""
+    from ..adapt import read_uv_landmarks
+    from ..io import atomic_write_bytes, check_output_path, read_landmark_file
+    from ..rig import load_character
+    from ..rig.fitting import fit_pose
+
+    out = check_output_path(args.output, extensions=[".json"], inputs=[args.character, args.neutral, args.expression])
+    say = Progress("fit-pose", args.quiet)
+    ch = load_character(args.character).require_skin()
+    uv = read_uv_landmarks(args.uv_landmarks)
+    n, e = read_landmark_file(args.neutral).points, read_landmark_file(args.expression).points
+    bones = [b.strip() for b in args.bones.split(",") if b.strip()] if args.bones else None
+    for b in bones or []:
+        if b not in ch.skeleton.names:
+            raise WrinklesError(f"--bones: {args.character!r} has no bone {b!r}")
+    fit = fit_pose(ch, uv.uv, n, e, ch.find_head(args.head_bone), bones)
+    atomic_write_bytes(out, (json.dumps({"pose": fit.pose}, indent=1) + "\n").encode())
+    say(
+        f"wrote {out}: {len(fit.bones)} bones from {fit.landmarks} landmarks, {fit.residual:.0%} of the motion unexplained"
+    )
+    return 0

@@ -1,0 +1,90 @@
+"""`wrinkles fit-pose`: facial bones fitted to landmark motion, on the demo face with a known pose."""
+
+import json
+
+import numpy as np
+import pytest
+
+from helpers import one_line_error
+from wrinkles.cli import main
+from wrinkles.demo import face as F
+from wrinkles.demo.build import write_face
+from wrinkles.io import write_landmarks
+from wrinkles.render import Renderer, offscreen_context
+from wrinkles.render.uvlandmarks import project
+from wrinkles.rig import load_character
+from wrinkles.rig.fitting import _sample, similarity, surface_samples
+from wrinkles.rig.poses import parse_pose_spec
+
+pytestmark = [pytest.mark.landmarks, pytest.mark.gl]
+
+
+def test_similarity_recovers_a_known_one():
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=(20, 2))
+    r = np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
+    s, rr, t = similarity(a, 1.7 * a @ r.T + (3, -2))
+    assert s == pytest.approx(1.7) and np.allclose(rr, r) and np.allclose(t, (3, -2))
+
+
+@pytest.mark.parametrize("expression", ["surprise", "angry", "joy"])
+def test_fit_pose_recovers_a_known_pose_from_its_landmark_motion(tmp_path, expression):
+    """The landmarks projected exactly from the known pose (head turned and shifted a little, as a
+    second photo would be): the fitted pose moves them within 20 % of the known motion.
+
+    With the landmarks *detected* on renders of the two poses instead, the same fit is off by 66 to
+    185 % on the demo face (MediaPipe's points slide over its procedural skin); that part of the
+    issue is not met yet.
+    """
+    glb = write_face(tmp_path)
+    ch = load_character(glb)
+    assert main(["uv-landmarks", str(glb), "-q", "-o", str(tmp_path / "uv.json")]) == 0
+    uv = np.array(
+        [u if u is not None else [np.nan, np.nan] for u in json.loads((tmp_path / "uv.json").read_text())["uv"]]
+    )
+    verts, bary, found = surface_samples(ch, uv)
+    ctx = offscreen_context()
+    with Renderer(ctx, ch, None, [], size=(1024, 1024), samples=1) as r:
+        r.set_camera(0.0, margin=1.0)
+        cam = r.camera
+    ctx.release()
+    rest = ch.skeleton.rest_pose()
+    known = parse_pose_spec(tmp_path, expression, {"pose": F.EXPRESSIONS[expression]}).resolve(ch, expression)
+    p0 = _sample(ch, rest, verts[found], bary[found], 0)
+    p1 = _sample(ch, known, verts[found], bary[found], 0)
+    n_px, e_px = np.full((478, 2), np.nan), np.full((478, 2), np.nan)
+    n_px[found] = project(cam, p0, (1024, 1024))
+    turn = np.array([[np.cos(0.02), -np.sin(0.02)], [np.sin(0.02), np.cos(0.02)]])
+    e_px[found] = 1.01 * (project(cam, p1, (1024, 1024)) - 512) @ turn.T + 512 + (6, -4)  # the head moved
+    write_landmarks(tmp_path / "n.json", n_px)
+    write_landmarks(tmp_path / "e.json", e_px)
+    args = ["fit-pose", str(glb), "--uv-landmarks", str(tmp_path / "uv.json"), "--neutral", str(tmp_path / "n.json"),
+            "--expression", str(tmp_path / "e.json"), "-q", "-o", str(tmp_path / "pose.json")]  # fmt: skip
+    assert main(args) == 0
+    fitted = parse_pose_spec(tmp_path, "fit", json.loads((tmp_path / "pose.json").read_text())).resolve(ch, "fit")
+    true_motion = (p1 - p0)[:, :2]
+    fit_motion = (_sample(ch, fitted, verts[found], bary[found], 0) - p0)[:, :2]
+    err = np.linalg.norm(fit_motion - true_motion, axis=1).mean() / np.linalg.norm(true_motion, axis=1).mean()
+    assert err < 0.2, err
+
+
+def test_fit_pose_bad_inputs(tmp_path, capsys):
+    glb = write_face(tmp_path)
+    (tmp_path / "uv.json").write_text(json.dumps({"uv": [[0.5, 0.5]] * 10}))
+    write_landmarks(tmp_path / "n.json", np.random.default_rng(1).uniform(0, 100, (10, 2)))
+    write_landmarks(tmp_path / "e.json", np.random.default_rng(2).uniform(0, 100, (12, 2)))
+    base = [
+        "fit-pose",
+        str(glb),
+        "--uv-landmarks",
+        str(tmp_path / "uv.json"),
+        "--neutral",
+        str(tmp_path / "n.json"),
+        "-q",
+    ]
+    one_line_error(
+        capsys, [*base, "--expression", str(tmp_path / "e.json"), "-o", str(tmp_path / "p.json")], "different lengths"
+    )
+    one_line_error(capsys, [*base, "--expression", str(tmp_path / "n.json"), "--bones", "tail", "-o", str(tmp_path / "p.json")],
+                   "no bone 'tail'")  # fmt: skip
+    assert not (tmp_path / "p.json").exists()
