@@ -17,6 +17,11 @@ sysdeps:
 .venv:
 	python3 -m venv .venv
 
+# the Khronos glTF validator (npm), for the export tests; pinned
+VALIDATOR := .venv/node/node_modules/gltf-validator
+$(VALIDATOR): | .venv
+	npm install --silent --prefix .venv/node gltf-validator@2.0.0-dev.3.10
+
 $(STAMP): pyproject.toml requirements-landmarks.txt | .venv
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e ".[test,lint]"
@@ -27,12 +32,12 @@ $(STAMP): pyproject.toml requirements-landmarks.txt | .venv
 demo: sysdeps $(STAMP)
 	$(PY) -m wrinkles demo -o demo-out
 
-test: sysdeps $(STAMP)
-	$(PY) -m pytest -q
+test: sysdeps $(STAMP) $(VALIDATOR)
+	$(PY) -m pytest -q -n 2 --dist loadfile
 
 # the inner loop: no demo build, no MediaPipe, no window (markers in pyproject.toml)
-test-fast: sysdeps $(STAMP)
-	$(PY) -m pytest -q -m "not slow and not landmarks"
+test-fast: sysdeps $(STAMP) $(VALIDATOR)
+	$(PY) -m pytest -q -n 2 --dist loadfile -m "not slow and not landmarks"
 
 # the full fuzz set of hostile inputs (tests/fuzz); a quick subset of it runs in `make test`
 fuzz: sysdeps $(STAMP)

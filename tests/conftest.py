@@ -47,3 +47,23 @@ def synthetic_pair():
         return cache[key]
 
     return get
+
+
+@pytest.fixture(scope="session")
+def demo_face_glb(tmp_path_factory):
+    """The demo face's glb, built once per run (tests copy it where they need it beside other files)."""
+    from wrinkles.demo.build import write_face
+
+    return write_face(tmp_path_factory.mktemp("demo-face"))
+
+
+@pytest.fixture(scope="session")
+def demo_face_uv(demo_face_glb, tmp_path_factory):
+    """`wrinkles uv-landmarks` of the demo face, run once per run: the path of its JSON."""
+    from wrinkles.cli import main
+
+    out = tmp_path_factory.mktemp("demo-face-uv") / "uv.json"
+    assert (
+        main(["uv-landmarks", str(demo_face_glb), "-q", "-o", str(out), "--preview", str(out.with_suffix(".png"))]) == 0
+    )
+    return out

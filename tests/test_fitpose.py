@@ -8,7 +8,6 @@ import pytest
 from helpers import one_line_error
 from wrinkles.cli import main
 from wrinkles.demo import face as F
-from wrinkles.demo.build import write_face
 from wrinkles.io import write_landmarks
 from wrinkles.render import Renderer, offscreen_context
 from wrinkles.render.uvlandmarks import project
@@ -28,7 +27,7 @@ def test_similarity_recovers_a_known_one():
 
 
 @pytest.mark.parametrize("expression", ["surprise", "angry", "joy"])
-def test_fit_pose_recovers_a_known_pose_from_its_landmark_motion(tmp_path, expression):
+def test_fit_pose_recovers_a_known_pose_from_its_landmark_motion(tmp_path, demo_face_glb, demo_face_uv, expression):
     """The landmarks projected exactly from the known pose (head turned and shifted a little, as a
     second photo would be): the fitted pose moves them within 20 % of the known motion.
 
@@ -36,12 +35,10 @@ def test_fit_pose_recovers_a_known_pose_from_its_landmark_motion(tmp_path, expre
     185 % on the demo face (MediaPipe's points slide over its procedural skin); that part of the
     issue is not met yet.
     """
-    glb = write_face(tmp_path)
+    glb = demo_face_glb
     ch = load_character(glb)
-    assert main(["uv-landmarks", str(glb), "-q", "-o", str(tmp_path / "uv.json")]) == 0
-    uv = np.array(
-        [u if u is not None else [np.nan, np.nan] for u in json.loads((tmp_path / "uv.json").read_text())["uv"]]
-    )
+    uv_doc = json.loads(demo_face_uv.read_text())["uv"]
+    uv = np.array([u if u is not None else [np.nan, np.nan] for u in uv_doc])
     verts, bary, found = surface_samples(ch, uv)
     ctx = offscreen_context()
     with Renderer(ctx, ch, None, [], size=(1024, 1024), samples=1) as r:
@@ -58,7 +55,7 @@ def test_fit_pose_recovers_a_known_pose_from_its_landmark_motion(tmp_path, expre
     e_px[found] = 1.01 * (project(cam, p1, (1024, 1024)) - 512) @ turn.T + 512 + (6, -4)  # the head moved
     write_landmarks(tmp_path / "n.json", n_px)
     write_landmarks(tmp_path / "e.json", e_px)
-    args = ["fit-pose", str(glb), "--uv-landmarks", str(tmp_path / "uv.json"), "--neutral", str(tmp_path / "n.json"),
+    args = ["fit-pose", str(glb), "--uv-landmarks", str(demo_face_uv), "--neutral", str(tmp_path / "n.json"),
             "--expression", str(tmp_path / "e.json"), "-q", "-o", str(tmp_path / "pose.json")]  # fmt: skip
     assert main(args) == 0
     fitted = parse_pose_spec(tmp_path, "fit", json.loads((tmp_path / "pose.json").read_text())).resolve(ch, "fit")
@@ -68,8 +65,8 @@ def test_fit_pose_recovers_a_known_pose_from_its_landmark_motion(tmp_path, expre
     assert err < 0.2, err
 
 
-def test_fit_pose_bad_inputs(tmp_path, capsys):
-    glb = write_face(tmp_path)
+def test_fit_pose_bad_inputs(tmp_path, capsys, demo_face_glb):
+    glb = demo_face_glb
     (tmp_path / "uv.json").write_text(json.dumps({"uv": [[0.5, 0.5]] * 10}))
     write_landmarks(tmp_path / "n.json", np.random.default_rng(1).uniform(0, 100, (10, 2)))
     write_landmarks(tmp_path / "e.json", np.random.default_rng(2).uniform(0, 100, (12, 2)))

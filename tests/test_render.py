@@ -14,7 +14,6 @@ import pytest
 from helpers import ROCKETBOX, coefficient_points, one_line_error, transform_feedback
 from wrinkles.cli import main
 from wrinkles.demo import face as F
-from wrinkles.demo.build import write_face
 from wrinkles.io import read_image, read_normal_map, write_normal_map, write_png
 from wrinkles.render import Renderer, offscreen_context
 from wrinkles.rig import WrinkleRig, load_character, load_poses
@@ -47,10 +46,10 @@ def gl_errors(request):
 
 
 @pytest.fixture(scope="module")
-def face(tmp_path_factory):
+def face(tmp_path_factory, demo_face_glb):
     """The demo face with its true crease maps as wrinkle maps (no acquisition: fast)."""
     d = tmp_path_factory.mktemp("face")
-    glb = write_face(d)
+    glb = Path(shutil.copy(demo_face_glb, d / "demo-face.glb"))
     maps = {"brows_up": "forehead", "frown": "glabella"}
     for name, kind in maps.items():
         write_normal_map(d / f"w-{name}.png", F.crease_normals(kind, 256))

@@ -7,7 +7,6 @@ import pytest
 
 from helpers import ROCKETBOX, one_line_error
 from wrinkles.cli import main
-from wrinkles.demo.build import write_face
 from wrinkles.rig import load_character
 
 pytestmark = [pytest.mark.landmarks, pytest.mark.gl]
@@ -32,10 +31,9 @@ def _surface_point(uv_query, uvs, triangles, positions):
     return (1 - l1 - l2) * p[0] + l1 * p[1] + l2 * p[2]
 
 
-def test_uv_landmarks_of_the_demo_face_land_on_its_surface(tmp_path):
-    glb = write_face(tmp_path)
-    out = tmp_path / "uv.json"
-    assert main(["uv-landmarks", str(glb), "-o", str(out), "--preview", str(tmp_path / "p.png"), "-q"]) == 0
+def test_uv_landmarks_of_the_demo_face_land_on_its_surface(demo_face_glb, demo_face_uv):
+    glb, out = demo_face_glb, demo_face_uv
+    assert out.with_suffix(".png").stat().st_size > 0  # the preview
     doc = json.loads(out.read_text())
     assert doc["scheme"] == "mediapipe-478" and len(doc["uv"]) == len(doc["position"]) == 478
     ch = load_character(glb)

@@ -49,10 +49,10 @@ class SampledCurve:
         return np.clip(np.interp(_clip(v), self.x, self.y), 0.0, 1.0)
 
 
-def _numbers(value, path: Path, field: str) -> np.ndarray:
+def _numbers(value, label: str, field: str) -> np.ndarray:
     ok = isinstance(value, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
     if not ok:
-        raise WrinklesError(f"curve file {str(path)!r}: {field!r} must be a list of numbers")
+        raise WrinklesError(f"{label}: {field!r} must be a list of numbers")
     return np.asarray(value, dtype=np.float64)
 
 
@@ -64,19 +64,23 @@ def load_curve(spec: str | os.PathLike):
     path = Path(spec)
     if path.suffix.lower() != ".json":
         raise WrinklesError(f"unknown curve {str(spec)!r} (use one of: {', '.join(ANALYTIC)}, or a .json table)")
-    data = read_json(path, "curve file")
+    return table_curve(read_json(path, "curve file"), f"curve file {str(path)!r}", path.stem)
+
+
+def table_curve(data, label: str, name: str = "table") -> SampledCurve:
+    """A sampled curve from ``{"x": [...], "y": [...]}`` or ``{"samples": [...]}`` (a file's or a glb's)."""
     if isinstance(data, dict) and "samples" in data:
-        y = _numbers(data["samples"], path, "samples")
+        y = _numbers(data["samples"], label, "samples")
         x = np.linspace(0.0, 1.0, len(y))
     elif isinstance(data, dict) and "x" in data and "y" in data:
-        x, y = _numbers(data["x"], path, "x"), _numbers(data["y"], path, "y")
+        x, y = _numbers(data["x"], label, "x"), _numbers(data["y"], label, "y")
     else:
-        raise WrinklesError(f'curve file {str(path)!r}: expected {{"x": [...], "y": [...]}} or {{"samples": [...]}}')
+        raise WrinklesError(f'{label}: expected {{"x": [...], "y": [...]}} or {{"samples": [...]}}')
     if x.ndim != 1 or len(x) < 2 or x.shape != y.shape or not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)):
-        raise WrinklesError(f"curve file {str(path)!r}: needs at least two finite samples, x and y of one length")
+        raise WrinklesError(f"{label}: needs at least two finite samples, x and y of one length")
     if np.any(np.diff(x) <= 0):
-        raise WrinklesError(f"curve file {str(path)!r}: x must increase")
-    return SampledCurve(tuple(x), tuple(y), path.stem)
+        raise WrinklesError(f"{label}: x must increase")
+    return SampledCurve(tuple(x), tuple(y), name)
 
 
 def bake(curve, size: int = TABLE_SIZE) -> np.ndarray:

@@ -18,6 +18,7 @@ from . import acquire as _acquire
 from . import adapt as _adapt
 from . import coefficients as _coefficients
 from . import demo as _demo
+from . import export as _export
 from . import fitpose as _fitpose
 from . import info as _info
 from . import landmarks as _landmarks
@@ -52,6 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     _uvlandmarks.add_parser(sub)
     _adapt.add_parser(sub)
     _fitpose.add_parser(sub)
+    _export.add_parser(sub)
     _info.add_parser(sub)
     _coefficients.add_parser(sub)
     _render.add_parser(sub)

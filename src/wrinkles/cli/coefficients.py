@@ -26,7 +26,9 @@ def add_parser(sub) -> None:
         action="store_true",
         help="read buffers and images a uri places outside the asset's folder (absolute or ../ paths); only for assets you trust",
     )
-    p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
+    p.add_argument(
+        "--poses", metavar="POSES", help="poses file (JSON, see the README); default: the one an exported glb carries"
+    )
     which = p.add_mutually_exclusive_group(required=True)
     which.add_argument("--expression", metavar="NAME", help="a named expression of the poses file")
     which.add_argument(
@@ -48,7 +50,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--curve",
-        default="theta",
+        default=None,
         metavar="NAME|FILE",
         help="modulation curve: " + ", ".join(choices.CURVES) + " (theta is Eq. 6), or a JSON table",
     )
@@ -62,10 +64,9 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     """Print (or save) each reference pose's alpha and coefficient counts for one pose."""
-    from ..animate import load_curve
     from ..io import atomic_write_bytes, check_output_path
     from ..io.jsonfile import read_json
-    from ..rig import WrinkleRig, load_character, load_poses
+    from ..rig import WrinkleRig, load_character
     from ..rig.poses import parse_pose_spec
 
     if args.animation is not None and args.time is None:
@@ -75,9 +76,10 @@ def run(args) -> int:
     out = None
     if args.output:
         out = check_output_path(args.output, extensions=[".npy"], inputs=[args.character, args.poses, args.pose])
-    curve = load_curve(args.curve)
+    from .render import scene_poses
+
     character = load_character(args.character, args.allow_outside_uris).require_skin()
-    poses = load_poses(args.poses)
+    poses, curve = scene_poses(args, character)
     rig = WrinkleRig.build(character, poses, args.head_bone, args.bone_position)
     if args.expression:
         pose = poses.expression(args.expression).resolve(character, f"expression {args.expression!r}")

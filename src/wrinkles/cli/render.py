@@ -30,7 +30,9 @@ def add_pose_args(p) -> None:
         action="store_true",
         help="read buffers and images a uri places outside the asset's folder (absolute or ../ paths); only for assets you trust",
     )
-    p.add_argument("--poses", required=True, metavar="POSES", help="poses file (JSON, see the README)")
+    p.add_argument(
+        "--poses", metavar="POSES", help="poses file (JSON, see the README); default: the one an exported glb carries"
+    )
     p.add_argument(
         "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
     )
@@ -45,7 +47,7 @@ def add_pose_args(p) -> None:
     )
     p.add_argument(
         "--curve",
-        default="theta",
+        default=None,
         metavar="NAME|FILE",
         help="modulation curve: " + ", ".join(choices.CURVES) + " or a JSON table (default theta, Eq. 6)",
     )
@@ -120,25 +122,45 @@ def parse_size(text: str) -> tuple[int, int]:
     return w, h
 
 
+def scene_poses(args, character):
+    """The poses file given with --poses, else the one an exported glb carries, and the curve."""
+    from ..animate import load_curve
+    from ..animate.curves import table_curve
+    from ..rig import load_poses
+    from ..rig.export import curve_from_extras, poses_from_extras
+
+    poses = load_poses(args.poses) if args.poses else poses_from_extras(character)
+    if poses is None:
+        raise WrinklesError(f"{args.character!r} carries no wrinkles poses (extras.wrinkles): give --poses POSES.json")
+    carried = curve_from_extras(character) if not args.poses else None
+    if args.curve is None and isinstance(carried, dict):
+        curve = table_curve(carried, f"the curve {args.character!r} carries")
+    else:
+        curve = load_curve(args.curve or (carried if isinstance(carried, str) else "theta"))
+    return poses, curve
+
+
 def load_scene(args):
     """Character, poses, rig and wrinkle maps from the common arguments."""
-    from ..animate import load_curve
-    from ..io import read_normal_map
-    from ..io.images import image_size
+    from ..io.images import open_image
     from ..limits import MAX_TEXTURE_SIZE
-    from ..rig import WrinkleRig, load_character, load_poses
+    from ..rig import WrinkleRig, load_character
 
-    curve = load_curve(args.curve)
     character = load_character(args.character, args.allow_outside_uris).require_skin()
-    poses = load_poses(args.poses)
+    poses, curve = scene_poses(args, character)
     rig = WrinkleRig.build(character, poses, args.head_bone, args.bone_position)
     maps = []
     for r in poses.reference_poses:
-        m = read_normal_map(r.wrinkle_map, max_size=MAX_TEXTURE_SIZE)
-        w, h = image_size(r.wrinkle_map)
+        m = r.read_map(max_size=MAX_TEXTURE_SIZE)
+        if r.image is not None:
+            im = open_image(r.image, "wrinkle map", decode=False)
+        else:
+            with open(r.wrinkle_map, "rb") as f:
+                im = open_image(f, "wrinkle map", decode=False)
+        w, h = im.size
         if max(w, h) > MAX_TEXTURE_SIZE:
             print(
-                f"wrinkles: warning: wrinkle map {str(r.wrinkle_map)!r} is {w}x{h}; shrunk to "
+                f"wrinkles: warning: wrinkle map of {r.name!r} is {w}x{h}; shrunk to "
                 f"{m.shape[1]}x{m.shape[0]} (MAX_TEXTURE_SIZE {MAX_TEXTURE_SIZE})",
                 file=sys.stderr,
             )

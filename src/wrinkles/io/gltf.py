@@ -147,6 +147,8 @@ class GltfData:
     materials: list[Material]
     textures: list[Texture]
     parents: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # (N,) -1 for roots
+    extras: dict | None = None  # the root's extras (wrinkles keeps its poses in extras.wrinkles)
+    image_bytes: dict[int, bytes] = field(default_factory=dict)  # the images extras.wrinkles names
 
     def node_names(self) -> list[str]:
         """The nodes' names, in node order."""
@@ -506,7 +508,16 @@ def load_gltf(path: str | os.PathLike, allow_outside_uris: bool = False) -> Gltf
         roots = list(g.scenes[g.scene or 0].nodes or [])
     else:
         roots = [i for i in range(len(nodes)) if parents[i] < 0]
-    return GltfData(path, meshes, nodes, roots, skins, animations, materials, textures, parents)
+    extras = doc.get("extras") if isinstance(doc.get("extras"), dict) else None
+    image_bytes = {}
+    w = extras.get("wrinkles") if extras else None
+    if isinstance(w, dict) and isinstance(w.get("reference_poses"), list):
+        for ref in w["reference_poses"]:
+            k = ref.get("wrinkle_map", {}).get("image") if isinstance(ref, dict) else None
+            if isinstance(k, int) and 0 <= k < len(g.images) and g.images[k].bufferView is not None:
+                data, off, length, _ = r.view_bytes(g.images[k].bufferView)
+                image_bytes[k] = bytes(data[off : off + length])
+    return GltfData(path, meshes, nodes, roots, skins, animations, materials, textures, parents, extras, image_bytes)
 
 
 def _node(i: int, n) -> Node:

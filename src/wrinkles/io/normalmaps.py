@@ -63,6 +63,23 @@ def read_normal_map_codes(path: str | os.PathLike, max_size: int | None = None) 
     return arr.astype(np.float32) * np.float32(2.0 / top) - 1.0
 
 
+def read_normal_map_bytes(data: bytes, label: str, max_size: int | None = None) -> np.ndarray:
+    """A normal map from PNG (or JPEG) bytes, as unit normals ``(H, W, 3)`` in the OpenGL frame."""
+    from .images import open_image
+
+    open_image(data, label, decode=False)  # the pixel limit, from the header
+    arr = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
+    if arr is None or arr.ndim != 3 or arr.shape[2] < 3:
+        raise WrinklesError(f"{label} is not an RGB image")
+    arr = cv2.cvtColor(np.ascontiguousarray(arr[..., :3]), cv2.COLOR_BGR2RGB)
+    h, w = arr.shape[:2]
+    if max_size is not None and max(h, w) > max_size:
+        s = max_size / max(h, w)
+        arr = cv2.resize(arr, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA)
+    top = 65535.0 if arr.dtype == np.uint16 else 255.0
+    return decode_normals(arr.astype(np.float32) / np.float32(top), "opengl")
+
+
 def read_normal_map(path: str | os.PathLike, convention: str = "opengl", max_size: int | None = None) -> np.ndarray:
     """Read a PNG normal map as unit normals ``(H, W, 3)`` float32 in the OpenGL frame
     (shrunk to ``max_size`` on its long side first when it is larger)."""

@@ -52,6 +52,15 @@ class ReferencePose:
     name: str
     wrinkle_map: Path
     pose: PoseSpec
+    image: bytes | None = None  # the map's PNG bytes when it is embedded (an exported glb)
+
+    def read_map(self, max_size: int | None = None):
+        """The wrinkle map as unit normals ``(H, W, 3)`` (from its file or its embedded bytes)."""
+        from ..io.normalmaps import read_normal_map, read_normal_map_bytes
+
+        if self.image is not None:
+            return read_normal_map_bytes(self.image, f"wrinkle map of {self.name!r}", max_size)
+        return read_normal_map(self.wrinkle_map, max_size=max_size)
 
 
 @dataclass

@@ -1,0 +1,212 @@
+"""One glb that carries it all: the character, its wrinkle maps as images, and its reference
+poses, expressions, head bone, bone-position mode and curve in ``extras.wrinkles`` of the glTF
+root; each expression also a glTF animation (rest, expression, rest over 1 s).
+
+The ``extras.wrinkles`` schema (version 1)::
+
+    {"version": 1,
+     "head_bone": {"node": N, "name": "..."},
+     "bone_position": "origin" | "tail",
+     "curve": "theta" | {"x": [...], "y": [...]},
+     "reference_poses": [{"name": "...", "wrinkle_map": {"image": I},
+                          "pose": {"<bone name>": {"node": N, "translation": [3], "rotation": [4], "scale": [3]}}}],
+     "expressions": {"<name>": {"pose": {...as above...}, "animation": A}}}
+
+Poses are absolute local transforms (rest values where a bone is not named); ``node`` is the
+bone's node index, checked against its name on reading.
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+from pathlib import Path
+
+import numpy as np
+
+from ..io.gltf import COMPONENT_DTYPES, _bad, _Obj, _read_document, _Reader
+from ..io.gltf_validate import ARRAYS, validate_document
+from .poses import PosesFile, PoseSpec, ReferencePose
+
+SCHEMA_VERSION = 1
+ANIMATION_SECONDS = 1.0
+
+
+class _Bin:
+    """The new binary chunk: the old buffers' bytes, then what the export adds."""
+
+    def __init__(self):
+        self.data = bytearray()
+
+    def add(self, raw: bytes) -> tuple[int, int]:
+        self.data.extend(b"\0" * (-len(self.data) % 4))
+        off = len(self.data)
+        self.data.extend(raw)
+        return off, len(raw)
+
+
+def _view(doc: dict, b: _Bin, raw: bytes, target: int | None = None) -> int:
+    off, n = b.add(raw)
+    view = {"buffer": 0, "byteOffset": off, "byteLength": n}
+    if target is not None:
+        view["target"] = target
+    doc["bufferViews"].append(view)
+    return len(doc["bufferViews"]) - 1
+
+
+def _accessor(doc: dict, b: _Bin, arr: np.ndarray, ctype: int, kind: str, minmax: bool = False, target=None) -> int:
+    arr = np.ascontiguousarray(arr.astype(COMPONENT_DTYPES[ctype]))
+    acc = {"bufferView": _view(doc, b, arr.tobytes(), target), "componentType": ctype, "count": len(arr), "type": kind}
+    if minmax:
+        flat = arr.reshape(len(arr), -1)
+        acc["min"], acc["max"] = flat.min(0).tolist(), flat.max(0).tolist()
+    doc["accessors"].append(acc)
+    return len(doc["accessors"]) - 1
+
+
+def _pose_doc(pose, rest, names: list[str]) -> dict:
+    out = {}
+    for j, name in enumerate(names):
+        same = (np.allclose(pose.translation[j], rest.translation[j]) and np.allclose(pose.rotation[j], rest.rotation[j])
+                and np.allclose(pose.scale[j], rest.scale[j]))  # fmt: skip
+        if not same:
+            out[name] = {"node": j, "translation": pose.translation[j].tolist(), "rotation": pose.rotation[j].tolist(),
+                         "scale": pose.scale[j].tolist()}  # fmt: skip
+    return out
+
+
+def _animation(doc: dict, b: _Bin, name: str, pose, rest, times: int) -> int:
+    channels, samplers = [], []
+    for j in range(len(pose.translation)):
+        for path, a, r in (("translation", pose.translation, rest.translation), ("rotation", pose.rotation, rest.rotation),
+                           ("scale", pose.scale, rest.scale)):  # fmt: skip
+            if np.allclose(a[j], r[j]):
+                continue
+            values = np.stack([r[j], a[j], r[j]]).astype(np.float32)
+            samplers.append(
+                {"input": times, "output": _accessor(doc, b, values, 5126, "VEC3" if path != "rotation" else "VEC4")}
+            )
+            channels.append({"sampler": len(samplers) - 1, "target": {"node": j, "path": path}})
+    doc.setdefault("animations", []).append({"name": name, "samplers": samplers, "channels": channels})
+    return len(doc["animations"]) - 1
+
+
+def _zero_unused_joints(doc: dict, r: _Reader, b: _Bin) -> None:
+    """JOINTS slots whose weight is 0 set to joint 0, as new accessors (the validator's warning)."""
+    for mesh in doc.get("meshes", []):
+        for prim in mesh.get("primitives", []):
+            attrs = prim.get("attributes", {})
+            for k in range(4):
+                ja, wa = attrs.get(f"JOINTS_{k}"), attrs.get(f"WEIGHTS_{k}")
+                if ja is None or wa is None:
+                    continue
+                joints, weights = r.accessor(ja, as_float=False), r.accessor(wa)
+                joints = np.where(weights > 0, joints, 0)
+                ctype = doc["accessors"][ja]["componentType"]
+                attrs[f"JOINTS_{k}"] = _accessor(doc, b, joints, ctype, "VEC4", target=34962)
+
+
+def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, maps: list[bytes]) -> bytes:
+    """The character's glb with ``maps`` (PNG bytes, one per reference pose) embedded and the poses in
+    ``extras.wrinkles``; each expression also an animation."""
+    doc, blob = _read_document(character_path)
+    validate_document(doc, lambda why: _bad(character_path, why))
+    for k in ARRAYS:
+        doc.setdefault(k, [])
+    r = _Reader(_Obj({**doc}), character_path, blob)
+    b = _Bin()
+    starts = [b.add(r.buffer(i))[0] for i in range(len(doc["buffers"]))]
+    for v in doc["bufferViews"]:
+        v["byteOffset"] = starts[v["buffer"]] + v.get("byteOffset", 0)
+        v["buffer"] = 0
+    for img in doc["images"]:
+        if img.get("uri") is not None:
+            data, _ = r._uri_bytes(img.pop("uri"), "image")
+            img["bufferView"] = _view(doc, b, data)
+            img.setdefault("mimeType", "image/png" if data[:4] == b"\x89PNG" else "image/jpeg")
+    _zero_unused_joints(doc, r, b)
+    ch = rig.character
+    names, rest = ch.skeleton.names, ch.skeleton.rest_pose()
+    refs = []
+    for ref, png, local in zip(poses.reference_poses, maps, rig.reference_local, strict=True):
+        doc["images"].append(
+            {"bufferView": _view(doc, b, png), "mimeType": "image/png", "name": f"wrinkles {ref.name}"}
+        )
+        refs.append(
+            {"name": ref.name, "wrinkle_map": {"image": len(doc["images"]) - 1}, "pose": _pose_doc(local, rest, names)}
+        )
+    times = _accessor(
+        doc, b, np.array([[0.0], [ANIMATION_SECONDS / 2], [ANIMATION_SECONDS]]), 5126, "SCALAR", minmax=True
+    )
+    exprs = {}
+    for name, spec in poses.expressions.items():
+        pose = spec.resolve(ch, f"expression {name!r}")
+        exprs[name] = {"pose": _pose_doc(pose, rest, names), "animation": _animation(doc, b, name, pose, rest, times)}
+    curve = curve_spec if not curve_spec.lower().endswith(".json") else json.loads(Path(curve_spec).read_text())
+    doc.setdefault("extras", {})
+    if not isinstance(doc["extras"], dict):
+        doc["extras"] = {"original": doc["extras"]}
+    doc["extras"]["wrinkles"] = {
+        "version": SCHEMA_VERSION,
+        "head_bone": {"node": int(rig.head), "name": names[rig.head]},
+        "bone_position": rig.bone_position,
+        "curve": curve,
+        "reference_poses": refs,
+        "expressions": exprs,
+    }
+    doc["buffers"] = [{"byteLength": len(b.data)}]
+    for k in ARRAYS:
+        if not doc[k]:
+            del doc[k]
+    return _glb(doc, bytes(b.data))
+
+
+def _glb(doc: dict, blob: bytes) -> bytes:
+    js = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode()
+    js += b" " * (-len(js) % 4)
+    blob += b"\0" * (-len(blob) % 4)
+    body = struct.pack("<II", len(js), 0x4E4F534A) + js + struct.pack("<II", len(blob), 0x004E4942) + blob
+    return b"glTF" + struct.pack("<II", 2, 12 + len(body)) + body
+
+
+def poses_from_extras(character) -> PosesFile | None:
+    """The poses a glb exported by wrinkles carries (``extras.wrinkles``), or None when it has none."""
+    extras = character.data.extras
+    w = extras.get("wrinkles") if isinstance(extras, dict) else None
+    if w is None:
+        return None
+    path = character.path
+    if not isinstance(w, dict) or w.get("version") != SCHEMA_VERSION:
+        raise _bad(path, f"extras.wrinkles is not version {SCHEMA_VERSION} of the wrinkles schema")
+    names = character.skeleton.names
+
+    def spec(pose: dict, where: str) -> PoseSpec:
+        joints = {}
+        for name, t in (pose or {}).items():
+            if (
+                not isinstance(t, dict)
+                or t.get("node") is None
+                or not 0 <= t["node"] < len(names)
+                or names[t["node"]] != name
+            ):
+                raise _bad(path, f"extras.wrinkles: {where}: bone {name!r} does not match its node index")
+            joints[name] = {k: t[k] for k in ("translation", "rotation", "scale") if k in t}
+        return PoseSpec(joints=joints)
+
+    refs = []
+    for r in w.get("reference_poses", []):
+        img = r.get("wrinkle_map", {}).get("image")
+        if not isinstance(img, int) or img not in character.data.image_bytes:
+            raise _bad(path, f"extras.wrinkles: reference pose {r.get('name')!r} names no embedded image")
+        refs.append(ReferencePose(str(r["name"]), path, spec(r.get("pose", {}), f"reference pose {r['name']!r}"),
+                                  image=character.data.image_bytes[img]))  # fmt: skip
+    exprs = {str(n): spec(e.get("pose", {}), f"expression {n!r}") for n, e in w.get("expressions", {}).items()}
+    head = w.get("head_bone", {}).get("name")
+    return PosesFile(path, head, str(w.get("bone_position", "origin")), refs, exprs)
+
+
+def curve_from_extras(character) -> str | dict | None:
+    """The curve an exported glb names (a name or a sampled table), or None."""
+    extras = character.data.extras
+    w = extras.get("wrinkles") if isinstance(extras, dict) else None
+    return None if w is None else w.get("curve")

@@ -1,0 +1,98 @@
+"""`wrinkles export`: one glb with the maps and poses, valid by the Khronos validator, read alone."""
+
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers import ROCKETBOX, one_line_error, poses_file
+from wrinkles.cli import main
+from wrinkles.demo import face as F
+from wrinkles.io import read_image, write_normal_map
+
+pytestmark = pytest.mark.gl
+ROOT = Path(__file__).resolve().parents[1]
+NODE_PREFIX = ROOT / ".venv" / "node"
+
+
+def validate(path: Path) -> dict:
+    """The Khronos validator's issues for ``path`` (fails under CI, skips elsewhere, without node)."""
+    if shutil.which("node") is None or not (NODE_PREFIX / "node_modules" / "gltf-validator").exists():
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail("node or the gltf-validator package is missing (make test installs it)")
+        pytest.skip("node or gltf-validator is not installed (make test installs it)")
+    r = subprocess.run(["node", str(ROOT / "tests" / "js" / "validate.js"), str(path), str(NODE_PREFIX)],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+@pytest.fixture(scope="module")
+def face(tmp_path_factory, demo_face_glb):
+    d = tmp_path_factory.mktemp("export")
+    glb = Path(shutil.copy(demo_face_glb, d / "demo-face.glb"))
+    for name, kind in {"brows_up": "forehead", "frown": "glabella"}.items():
+        write_normal_map(d / f"w-{name}.png", F.crease_normals(kind, 256))
+    refs = [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()]
+    doc = {
+        "head_bone": "head",
+        "reference_poses": refs,
+        "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()},
+    }
+    (d / "poses.json").write_text(json.dumps(doc))
+    out = d / "face-wrinkles.glb"
+    assert main(["export", str(glb), "--poses", str(d / "poses.json"), "-q", "-o", str(out)]) == 0
+    return d, glb, out
+
+
+def test_the_exported_glb_is_valid_gltf(face):
+    issues = validate(face[2])
+    codes = [m["code"] for m in issues["messages"]]
+    assert issues["numErrors"] == 0, issues["messages"][:5]
+    assert "ACCESSOR_JOINTS_USED_ZERO_WEIGHT" not in codes
+
+
+def test_the_exported_glb_renders_as_the_glb_and_its_poses_file(face, tmp_path):
+    d, glb, out = face
+    for expr, view in (("surprise", "shaded"), ("angry", "influence")):
+        a, b = tmp_path / f"a-{expr}.png", tmp_path / f"b-{expr}.png"
+        more = ["--expression", expr, "--view", view, "--size", "160", "-q"]
+        assert main(["render", str(glb), "--poses", str(d / "poses.json"), *more, "-o", str(a)]) == 0
+        assert main(["render", str(out), *more, "-o", str(b)]) == 0  # no --poses: the glb carries them
+        assert np.array_equal(read_image(a), read_image(b))
+
+
+def test_info_and_coefficients_read_the_exported_glb_alone(face, capsys):
+    out = face[2]
+    assert main(["info", str(out), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["animations"] == len(F.EXPRESSIONS) and sorted(info["animation_names"]) == sorted(F.EXPRESSIONS)
+    assert all(d == pytest.approx(1.0) for d in info["animation_durations"])
+    assert main(["coefficients", str(out), "--expression", "surprise", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert [r["name"] for r in res["reference_poses"]] == ["brows_up", "frown"]
+    # the animation of an expression reaches it at half time
+    assert main(["coefficients", str(out), "--animation", "surprise", "--time", "0.5", "--json"]) == 0
+    anim = json.loads(capsys.readouterr().out)
+    assert anim["reference_poses"][0]["vertices_above_0.1"] == res["reference_poses"][0]["vertices_above_0.1"]
+
+
+def test_export_of_a_real_rig_is_valid_and_bad_inputs(data, tmp_path, capsys):
+    poses = poses_file(tmp_path)
+    out = tmp_path / "rb.glb"
+    assert main(["export", str(data(*ROCKETBOX)), "--poses", str(poses), "-q", "-o", str(out)]) == 0
+    issues = validate(out)
+    assert issues["numErrors"] == 0 and "ACCESSOR_JOINTS_USED_ZERO_WEIGHT" not in [
+        m["code"] for m in issues["messages"]
+    ]
+    (tmp_path / "none.json").write_text(json.dumps({"reference_poses": [], "expressions": {}}))
+    one_line_error(capsys, ["export", str(data(*ROCKETBOX)), "--poses", str(tmp_path / "none.json"), "-q",
+                            "-o", str(tmp_path / "x.glb")], "no reference poses")  # fmt: skip
+    one_line_error(capsys, ["export", str(out), "--poses", str(poses), "-q", "-o", str(out)], "is also an input")
+    one_line_error(capsys, ["render", str(data(*ROCKETBOX)), "--expression", "x", "-q", "-o", str(tmp_path / "x.png")],
+                   "carries no wrinkles poses")  # fmt: skip
+    assert not (tmp_path / "x.glb").exists()
