@@ -70,6 +70,7 @@ class AcquisitionResult:
     report: dict = field(default_factory=dict)
     warp: ThinPlateSpline | None = None
     landmarks_neutral: np.ndarray | None = None  # (N, 2) as given or detected, before any pair was dropped
+    landmarks_expression: np.ndarray | None = None  # (N, 2) likewise, on the expression photo
     _expression: np.ndarray | None = field(default=None, repr=False)
     _maps: tuple | None = field(default=None, repr=False)
     _warped: np.ndarray | None = field(default=None, repr=False)
@@ -220,6 +221,7 @@ class Inputs:
     warnings: list[str] = field(default_factory=list)
     dropped: list[int] = field(default_factory=list)  # landmark pairs left out: coincident points
     raw_neutral: np.ndarray | None = None  # the neutral landmarks before any pair was dropped
+    raw_expression: np.ndarray | None = None  # the expression's, likewise
 
 
 @dataclass
@@ -291,6 +293,7 @@ def read_inputs(
         pts_n = _load_points(landmarks_neutral, "neutral landmarks", img_n, src_n)
         pts_e = _load_points(landmarks_expression, "expression landmarks", img_e, src_e)
     raw_neutral = np.asarray(pts_n, dtype=np.float64).copy()
+    raw_expression = np.asarray(pts_e, dtype=np.float64).copy()
     pts_n, pts_e, dropped = drop_coincident(pts_n, pts_e)
     if dropped:
         notes = [
@@ -316,7 +319,20 @@ def read_inputs(
     else:
         nz_v = np.clip(_load_plane(nz, "nz map", shape), 0.0, 1.0)
     return Inputs(
-        img_n, img_e, src_n, src_e, pts_n, pts_e, detected, region_names, user_mask, nz_v, notes, dropped, raw_neutral
+        img_n,
+        img_e,
+        src_n,
+        src_e,
+        pts_n,
+        pts_e,
+        detected,
+        region_names,
+        user_mask,
+        nz_v,
+        notes,
+        dropped,
+        raw_neutral,
+        raw_expression,
     )
 
 
@@ -554,6 +570,7 @@ def acquire(
         report=report,
         warp=reg.tps,
         landmarks_neutral=inputs.raw_neutral,
+        landmarks_expression=inputs.raw_expression,
         _expression=inputs.expression,
         _maps=(reg.map_x, reg.map_y),
     )

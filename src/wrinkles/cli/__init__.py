@@ -22,6 +22,7 @@ from . import export as _export
 from . import fitpose as _fitpose
 from . import info as _info
 from . import landmarks as _landmarks
+from . import poses as _poses
 from . import render as _render
 from . import uvlandmarks as _uvlandmarks
 from . import view as _view
@@ -53,6 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
     _uvlandmarks.add_parser(sub)
     _adapt.add_parser(sub)
     _fitpose.add_parser(sub)
+    _poses.add_parser(sub)
     _export.add_parser(sub)
     _info.add_parser(sub)
     _coefficients.add_parser(sub)

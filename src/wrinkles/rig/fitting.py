@@ -78,6 +78,13 @@ def surface_samples(character, uv: np.ndarray, prim: int = 0) -> tuple[np.ndarra
     return verts, bary, found
 
 
+def skin_primitive(character, uv: np.ndarray) -> int:
+    """The primitive the UV landmarks lie on: the one on whose UV triangles most of them fall."""
+    counts = [int(surface_samples(character, uv, k)[2].sum()) if p.uvs is not None else 0
+              for k, p in enumerate(character.primitives)]  # fmt: skip
+    return int(np.argmax(counts))
+
+
 def _sample(character, pose, verts, bary, prim: int) -> np.ndarray:
     pos = character.skinned_positions(pose)[prim]
     return np.einsum("nk,nkc->nc", bary, pos[verts])
@@ -107,18 +114,21 @@ def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expressio
         raise WrinklesError(
             f"landmark files of different lengths: {len(neutral)}, {len(expression)} and {len(positions_uv)} UV landmarks"
         )
-    verts, bary, found = surface_samples(character, positions_uv)
+    prim = skin_primitive(character, positions_uv)
+    verts, bary, found = surface_samples(character, positions_uv, prim)
     ok = found & np.isfinite(neutral).all(1) & np.isfinite(expression).all(1)
     if ok.sum() < MIN_LANDMARKS:
         raise WrinklesError(f"{int(ok.sum())} usable landmarks on the character; at least {MIN_LANDMARKS} are needed")
     rest = character.skeleton.rest_pose()
-    p0 = _sample(character, rest, verts[ok], bary[ok], 0)
+    p0 = _sample(character, rest, verts[ok], bary[ok], prim)
     idx = np.flatnonzero(ok)
     flip = np.array([1.0, -1.0])
     k, rm, _ = similarity(neutral[idx] * flip, p0[:, :2])  # photo pixels (y flipped up) to model XY
     moved = k * ((expression[idx] - neutral[idx]) * flip) @ rm.T
     names = character.skeleton.names
-    chosen = face_bones(character, head, verts[ok]) if bones is None else [character.skeleton.index(b) for b in bones]
+    chosen = (
+        face_bones(character, head, verts[ok], prim) if bones is None else [character.skeleton.index(b) for b in bones]
+    )
     if not chosen:
         raise WrinklesError("no facial bones below the head weight the landmarks (give --bones)")
     size = float(np.ptp(p0, axis=0).max())
@@ -127,13 +137,13 @@ def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expressio
         for a in range(3):
             pose = rest.copy()
             pose.translation[j, a] += STEP_T * size
-            cols.append((_sample(character, pose, verts[ok], bary[ok], 0) - p0)[:, :2].ravel() / (STEP_T * size))
+            cols.append((_sample(character, pose, verts[ok], bary[ok], prim) - p0)[:, :2].ravel() / (STEP_T * size))
             params.append((j, "t", a))
         if "jaw" in names[j].lower():
             for a in range(3):
                 pose = rest.copy()
                 pose.rotation[j] = quat_multiply(pose.rotation[j], axis_angle_quat(np.eye(3)[a], STEP_R))
-                cols.append((_sample(character, pose, verts[ok], bary[ok], 0) - p0)[:, :2].ravel() / STEP_R)
+                cols.append((_sample(character, pose, verts[ok], bary[ok], prim) - p0)[:, :2].ravel() / STEP_R)
                 params.append((j, "r", a))
     jac = np.stack(cols, axis=1)
     # the head's own motion between the shots, a similarity of the face in the image plane, solved
