@@ -37,7 +37,7 @@ test: sysdeps $(STAMP) $(VALIDATOR)
 
 # the inner loop: no demo build, no MediaPipe, no window (markers in pyproject.toml)
 test-fast: sysdeps $(STAMP) $(VALIDATOR)
-	$(PY) -m pytest -q -n 2 --dist loadfile -m "not slow and not landmarks"
+	$(PY) -m pytest -q -n 2 -m "not slow and not landmarks"
 
 # the full fuzz set of hostile inputs (tests/fuzz); a quick subset of it runs in `make test`
 fuzz: sysdeps $(STAMP)

@@ -82,6 +82,7 @@ def test_gutters_take_the_nearest_island_texel():
     assert cover[1, 1] and not cover[14, 14]
 
 
+@pytest.mark.slow
 def test_adapt_cli_on_a_character_and_its_bad_inputs(data, tmp_path, capsys):
     h = w = 120
     write_normal_map(tmp_path / "map.png", _smooth_normals(h, w))

@@ -139,6 +139,7 @@ def test_bad_inputs(data, tmp_path, capsys):
     )
 
 
+@pytest.mark.slow
 def test_a_closed_stdout_ends_quietly(data):
     import subprocess
     import sys

@@ -56,6 +56,7 @@ def test_the_exported_glb_is_valid_gltf(face):
     assert "ACCESSOR_JOINTS_USED_ZERO_WEIGHT" not in codes
 
 
+@pytest.mark.slow
 def test_the_exported_glb_renders_as_the_glb_and_its_poses_file(face, tmp_path):
     d, glb, out = face
     for expr, view in (("surprise", "shaded"), ("angry", "influence")):

@@ -66,6 +66,7 @@ def face(tmp_path_factory, demo_face_glb):
     return d, ch, poses, rig, wmaps
 
 
+@pytest.mark.slow
 def test_gpu_skinning_matches_numpy(ctx, face, data):
     _, ch, poses, rig, maps = face
     r = Renderer(ctx, ch, rig, maps, size=(64, 64), samples=1)
