@@ -86,6 +86,7 @@ def test_export_of_a_real_rig_is_valid_and_bad_inputs(data, tmp_path, capsys):
     poses = poses_file(tmp_path)
     out = tmp_path / "rb.glb"
     assert main(["export", str(data(*ROCKETBOX)), "--poses", str(poses), "-q", "-o", str(out)]) == 0
+    capsys.readouterr()  # the placeholder warnings
     issues = validate(out)
     assert issues["numErrors"] == 0 and "ACCESSOR_JOINTS_USED_ZERO_WEIGHT" not in [
         m["code"] for m in issues["messages"]
@@ -97,3 +98,37 @@ def test_export_of_a_real_rig_is_valid_and_bad_inputs(data, tmp_path, capsys):
     one_line_error(capsys, ["render", str(data(*ROCKETBOX)), "--expression", "x", "-q", "-o", str(tmp_path / "x.png")],
                    "carries no wrinkles poses")  # fmt: skip
     assert not (tmp_path / "x.glb").exists()
+
+
+def test_placeholder_textures_warn_and_base_color_replaces_them(data, tmp_path, capsys):
+    poses = poses_file(tmp_path)
+    rb = str(data(*ROCKETBOX))
+    out = tmp_path / "rb.glb"
+    assert main(["export", rb, "--poses", str(poses), "-q", "-o", str(out)]) == 0
+    assert "1x1 placeholder" in capsys.readouterr().err
+    png = tmp_path / "r.png"
+    assert main(["render", str(out), "--expression", "surprise", "--frame", "face", "--zoom", "1.5", "--size", "96", "-q",
+                 "-o", str(png)]) == 0  # fmt: skip
+    assert "a neutral one is used instead" in capsys.readouterr().err
+    img = read_image(png)
+    assert abs(int(img[48, 48, 0]) - int(img[48, 48, 2])) > 20  # a skin tone, not the placeholders' yellow or grey
+    tex = np.zeros((64, 64, 3), np.uint8)
+    tex[..., 1] = 200
+    from wrinkles.io import write_png
+
+    write_png(tmp_path / "green.png", tex)
+    green = tmp_path / "green.glb"
+    assert (
+        main(["export", rb, "--poses", str(poses), "--base-color", str(tmp_path / "green.png"), "-q", "-o", str(green)])
+        == 0
+    )
+    assert "placeholder" not in capsys.readouterr().err
+    assert (
+        main(
+            ["render", str(green), "--expression", "surprise", "--frame", "face", "--size", "96", "-q", "-o", str(png)]
+        )
+        == 0
+    )
+    g = read_image(png)[40:56, 40:56].astype(int)
+    assert (g[..., 1] > g[..., 0] + 20).all()  # the replaced texture shows
+    assert validate(green)["numErrors"] == 0

@@ -28,3 +28,4 @@ REGIONS = (  # wrinkle zones of the face mesh (left and right: the subject's)
 ACQUISITION_INTERMEDIATES = (
     "registered.png", "ratio.png", "mask.png", "preview.png", "report.json", "landmarks-neutral.json",
 )  # fmt: skip
+FRAMES = ("face", "head", "full")  # what `render --frame` fits in the picture

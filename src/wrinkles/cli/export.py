@@ -30,9 +30,23 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail"
     )
+    p.add_argument("--base-color", metavar="IMG", help="a PNG or JPEG to replace every material's base colour texture")
+    p.add_argument("--normal-map", metavar="IMG", help="a PNG to replace every material's neutral normal map")
     p.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="the glb to write")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     p.set_defaults(run=run)
+
+
+def _warn_placeholders(character) -> None:
+    import sys
+
+    from ..io.images import open_image
+
+    for i, t in enumerate(character.textures):
+        im = open_image(t.data, "texture", decode=False)
+        if max(im.width, im.height) <= 4:
+            print(f"wrinkles export: warning: texture {i} is a {im.width}x{im.height} placeholder; renderers will show "
+                  "a flat colour (give --base-color and --normal-map to replace the textures)", file=sys.stderr)  # fmt: skip
 
 
 def run(args) -> int:
@@ -40,11 +54,13 @@ def run(args) -> int:
     from pathlib import Path
 
     from ..animate import load_curve
-    from ..io import atomic_write_bytes, check_output_path
+    from ..io import atomic_write_bytes, check_output_path, read_image
     from ..rig import WrinkleRig, load_character, load_poses
     from ..rig.export import export_glb
 
-    out = check_output_path(args.output, extensions=[".glb"], inputs=[args.character, args.poses])
+    out = check_output_path(
+        args.output, extensions=[".glb"], inputs=[args.character, args.poses, args.base_color, args.normal_map]
+    )
     say = Progress("export", args.quiet)
     load_curve(args.curve)  # checked now
     character = load_character(args.character).require_skin()
@@ -60,6 +76,13 @@ def run(args) -> int:
                 f"wrinkle map {str(r.wrinkle_map)!r} of {r.name!r} is not a PNG; export embeds PNG maps"
             )
         maps.append(data)
-    atomic_write_bytes(out, export_glb(Path(args.character), poses, rig, args.curve, maps))
+    extra = {}
+    for key, path in (("base_color", args.base_color), ("normal_map", args.normal_map)):
+        if path is not None:
+            read_image(path, what=f"--{key.replace('_', '-')}")  # an image, within the pixel limit
+            extra[key] = Path(path).read_bytes()
+    if args.base_color is None:
+        _warn_placeholders(character)
+    atomic_write_bytes(out, export_glb(Path(args.character), poses, rig, args.curve, maps, **extra))
     say(f"wrote {out}: {len(maps)} wrinkle maps, {len(poses.expressions)} expressions as animations")
     return 0

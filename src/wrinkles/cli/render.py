@@ -94,6 +94,13 @@ def add_parser(sub) -> None:
         metavar="DEG",
         help="turn the camera about the vertical (default 0: from the front)",
     )
+    p.add_argument(
+        "--frame",
+        choices=choices.FRAMES,
+        default="head",
+        help="what the picture fits: the face, the head (default) or all",
+    )
+    p.add_argument("--zoom", type=float, default=1.0, metavar="Z", help="magnify the framing by Z (default 1)")
     p.add_argument("--fps", type=int, default=30, help="frames per second with --animate (default 30)")
     p.add_argument("--samples", type=int, default=4, choices=(1, 2, 4, 8), help="multisampling (default 4)")
     p.add_argument(
@@ -213,6 +220,8 @@ def _check_args(args) -> Path:
         raise WrinklesError("--animate takes 0 to 600 seconds")
     if args.anisotropy is not None and not 1.0 <= args.anisotropy <= 16.0:
         raise WrinklesError("--anisotropy takes 1 to 16")
+    if not 0.1 <= args.zoom <= 20:
+        raise WrinklesError("--zoom takes 0.1 to 20")
     return out
 
 
@@ -253,7 +262,9 @@ def run(args) -> int:
             ctx, character, rig, maps, size=size, mode=args.mode, curve=curve, samples=args.samples,
             anisotropy=args.anisotropy,
         ) as r:  # fmt: skip
-            r.set_camera(args.yaw)
+            for note in dict.fromkeys(r.notes):
+                print(f"wrinkles render: warning: {note}", file=sys.stderr)
+            r.set_camera(args.yaw, points=r.framing_points(args.frame), margin=1.15 / args.zoom)
             if pose is None:
                 _write_video(r, out, args, character, poses, view, say)
                 return 0

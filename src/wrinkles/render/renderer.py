@@ -34,6 +34,8 @@ BLENDS = {name: i for i, name in enumerate(choices.BLENDS)}  # the shader's BLEN
 GL_SRGB8_ALPHA8 = 0x8C43
 GL_FRAMEBUFFER_SRGB = 0x8DB9
 FLAT_RGB = np.array([[[128, 128, 255]]], np.uint8)
+PLACEHOLDER_SIZE = 4  # a texture this small or smaller on both sides is a placeholder
+PLACEHOLDER_SKIN = (0.80, 0.64, 0.56)  # sRGB of the neutral skin shown in its place
 
 
 # Every uniform the renderer sets, and which sampler unit each texture is bound to. A program
@@ -257,6 +259,7 @@ class Renderer:
     ):
         self.ctx, self.character, self.rig = ctx, character, rig
         self.plain_color = plain_color
+        self.notes: list[str] = []  # what the caller should tell the user (placeholder textures)
         soft = software_rasterizer(ctx)
         self.anisotropy = float(anisotropy if anisotropy is not None else (1.0 if soft else 8.0))
         self.trilinear = not soft if trilinear is None else bool(trilinear)
@@ -336,6 +339,12 @@ class Renderer:
         if key not in self._textures:
             img = fallback if index is None else self.character.textures[index].decode()
             h, w = img.shape[:2]
+            if index is not None and max(h, w) <= PLACEHOLDER_SIZE:
+                # a placeholder (Rocketbox's glb carries 1x1 ones): a neutral texture instead
+                what = "base-colour" if srgb else "normal"
+                self.notes.append(f"{what} texture {index} is a {w}x{h} placeholder; a neutral one is used instead")
+                img = (np.array(PLACEHOLDER_SKIN) * 255).astype(np.uint8).reshape(1, 1, 3) if srgb else fallback
+                h, w = img.shape[:2]
             if max(h, w) > MAX_TEXTURE_SIZE:  # shrunk on the CPU, in its own 8 bits
                 s = MAX_TEXTURE_SIZE / max(h, w)
                 img = cv2.resize(img, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA)
@@ -392,6 +401,20 @@ class Renderer:
         share = (weights * mask).sum(axis=1)
         pts = self._frame_points[share > 0.5]
         return pts if len(pts) > 10 else self._frame_points
+
+    def framing_points(self, frame: str = "head") -> np.ndarray:
+        """The rest-pose points a camera fits: ``full`` all, ``head`` the head's (the default),
+        ``face`` the front half of the head's."""
+        if frame not in choices.FRAMES:
+            raise ValueError(f"unknown frame {frame!r} (use one of: {', '.join(choices.FRAMES)})")
+        if frame == "full":
+            return self._frame_points
+        pts = self._focus_points()
+        if frame == "face":
+            z = pts[:, 2]
+            front = pts[z >= (z.min() + z.max()) / 2]
+            pts = front if len(front) > 10 else pts
+        return pts
 
     def _release_targets(self) -> None:
         for obj in self._targets:

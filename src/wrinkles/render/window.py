@@ -7,6 +7,7 @@ caller does; the keys only change a :class:`ViewerState`.
 from __future__ import annotations
 
 import os
+import sys
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -97,6 +98,8 @@ def run_viewer(character, poses, rig, maps, curve, mode: str, size: tuple[int, i
         glfw_window(size) as (glfw, win, ctx),
         Renderer(ctx, character, rig, maps, size=size, curve=curve, mode=mode) as r,
     ):
+        for note in dict.fromkeys(r.notes):
+            print(f"wrinkles view: warning: {note}", file=sys.stderr)
         names = list(poses.expressions)
         rest = character.skeleton.rest_pose()
         exprs = [poses.expression(n).resolve(character, n) for n in names]

@@ -106,9 +106,34 @@ def _zero_unused_joints(doc: dict, r: _Reader, b: _Bin) -> None:
                 attrs[f"JOINTS_{k}"] = _accessor(doc, b, joints, ctype, "VEC4", target=34962)
 
 
-def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, maps: list[bytes]) -> bytes:
+def _replace_textures(doc: dict, b: _Bin, base_color: bytes | None, normal_map: bytes | None) -> None:
+    """Every material's base colour (its factor then white) and normal map replaced by these images."""
+    for data, slot in ((base_color, "base"), (normal_map, "normal")):
+        if data is None:
+            continue
+        mime = "image/png" if data[:4] == b"\x89PNG" else "image/jpeg"
+        doc["images"].append({"bufferView": _view(doc, b, data), "mimeType": mime})
+        doc["textures"].append({"source": len(doc["images"]) - 1})
+        t = len(doc["textures"]) - 1
+        if not doc["materials"]:
+            doc["materials"].append({"name": "wrinkles"})
+            for mesh in doc.get("meshes", []):
+                for prim in mesh.get("primitives", []):
+                    prim.setdefault("material", 0)
+        for m in doc["materials"]:
+            if slot == "base":
+                pbr = m.setdefault("pbrMetallicRoughness", {})
+                pbr["baseColorTexture"] = {"index": t}
+                pbr["baseColorFactor"] = [1.0, 1.0, 1.0, 1.0]
+            else:
+                m["normalTexture"] = {"index": t}
+
+
+def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, maps: list[bytes],
+               base_color: bytes | None = None, normal_map: bytes | None = None) -> bytes:  # fmt: skip
     """The character's glb with ``maps`` (PNG bytes, one per reference pose) embedded and the poses in
-    ``extras.wrinkles``; each expression also an animation."""
+    ``extras.wrinkles``; each expression also an animation. ``base_color`` and ``normal_map`` (PNG
+    or JPEG bytes) replace every material's textures."""
     doc, blob = _read_document(character_path)
     validate_document(doc, lambda why: _bad(character_path, why))
     for k in ARRAYS:
@@ -125,6 +150,7 @@ def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, map
             img["bufferView"] = _view(doc, b, data)
             img.setdefault("mimeType", "image/png" if data[:4] == b"\x89PNG" else "image/jpeg")
     _zero_unused_joints(doc, r, b)
+    _replace_textures(doc, b, base_color, normal_map)
     ch = rig.character
     names, rest = ch.skeleton.names, ch.skeleton.rest_pose()
     refs = []
