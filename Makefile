@@ -55,6 +55,7 @@ bench: sysdeps $(STAMP)
 	$(PY) benchmarks/landmarks.py
 	$(PY) benchmarks/adapt.py
 	$(PY) benchmarks/uv_landmarks.py
+	$(PY) benchmarks/poses.py
 
 clean:
 	rm -rf demo-out .pytest_cache benchmarks/out
