@@ -31,6 +31,7 @@ $(STAMP): pyproject.toml requirements-landmarks.txt | .venv
 
 demo: sysdeps $(STAMP)
 	$(PY) -m wrinkles demo -o demo-out
+	demo-data/real-chain.sh demo-out/real $(PY)
 
 test: sysdeps $(STAMP) $(VALIDATOR)
 	$(PY) -m pytest -q -n 2 --dist loadfile

@@ -1,6 +1,11 @@
 import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
 
 import numpy as np
+import pytest
 
 from wrinkles.io import write_normal_map
 
@@ -136,3 +141,19 @@ def poses_file(tmp_path, refs=None, extra=None):
     doc.update(extra or {})
     (tmp_path / "poses.json").write_text(json.dumps(doc))
     return tmp_path / "poses.json"
+
+
+ROOT = Path(__file__).resolve().parents[1]
+NODE_PREFIX = ROOT / ".venv" / "node"
+
+
+def validate(path: Path) -> dict:
+    """The Khronos validator's issues for ``path`` (fails under CI, skips elsewhere, without node)."""
+    if shutil.which("node") is None or not (NODE_PREFIX / "node_modules" / "gltf-validator").exists():
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail("node or the gltf-validator package is missing (make test installs it)")
+        pytest.skip("node or gltf-validator is not installed (make test installs it)")
+    r = subprocess.run(["node", str(ROOT / "tests" / "js" / "validate.js"), str(path), str(NODE_PREFIX)],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)

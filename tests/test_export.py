@@ -1,34 +1,18 @@
 """`wrinkles export`: one glb with the maps and poses, valid by the Khronos validator, read alone."""
 
 import json
-import os
 import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from helpers import ROCKETBOX, one_line_error, poses_file
+from helpers import ROCKETBOX, one_line_error, poses_file, validate
 from wrinkles.cli import main
 from wrinkles.demo import face as F
 from wrinkles.io import read_image, write_normal_map
 
 pytestmark = pytest.mark.gl
-ROOT = Path(__file__).resolve().parents[1]
-NODE_PREFIX = ROOT / ".venv" / "node"
-
-
-def validate(path: Path) -> dict:
-    """The Khronos validator's issues for ``path`` (fails under CI, skips elsewhere, without node)."""
-    if shutil.which("node") is None or not (NODE_PREFIX / "node_modules" / "gltf-validator").exists():
-        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
-            pytest.fail("node or the gltf-validator package is missing (make test installs it)")
-        pytest.skip("node or gltf-validator is not installed (make test installs it)")
-    r = subprocess.run(["node", str(ROOT / "tests" / "js" / "validate.js"), str(path), str(NODE_PREFIX)],
-                       capture_output=True, text=True, timeout=120)  # fmt: skip
-    assert r.returncode == 0, r.stderr
-    return json.loads(r.stdout)
 
 
 @pytest.fixture(scope="module")

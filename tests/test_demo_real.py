@@ -1,0 +1,49 @@
+"""The demo's real chain (demo-data/real-chain.sh, run by `make demo`): FRL 136's smile onto the
+Rocketbox rig with the CLI alone, from the files the repository vendors."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers import validate
+from wrinkles.io import read_image, read_normal_map
+
+pytestmark = [pytest.mark.slow, pytest.mark.landmarks, pytest.mark.gl]
+SCRIPT = Path(__file__).resolve().parents[1] / "demo-data" / "real-chain.sh"
+
+
+@pytest.fixture(scope="module")
+def real(tmp_path_factory):
+    out = tmp_path_factory.mktemp("real")
+    r = subprocess.run(["bash", str(SCRIPT), str(out), sys.executable], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    return out
+
+
+def test_the_real_chain_writes_a_valid_glb_that_wrinkles(real):
+    doc = json.loads((real / "poses.json").read_text())
+    assert [p["name"] for p in doc["reference_poses"]] == ["smile"]
+    assert sorted(doc["expressions"]) == ["smile", "smile_half"]
+    issues = validate(real / "rb-smile.glb")
+    assert issues["numErrors"] == 0 and "ACCESSOR_JOINTS_USED_ZERO_WEIGHT" not in [
+        m["code"] for m in issues["messages"]
+    ]
+    m = read_normal_map(real / "smile.png")
+    tilt = np.degrees(np.arccos(np.clip(m[..., 2], -1, 1)))
+    assert tilt.max() > 5 and np.mean(tilt > 0.5) < 0.2  # wrinkles in the face's UV region only
+    for name in ("smile", "smile_half", "smile-close"):
+        on = read_image(real / f"render-{name}.png").astype(int)
+        off = read_image(real / f"render-{name}-no-wrinkles.png").astype(int)
+        assert (np.abs(on - off).max(axis=2) > 3).sum() > 50, name  # the wrinkles show
+    a = np.abs(
+        read_image(real / "render-smile.png").astype(int) - read_image(real / "render-smile_half.png").astype(int)
+    )
+    assert a.max() > 0  # the half smile is another pose
+    infl = read_image(real / "render-smile-influence.png").astype(int)
+    assert ((infl[..., 0] > 150) & (infl[..., 1] < 100)).sum() > 500  # the smile's influence, red
+    fig = read_image(real / "figure.png")
+    assert fig.shape[1] > 6 * fig.shape[0]  # seven panels side by side
