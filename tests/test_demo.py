@@ -42,6 +42,14 @@ def test_the_face_demo_glb_loads_with_its_joints_and_poses(demo_out):
     assert ch.primitives[0].uvs is not None and {"head", "jaw", "brow_inner_L"} <= set(ch.skeleton.names)
     poses = load_poses(demo_out / "demo-poses.json")  # checks the acquired wrinkle maps are normal maps
     assert [r.name for r in poses.reference_poses] == ["brows_up", "frown"]
+    # the glb carries the same maps and poses (written as `wrinkles export` writes it)
+    from wrinkles.rig.export import poses_from_extras
+
+    carried = poses_from_extras(ch)
+    assert carried is not None and [r.name for r in carried.reference_poses] == ["brows_up", "frown"]
+    assert sorted(carried.expressions) == sorted(poses.expressions) and len(ch.animations) == len(poses.expressions)
+    a, b = (ref.read_map() for ref in (carried.reference_poses[0], poses.reference_poses[0]))
+    assert np.allclose(a, b, atol=1e-5)  # the same PNG, decoded from the glb or from its file
     assert sorted(poses.expressions) == sorted(["joy", "sad", "disgust", "surprise", "fear", "angry"])
 
 

@@ -233,6 +233,11 @@ def build_face_demo(out: Path, progress: Callable[[str], None] = print, video_se
     poses = load_poses(out / "demo-poses.json")
     rig = WrinkleRig.build(ch, poses)
     from ..io import read_normal_map
+    from ..rig.export import export_glb
+
+    progress("demo-face.glb with its wrinkle maps and poses embedded (as `wrinkles export` writes it)")
+    pngs = [Path(r.wrinkle_map).read_bytes() for r in poses.reference_poses]
+    atomic_write_bytes(glb, export_glb(glb, poses, rig, "theta", pngs))
 
     wmaps = [read_normal_map(r.wrinkle_map) for r in poses.reference_poses]
     coef = figures(out, ch, poses, rig, wmaps, progress)
