@@ -9,9 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import choices
 from ..errors import WrinklesError
-from .common import Progress, json_safe
+from .common import Progress, add_character_args, add_rig_args, json_safe
 
 HELP = "per-bone alpha of every reference pose (Eq. 4) for a pose, and the vertices each one reaches"
 THRESHOLD = 0.1
@@ -20,15 +19,7 @@ THRESHOLD = 0.1
 def add_parser(sub) -> None:
     """Register ``wrinkles coefficients``."""
     p = sub.add_parser("coefficients", help=HELP, description=HELP + ".")
-    p.add_argument("character", metavar="CHARACTER", help="a skinned .gltf or .glb")
-    p.add_argument(
-        "--allow-outside-uris",
-        action="store_true",
-        help="read buffers and images a uri places outside the asset's folder (absolute or ../ paths); only for assets you trust",
-    )
-    p.add_argument(
-        "--poses", metavar="POSES", help="poses file (JSON, see the README); default: the one an exported glb carries"
-    )
+    add_character_args(p, "a skinned .gltf or .glb")
     which = p.add_mutually_exclusive_group(required=True)
     which.add_argument("--expression", metavar="NAME", help="a named expression of the poses file")
     which.add_argument(
@@ -36,24 +27,7 @@ def add_parser(sub) -> None:
     )
     which.add_argument("--animation", metavar="NAME", help="an animation of the character (with --time)")
     p.add_argument("--time", type=float, default=None, metavar="T", help="seconds into --animation")
-    p.add_argument(
-        "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
-    )
-    p.add_argument(
-        "--bone-position", choices=choices.BONE_POSITIONS, help="a bone's position: joint origin (paper) or tail"
-    )
-    p.add_argument(
-        "--mode",
-        choices=choices.COEFFICIENT_MODES,
-        default="paper",
-        help="Eq. 5 as in the paper, or weighted by skinning weights",
-    )
-    p.add_argument(
-        "--curve",
-        default=None,
-        metavar="NAME|FILE",
-        help="modulation curve: " + ", ".join(choices.CURVES) + " (theta is Eq. 6), or a JSON table",
-    )
+    add_rig_args(p)
     out = p.add_mutually_exclusive_group()
     out.add_argument("--json", action="store_true", help="print JSON")
     out.add_argument(

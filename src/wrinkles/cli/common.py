@@ -37,3 +37,41 @@ def json_safe(value):
     if isinstance(value, (list, tuple)):
         return [json_safe(v) for v in value]
     return value
+
+
+ALLOW_OUTSIDE_HELP = (
+    "read buffers and images a uri places outside the asset's folder (absolute or ../ paths); only for assets you trust"
+)
+
+
+def add_character_args(p, character_help: str) -> None:
+    """The character, ``--allow-outside-uris`` and ``--poses`` (optional for an exported glb)."""
+    p.add_argument("character", metavar="CHARACTER", help=character_help)
+    p.add_argument("--allow-outside-uris", action="store_true", help=ALLOW_OUTSIDE_HELP)
+    p.add_argument(
+        "--poses", metavar="POSES", help="poses file (JSON, see the README); default: the one an exported glb carries"
+    )
+
+
+def add_rig_args(p) -> None:
+    """The wrinkle rig's settings: head bone, bone position, Eq. 5 mode, curve."""
+    from .. import choices
+
+    p.add_argument(
+        "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
+    )
+    p.add_argument(
+        "--bone-position", choices=choices.BONE_POSITIONS, help="a bone's position: joint origin (paper) or tail"
+    )
+    p.add_argument(
+        "--mode",
+        choices=choices.COEFFICIENT_MODES,
+        default="paper",
+        help="Eq. 5 as in the paper (default), or weighted",
+    )
+    p.add_argument(
+        "--curve",
+        default=None,
+        metavar="NAME|FILE",
+        help="modulation curve: " + ", ".join(choices.CURVES) + " or a JSON table (default theta, Eq. 6)",
+    )

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+from .common import ALLOW_OUTSIDE_HELP
+
 HELP = "counts, names, materials, textures and bounding box of a glTF 2.0 file"
 
 
@@ -11,11 +13,7 @@ def add_parser(sub) -> None:
     """Register ``wrinkles info``."""
     p = sub.add_parser("info", help=HELP, description=HELP + " (.gltf or .glb).")
     p.add_argument("file", metavar="FILE", help="a .gltf or .glb file")
-    p.add_argument(
-        "--allow-outside-uris",
-        action="store_true",
-        help="read buffers and images a uri places outside the asset's folder (absolute or ../ paths); only for assets you trust",
-    )
+    p.add_argument("--allow-outside-uris", action="store_true", help=ALLOW_OUTSIDE_HELP)
     p.add_argument(
         "--json", action="store_true", help="print JSON (counts under vertices, triangles, joints, skins, animations)"
     )

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from .. import choices
 from ..errors import WrinklesError
-from .common import Progress
+from .common import Progress, add_character_args, add_rig_args
 
 HELP = "render a skinned character with its dynamic wrinkles to a PNG, or --animate to an MP4"
 EXAMPLE = """\
@@ -24,33 +24,8 @@ views: shaded, normals, influence (pose 1 red, pose 2 green), weights:BONE, coef
 
 def add_pose_args(p) -> None:
     """The arguments ``render`` and ``view`` share: character, poses file, head bone, modes, curve."""
-    p.add_argument("character", metavar="CHARACTER", help="a skinned .gltf or .glb with UVs")
-    p.add_argument(
-        "--allow-outside-uris",
-        action="store_true",
-        help="read buffers and images a uri places outside the asset's folder (absolute or ../ paths); only for assets you trust",
-    )
-    p.add_argument(
-        "--poses", metavar="POSES", help="poses file (JSON, see the README); default: the one an exported glb carries"
-    )
-    p.add_argument(
-        "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
-    )
-    p.add_argument(
-        "--bone-position", choices=choices.BONE_POSITIONS, help="a bone's position: joint origin (paper) or tail"
-    )
-    p.add_argument(
-        "--mode",
-        choices=choices.COEFFICIENT_MODES,
-        default="paper",
-        help="Eq. 5 as in the paper (default), or weighted",
-    )
-    p.add_argument(
-        "--curve",
-        default=None,
-        metavar="NAME|FILE",
-        help="modulation curve: " + ", ".join(choices.CURVES) + " or a JSON table (default theta, Eq. 6)",
-    )
+    add_character_args(p, "a skinned .gltf or .glb with UVs")
+    add_rig_args(p)
 
 
 def add_parser(sub) -> None:

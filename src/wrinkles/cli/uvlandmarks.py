@@ -7,7 +7,7 @@ import json
 import sys
 
 from ..errors import WrinklesError
-from .common import Progress
+from .common import ALLOW_OUTSIDE_HELP, Progress
 
 HELP = "find a character's 478 face-mesh landmarks in its UV space (render, detect, back-project)"
 DESCRIPTION = """\
@@ -34,9 +34,7 @@ def add_parser(sub) -> None:
         "--yaw", type=float, default=0.0, metavar="DEG", help="turn the camera (default 0: the character's +Z)"
     )
     p.add_argument("--size", type=int, default=1024, metavar="N", help="the render's size (default 1024)")
-    p.add_argument(
-        "--allow-outside-uris", action="store_true", help="read files a uri places outside the asset's folder"
-    )
+    p.add_argument("--allow-outside-uris", action="store_true", help=ALLOW_OUTSIDE_HELP)
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     p.set_defaults(run=run)
 

@@ -121,9 +121,15 @@ def glb_bytes(m: SkinnedMeshData) -> bytes:
         "bufferViews": b.views,
         "buffers": [{"byteLength": len(b.data)}],
     }
-    js = json.dumps(doc, separators=(",", ":")).encode()
+    return glb_container(doc, bytes(b.data))
+
+
+def glb_container(doc: dict, blob: bytes) -> bytes:
+    """A GLB file (glTF 2.0 spec, section 4.4): the JSON chunk padded with spaces, the BIN chunk with
+    zeros, each to 4 bytes. NaN and Infinity are refused: they are not JSON."""
+    js = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode()
     js += b" " * (-len(js) % 4)
-    binary = bytes(b.data) + b"\0" * (-len(b.data) % 4)
+    binary = blob + b"\0" * (-len(blob) % 4)
     total = 12 + 8 + len(js) + 8 + len(binary)
     return (
         b"glTF"

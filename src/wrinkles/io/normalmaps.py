@@ -41,6 +41,20 @@ def write_normal_map(
     return atomic_write_bytes(path, encode_normal_map(normals, convention, bit_depth))
 
 
+def _rgb_codes(arr, label: str, max_size: int | None) -> np.ndarray:
+    """A decoded map (OpenCV's BGR order) as RGB in [0, 1], float32, shrunk to ``max_size`` first
+    (area average of its integer codes, so a huge map never fills memory as floats)."""
+    if arr is None or arr.ndim != 3 or arr.shape[2] < 3:
+        raise WrinklesError(f"{label} is not an RGB image")
+    arr = cv2.cvtColor(np.ascontiguousarray(arr[..., :3]), cv2.COLOR_BGR2RGB)
+    h, w = arr.shape[:2]
+    if max_size is not None and max(h, w) > max_size:
+        s = max_size / max(h, w)
+        arr = cv2.resize(arr, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA)
+    top = 65535.0 if arr.dtype == np.uint16 else 255.0
+    return arr.astype(np.float32) * np.float32(1.0 / top)
+
+
 def read_normal_map_codes(path: str | os.PathLike, max_size: int | None = None) -> np.ndarray:
     """A normal-map image's colours as vectors ``2 * rgb - 1`` (not normalised), ``(H, W, 3)`` float32.
 
@@ -52,15 +66,7 @@ def read_normal_map_codes(path: str | os.PathLike, max_size: int | None = None) 
     arr = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
     if arr is None:
         _open(path, "normal map")  # names a truncated or corrupt file
-    if arr is None or arr.ndim != 3 or arr.shape[2] < 3:
-        raise WrinklesError(f"normal map {str(path)!r} is not an RGB image")
-    arr = cv2.cvtColor(np.ascontiguousarray(arr[..., :3]), cv2.COLOR_BGR2RGB)
-    h, w = arr.shape[:2]
-    if max_size is not None and max(h, w) > max_size:
-        s = max_size / max(h, w)
-        arr = cv2.resize(arr, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA)
-    top = 65535.0 if arr.dtype == np.uint16 else 255.0
-    return arr.astype(np.float32) * np.float32(2.0 / top) - 1.0
+    return _rgb_codes(arr, f"normal map {str(path)!r}", max_size) * np.float32(2.0) - 1.0
 
 
 def read_normal_map_bytes(data: bytes, label: str, max_size: int | None = None) -> np.ndarray:
@@ -69,15 +75,7 @@ def read_normal_map_bytes(data: bytes, label: str, max_size: int | None = None) 
 
     open_image(data, label, decode=False)  # the pixel limit, from the header
     arr = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
-    if arr is None or arr.ndim != 3 or arr.shape[2] < 3:
-        raise WrinklesError(f"{label} is not an RGB image")
-    arr = cv2.cvtColor(np.ascontiguousarray(arr[..., :3]), cv2.COLOR_BGR2RGB)
-    h, w = arr.shape[:2]
-    if max_size is not None and max(h, w) > max_size:
-        s = max_size / max(h, w)
-        arr = cv2.resize(arr, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA)
-    top = 65535.0 if arr.dtype == np.uint16 else 255.0
-    return decode_normals(arr.astype(np.float32) / np.float32(top), "opengl")
+    return decode_normals(_rgb_codes(arr, label, max_size), "opengl")
 
 
 def read_normal_map(path: str | os.PathLike, convention: str = "opengl", max_size: int | None = None) -> np.ndarray:

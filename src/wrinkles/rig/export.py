@@ -19,13 +19,13 @@ bone's node index, checked against its name on reading.
 from __future__ import annotations
 
 import json
-import struct
 from pathlib import Path
 
 import numpy as np
 
 from ..io.gltf import COMPONENT_DTYPES, _bad, _Obj, _read_document, _Reader
 from ..io.gltf_validate import ARRAYS, validate_document
+from ..io.gltf_write import glb_container
 from .poses import PosesFile, PoseSpec, ReferencePose
 
 SCHEMA_VERSION = 1
@@ -184,15 +184,7 @@ def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, map
     for k in ARRAYS:
         if not doc[k]:
             del doc[k]
-    return _glb(doc, bytes(b.data))
-
-
-def _glb(doc: dict, blob: bytes) -> bytes:
-    js = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode()
-    js += b" " * (-len(js) % 4)
-    blob += b"\0" * (-len(blob) % 4)
-    body = struct.pack("<II", len(js), 0x4E4F534A) + js + struct.pack("<II", len(blob), 0x004E4942) + blob
-    return b"glTF" + struct.pack("<II", 2, 12 + len(body)) + body
+    return glb_container(doc, bytes(b.data))
 
 
 def poses_from_extras(character) -> PosesFile | None:
