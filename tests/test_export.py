@@ -116,3 +116,31 @@ def test_placeholder_textures_warn_and_base_color_replaces_them(data, tmp_path, 
     g = read_image(png)[40:56, 40:56].astype(int)
     assert (g[..., 1] > g[..., 0] + 20).all()  # the replaced texture shows
     assert validate(green)["numErrors"] == 0
+
+
+@pytest.mark.parametrize(
+    "parts",
+    [
+        ("khronos_skinned", "SimpleSkin", "SimpleSkin.gltf"),  # four buffers in data URIs, merged into one
+        ("khronos_skinned", "CesiumMan", "glTF", "CesiumMan.gltf"),  # an external buffer and image
+        ("robot_expressive", "RobotExpressive.glb"),  # 478 validator errors of its own: weights not summing to 1
+        ("khronos_skinned", "Fox", "Fox.glb"),
+    ],
+)
+def test_export_of_the_sample_rigs_is_valid(data, tmp_path, parts):
+    from wrinkles.io.gltf import load_gltf
+
+    src = data(*parts)
+    g = load_gltf(src)
+    joints = [g.nodes[j].name for j in g.skins[0].joints]
+    n = np.zeros((16, 16, 3), np.float32)
+    n[..., 2] = 1
+    write_normal_map(tmp_path / "m.png", n)
+    doc = {"head_bone": joints[0], "reference_poses": [{"name": "r", "wrinkle_map": "m.png",
+           "pose": {joints[-1]: {"offset": [0.01, 0, 0]}}}], "expressions": {"e": {"pose": {joints[-1]: {"rotate": [1, 0, 0, 10]}}}}}  # fmt: skip
+    (tmp_path / "p.json").write_text(json.dumps(doc))
+    out = tmp_path / "out.glb"
+    assert main(["export", str(src), "--poses", str(tmp_path / "p.json"), "-q", "-o", str(out)]) == 0
+    issues = validate(out)
+    assert issues["numErrors"] == 0, [m["code"] for m in issues["messages"]][:5]
+    assert "ACCESSOR_JOINTS_USED_ZERO_WEIGHT" not in [m["code"] for m in issues["messages"]]

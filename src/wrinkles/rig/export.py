@@ -91,19 +91,26 @@ def _animation(doc: dict, b: _Bin, name: str, pose, rest, times: int) -> int:
     return len(doc["animations"]) - 1
 
 
-def _zero_unused_joints(doc: dict, r: _Reader, b: _Bin) -> None:
-    """JOINTS slots whose weight is 0 set to joint 0, as new accessors (the validator's warning)."""
+def _clean_skin_attributes(doc: dict, r: _Reader) -> list[tuple[dict, str, np.ndarray, int]]:
+    """Each primitive's JOINTS and WEIGHTS sets rewritten for the validator: the weights renormalised
+    to sum 1 over all sets (float), a slot of weight 0 given joint 0. Read before the buffers move;
+    returns ``(attributes, name, values, component type)`` to append."""
+    out = []
     for mesh in doc.get("meshes", []):
         for prim in mesh.get("primitives", []):
             attrs = prim.get("attributes", {})
-            for k in range(4):
-                ja, wa = attrs.get(f"JOINTS_{k}"), attrs.get(f"WEIGHTS_{k}")
-                if ja is None or wa is None:
-                    continue
-                joints, weights = r.accessor(ja, as_float=False), r.accessor(wa)
-                joints = np.where(weights > 0, joints, 0)
-                ctype = doc["accessors"][ja]["componentType"]
-                attrs[f"JOINTS_{k}"] = _accessor(doc, b, joints, ctype, "VEC4", target=34962)
+            sets = [k for k in range(4) if f"JOINTS_{k}" in attrs and f"WEIGHTS_{k}" in attrs]
+            if not sets:
+                continue
+            weights = [r.accessor(attrs[f"WEIGHTS_{k}"]).astype(np.float64) for k in sets]
+            total = np.sum([w.sum(axis=1) for w in weights], axis=0)[:, None]
+            for k, w in zip(sets, weights, strict=True):
+                w = np.where(total > 0, w / np.where(total > 0, total, 1.0), w)
+                joints = np.where(w > 0, r.accessor(attrs[f"JOINTS_{k}"], as_float=False), 0)
+                ctype = doc["accessors"][attrs[f"JOINTS_{k}"]]["componentType"]
+                out.append((attrs, f"JOINTS_{k}", joints, ctype))
+                out.append((attrs, f"WEIGHTS_{k}", w, 5126))
+    return out
 
 
 def _replace_textures(doc: dict, b: _Bin, base_color: bytes | None, normal_map: bytes | None) -> None:
@@ -139,6 +146,7 @@ def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, map
     for k in ARRAYS:
         doc.setdefault(k, [])
     r = _Reader(_Obj({**doc}), character_path, blob)
+    skin_attributes = _clean_skin_attributes(doc, r)
     b = _Bin()
     starts = [b.add(r.buffer(i))[0] for i in range(len(doc["buffers"]))]
     for v in doc["bufferViews"]:
@@ -149,7 +157,8 @@ def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, map
             data, _ = r._uri_bytes(img.pop("uri"), "image")
             img["bufferView"] = _view(doc, b, data)
             img.setdefault("mimeType", "image/png" if data[:4] == b"\x89PNG" else "image/jpeg")
-    _zero_unused_joints(doc, r, b)
+    for attrs, name, values, ctype in skin_attributes:
+        attrs[name] = _accessor(doc, b, values, ctype, "VEC4", target=34962)
     _replace_textures(doc, b, base_color, normal_map)
     ch = rig.character
     names, rest = ch.skeleton.names, ch.skeleton.rest_pose()
