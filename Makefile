@@ -33,12 +33,16 @@ demo: sysdeps $(STAMP)
 	$(PY) -m wrinkles demo -o demo-out
 	demo-data/real-chain.sh demo-out/real $(PY)
 
+# the suite starts many Python processes (the CLI's tests, the real chain): let them keep the
+# compiled bytecode (under .venv, even where PYTHONDONTWRITEBYTECODE is set) instead of compiling anew
+BYTECODE := PYTHONDONTWRITEBYTECODE= PYTHONPYCACHEPREFIX=$(CURDIR)/.venv/pycache
+
 test: sysdeps $(STAMP) $(VALIDATOR)
-	$(PY) -m pytest -q -n 2 --dist loadfile
+	$(BYTECODE) $(PY) -m pytest -q -n 2 --dist loadfile
 
 # the inner loop: no demo build, no MediaPipe, no window (markers in pyproject.toml)
 test-fast: sysdeps $(STAMP) $(VALIDATOR)
-	$(PY) -m pytest -q -n 2 -m "not slow and not landmarks"
+	$(BYTECODE) $(PY) -m pytest -q -n 2 -m "not slow and not landmarks"
 
 # the full fuzz set of hostile inputs (tests/fuzz); a quick subset of it runs in `make test`
 fuzz: sysdeps $(STAMP)
@@ -57,6 +61,7 @@ bench: sysdeps $(STAMP)
 	$(PY) benchmarks/adapt.py
 	$(PY) benchmarks/uv_landmarks.py
 	$(PY) benchmarks/poses.py
+	$(PY) benchmarks/fit_pose.py
 
 clean:
 	rm -rf demo-out .pytest_cache benchmarks/out

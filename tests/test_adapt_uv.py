@@ -131,3 +131,5 @@ def test_acquire_writes_the_landmarks_it_used_for_adapt(data, tmp_path):
                  "--intermediates", str(tmp_path)]) == 0  # fmt: skip
     doc = json.loads((tmp_path / "landmarks-neutral.json").read_text())
     assert doc["scheme"] == "mediapipe-478" and len(doc["points"]) == 478 and doc["image_size"] == [1350, 1350]
+    expr = json.loads((tmp_path / "landmarks-expression.json").read_text())
+    assert len(expr["points"]) == 478 and expr["points"] != doc["points"]

@@ -47,3 +47,16 @@ def test_the_real_chain_writes_a_valid_glb_that_wrinkles(real):
     assert ((infl[..., 0] > 150) & (infl[..., 1] < 100)).sum() > 500  # the smile's influence, red
     fig = read_image(real / "figure.png")
     assert fig.shape[1] > 6 * fig.shape[0]  # seven panels side by side
+
+
+def test_fit_pose_alone_gives_the_pose_that_poses_fitted(real):
+    """`fit-pose` on the landmarks `acquire --intermediates` wrote, with the photos, fits what `poses`
+    fitted in memory (the landmark files round to 0.0001 px), and draws its preview."""
+    alone = json.loads((real / "smile-pose.json").read_text())["pose"]
+    chained = json.loads((real / "poses.json").read_text())["reference_poses"][0]["pose"]
+    assert sorted(alone) == sorted(chained)
+    size = max(np.abs(v["offset"]).max() for v in chained.values())
+    for bone, v in chained.items():
+        assert np.allclose(alone[bone]["offset"], v["offset"], atol=1e-3 * size), bone
+    prev = read_image(real / "fit-pose.png")
+    assert prev.shape[1] > 2 * prev.shape[0]  # before and after

@@ -114,3 +114,26 @@ def test_image_errors(tmp_path):
     (tmp_path / "trunc.png").write_bytes(data[: len(data) // 2])
     with pytest.raises(WrinklesError, match="truncated"):
         read_image(tmp_path / "trunc.png")
+
+
+def test_text_depth_matches_the_parsed_depth():
+    """The bracket count outside strings gives the parsed value's nesting, strings with brackets,
+    escaped quotes and backslashes included."""
+    from wrinkles.io.jsonfile import json_depth, text_depth
+
+    rng = np.random.default_rng(3)
+    tricky = ['a"]', "[{", '\\"[', "\\\\", '}\\\\"{', "plain"]
+
+    def value(depth):
+        k = rng.integers(0, 4) if depth < 6 else 0
+        if k == 0:
+            return str(rng.choice(tricky)) if rng.random() < 0.5 else float(rng.normal())
+        if k == 1:
+            return [value(depth + 1) for _ in range(rng.integers(0, 4))]
+        return {str(rng.choice(tricky)) + str(i): value(depth + 1) for i in range(rng.integers(0, 4))}
+
+    for _ in range(300):
+        v = value(0)
+        text = json.dumps(v, indent=rng.choice([None, 1]))
+        assert text_depth(text) == json_depth(v), text
+    assert text_depth("[" * 70 + "]" * 70) == 70 and text_depth('"[[["') == 0

@@ -23,8 +23,9 @@ def write_map(path: Path, res: AcquisitionResult, convention: str = "opengl", bi
 
 
 def write_intermediates(folder: Path, res: AcquisitionResult, neutral, expression) -> None:
-    """``registered.png``, ``ratio.png``, ``mask.png``, ``preview.png``, ``report.json`` and
-    ``landmarks-neutral.json`` (the landmarks used, detected or given, for ``wrinkles adapt``) in ``folder``.
+    """``registered.png``, ``ratio.png``, ``mask.png``, ``preview.png``, ``report.json``,
+    ``landmarks-neutral.json`` and ``landmarks-expression.json`` (the landmarks used, detected or given,
+    for ``wrinkles adapt`` and ``wrinkles fit-pose``) in ``folder``.
 
     ``neutral`` and ``expression`` are the photos (paths or arrays) shown in the preview.
     """
@@ -50,4 +51,9 @@ def write_intermediates(folder: Path, res: AcquisitionResult, neutral, expressio
     scheme = "mediapipe-478" if res.report["parameters"]["landmarks"].startswith("detected") else None
     if res.landmarks_neutral is not None:
         write_landmarks(folder / "landmarks-neutral.json", res.landmarks_neutral, scheme=scheme, image_size=(w, h))
+    if res.landmarks_expression is not None:
+        eh, ew = photos[1].shape[:2]
+        write_landmarks(
+            folder / "landmarks-expression.json", res.landmarks_expression, scheme=scheme, image_size=(ew, eh)
+        )
     atomic_write_bytes(folder / "report.json", (json.dumps(res.report, indent=2) + "\n").encode())

@@ -16,6 +16,11 @@ translations (and, for a jaw, rotation) under linear blend skinning, by regulari
 together with a similarity of the whole face (the head's own motion between the shots). The bones
 are the head's descendants that weight the face (--bones to choose). Writes {"pose": {bone:
 {"offset": [...], "rotate": [...]}}}, a poses-file pose block.
+
+Give the photos too (--neutral-photo, --expression-photo) when the landmarks were detected: a
+face-mesh detector's points slide over the skin between expressions, by as much as the expression
+moves it, so the expression's landmarks are then tracked from the neutral photo by optical flow
+on the skin's texture (the detected ones only start it). `wrinkles poses` always does this.
 """
 
 
@@ -31,6 +36,11 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--bones", metavar="LIST", help="comma-separated bone names (default: the face's bones below the head)"
     )
+    p.add_argument(
+        "--neutral-photo", metavar="N.jpg", help="the neutral photo: track the landmarks (with --expression-photo)"
+    )
+    p.add_argument("--expression-photo", metavar="E.jpg", help="the expression photo the landmarks are tracked into")
+    p.add_argument("--preview", metavar="P.png", help="the character at rest and in the fitted pose, with the motion")
     p.add_argument("--head-bone", metavar="NAME", help="the head bone (default: found by name)")
     p.add_argument("-o", "--output", required=True, metavar="POSE.json", help="the pose block to write")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
@@ -38,13 +48,29 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    """Fit and write the pose."""
+    """Fit and write the pose (and its preview)."""
     from ..adapt import read_uv_landmarks
     from ..io import atomic_write_bytes, check_output_path, read_landmark_file
     from ..rig import load_character
     from ..rig.fitting import fit_pose
 
-    out = check_output_path(args.output, extensions=[".json"], inputs=[args.character, args.neutral, args.expression])
+    if (args.neutral_photo is None) != (args.expression_photo is None):
+        raise WrinklesError("give both --neutral-photo and --expression-photo, or neither")
+    inputs = [
+        args.character,
+        args.uv_landmarks,
+        args.neutral,
+        args.expression,
+        args.neutral_photo,
+        args.expression_photo,
+    ]
+    inputs = [f for f in inputs if f]
+    out = check_output_path(args.output, extensions=[".json"], inputs=inputs)
+    prev = (
+        check_output_path(args.preview, extensions=[".png"], inputs=[*inputs, out], what="preview")
+        if args.preview
+        else None
+    )
     say = Progress("fit-pose", args.quiet)
     ch = load_character(args.character).require_skin()
     uv = read_uv_landmarks(args.uv_landmarks)
@@ -53,9 +79,43 @@ def run(args) -> int:
     for b in bones or []:
         if b not in ch.skeleton.names:
             raise WrinklesError(f"--bones: {args.character!r} has no bone {b!r}")
+    if args.neutral_photo:
+        e = _tracked(args, n, e, say)
     fit = fit_pose(ch, uv.uv, n, e, ch.find_head(args.head_bone), bones)
     atomic_write_bytes(out, (json.dumps({"pose": fit.pose}, indent=1) + "\n").encode())
     say(
         f"wrote {out}: {len(fit.bones)} bones from {fit.landmarks} landmarks, {fit.residual:.0%} of the motion unexplained"
     )
+    if prev is not None:
+        write_fit_preview(prev, ch, fit)
+        say(f"wrote {prev}")
     return 0
+
+
+def _tracked(args, n, e, say):
+    from ..io import read_image
+    from ..landmarks.track import track_landmarks
+
+    img_n = read_image(args.neutral_photo, what="neutral photo")
+    img_e = read_image(args.expression_photo, what="expression photo")
+    if len(n) != len(e):
+        raise WrinklesError(f"landmark files of different lengths: {len(n)} and {len(e)}")
+    res = track_landmarks(img_n, img_e, n, e)
+    say(f"tracked {int(res.tracked.sum())} of {len(n)} landmarks into {args.expression_photo} by optical flow")
+    return res.points
+
+
+def write_fit_preview(path, character, fit) -> None:
+    """Render the preview of ``fit`` (:func:`wrinkles.render.fitpreview.fit_preview`) to ``path``."""
+    from ..io import write_png
+    from ..render import offscreen_context
+    from ..render.fitpreview import fit_preview
+    from ..rig.poses import parse_pose_spec
+
+    pose = parse_pose_spec(path.parent, "fit", {"pose": fit.pose}).resolve(character, "fit")
+    ctx = offscreen_context()
+    try:
+        image = fit_preview(ctx, character, fit, pose)
+    finally:
+        ctx.release()
+    write_png(path, image)

@@ -13,7 +13,8 @@ HELP = "acquire, adapt and fit a reference pose for each photo pair, into a pose
 DESCRIPTION = """\
 For each --pair NAME NEUTRAL EXPRESSION: acquire the wrinkle map with automatic landmarks, adapt it
 into the character's UV space by its UV landmarks, and fit the reference pose to the landmarks'
-motion. Writes a poses file whose reference poses carry the adapted maps (NAME.png beside it) and
+motion (the expression's landmarks tracked from the neutral photo by optical flow, see
+`wrinkles fit-pose --help`). Writes a poses file whose reference poses carry the adapted maps (NAME.png beside it) and
 two expressions per pair: NAME (the fitted pose) and NAME_half (half of it).
 """
 
@@ -48,7 +49,8 @@ def run(args) -> int:
     """Run the chain for every pair and write the poses file and its maps."""
     from ..acquisition import acquire
     from ..adapt import adapt_to_uv, read_uv_landmarks, uv_coverage
-    from ..io import atomic_write_bytes, check_output_path, write_normal_map
+    from ..io import atomic_write_bytes, check_output_path, read_image, write_normal_map
+    from ..landmarks.track import track_landmarks
     from ..rig import load_character
     from ..rig.fitting import fit_pose
     from .adapt import _character
@@ -76,7 +78,10 @@ def run(args) -> int:
         say(f"{name}: adapting the map into {size[0]}x{size[1]} UV space")
         uvmap = adapt_to_uv(res.normals, res.landmarks_neutral, uvlm.uv, size, covered)
         write_normal_map(map_path, uvmap.normals)
-        fit = fit_pose(ch, uvlm.uv, res.landmarks_neutral, res.landmarks_expression, head)
+        img_n, img_e = read_image(neutral, what="neutral photo"), read_image(expression, what="expression photo")
+        tracked = track_landmarks(img_n, img_e, res.landmarks_neutral, res.landmarks_expression)
+        say(f"{name}: {int(tracked.tracked.sum())} of {len(tracked.tracked)} landmarks tracked by optical flow")
+        fit = fit_pose(ch, uvlm.uv, res.landmarks_neutral, tracked.points, head)
         say(f"{name}: pose fitted on {len(fit.bones)} bones, {fit.residual:.0%} of the landmark motion unexplained")
         refs.append({"name": name, "wrinkle_map": map_path.name, "pose": fit.pose})
         exprs[name] = {"pose": fit.pose}

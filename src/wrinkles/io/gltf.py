@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import WrinklesError
 from ..limits import MAX_ACCESSOR_BYTES, MAX_FILE_BYTES, MAX_JSON_DEPTH
 from .gltf_validate import ARRAYS, validate_document
-from .jsonfile import json_depth
+from .jsonfile import text_depth
 
 COMPONENT_DTYPES = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
 TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
@@ -182,7 +182,7 @@ def _read_document(path: Path) -> tuple[dict, bytes | None]:
         raise _bad(path, f"not a glTF file (not glb and not JSON: {str(e)[:60]})") from None
     except RecursionError:
         raise _bad(path, f"its JSON is nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)") from None
-    if json_depth(doc) > MAX_JSON_DEPTH:
+    if text_depth(text) > MAX_JSON_DEPTH:
         raise _bad(path, f"its JSON is nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)")
     if not isinstance(doc, dict) or "asset" not in doc:
         raise _bad(path, "not a glTF file (JSON without an 'asset' object)")

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import WrinklesError
 from ..limits import MAX_JSON_DEPTH, MAX_LANDMARKS
 from .atomic import atomic_write_bytes
-from .jsonfile import json_depth, read_text
+from .jsonfile import read_text, text_depth
 
 FORMATS = (".json", ".pts", ".tem", ".csv")
 PTS_ORIGIN = 1.0
@@ -47,7 +47,7 @@ def _parse_json(text: str, path: Path) -> Landmarks:
         raise _bad(path, f"unreadable JSON ({e.msg} at line {e.lineno} column {e.colno})") from None
     except RecursionError:
         raise _bad(path, f"JSON nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)") from None
-    if json_depth(data) > MAX_JSON_DEPTH:
+    if text_depth(text) > MAX_JSON_DEPTH:
         raise _bad(path, f"JSON nested over {MAX_JSON_DEPTH} levels deep (MAX_JSON_DEPTH)")
     if isinstance(data, list):
         data = {"points": data}

@@ -31,6 +31,7 @@ class PoseFit:
     landmarks: int  # landmarks used
     target: np.ndarray  # (N, 2) wanted displacement at the landmarks, model units (XY)
     fitted: np.ndarray  # (N, 2) what the fitted pose gives there
+    rest_points: np.ndarray  # (N, 3) the landmarks on the character at rest, model units
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -64,25 +65,39 @@ def surface_samples(character, uv: np.ndarray, prim: int = 0) -> tuple[np.ndarra
     good = np.abs(det) > 1e-14
     inv = np.zeros_like(m)
     inv[good] = np.linalg.inv(m[good])
+    lo = np.minimum(np.minimum(a, b), c) - 1e-6
+    hi = np.maximum(np.maximum(a, b), c) + 1e-6
     verts = np.zeros((len(uv), 3), np.int64)
     bary = np.zeros((len(uv), 3))
     found = np.zeros(len(uv), bool)
-    for i, q in enumerate(uv):
-        if not np.isfinite(q).all():
-            continue
-        lam = np.einsum("tij,tj->ti", inv, q - a)
-        inside = good & (lam >= -1e-6).all(1) & (lam.sum(1) <= 1 + 1e-6)
-        if inside.any():
-            t = int(np.flatnonzero(inside)[0])
-            verts[i], bary[i], found[i] = tri[t], (1 - lam[t].sum(), lam[t, 0], lam[t, 1]), True
+    q_all = np.asarray(uv, np.float64)
+    for s in range(0, len(q_all), 64):  # points in chunks: a (64, T) box test at a time
+        q = q_all[s : s + 64]
+        box = good[None] & ((lo[None] <= q[:, None]) & (hi[None] >= q[:, None])).all(-1)
+        pi, ti = np.nonzero(box)  # candidate (point, triangle) pairs, in triangle order per point
+        lam = np.einsum("kij,kj->ki", inv[ti], q[pi] - a[ti])
+        inside = (lam >= -1e-6).all(1) & (lam.sum(1) <= 1 + 1e-6)
+        pi, ti, lam = pi[inside], ti[inside], lam[inside]
+        first = np.unique(pi, return_index=True)[1]  # the first triangle holding each point
+        i = s + pi[first]
+        verts[i], found[i] = tri[ti[first]], True
+        bary[i] = np.c_[1 - lam[first].sum(1), lam[first]]
     return verts, bary, found
 
 
-def skin_primitive(character, uv: np.ndarray) -> int:
-    """The primitive the UV landmarks lie on: the one on whose UV triangles most of them fall."""
-    counts = [int(surface_samples(character, uv, k)[2].sum()) if p.uvs is not None else 0
-              for k, p in enumerate(character.primitives)]  # fmt: skip
-    return int(np.argmax(counts))
+def skin_primitive(character, uv: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """The primitive the UV landmarks lie on (the one on whose UV triangles most of them fall), and
+    its :func:`surface_samples`."""
+    best: tuple | None = None
+    for k, p in enumerate(character.primitives):
+        if p.uvs is None or not len(p.triangles):
+            continue
+        verts, bary, found = surface_samples(character, uv, k)
+        if best is None or found.sum() > best[3].sum():
+            best = (k, verts, bary, found)
+    if best is None:
+        raise WrinklesError(f"{character.path.name} has no mesh with UVs (TEXCOORD_0)")
+    return best
 
 
 def _sample(character, pose, verts, bary, prim: int) -> np.ndarray:
@@ -99,6 +114,60 @@ def face_bones(character, head: int, verts: np.ndarray, prim: int = 0) -> list[i
     return sorted(below & used)
 
 
+def _jacobian(character, chosen: list[int], verts, bary, prim: int, p0: np.ndarray) -> tuple[np.ndarray, list]:
+    """The landmarks' image-plane motion per unit of each bone parameter, by finite differences:
+    ``(2N, P)`` and the parameters ``(joint, "t" | "r", axis)`` (rotation for a jaw only)."""
+    names = character.skeleton.names
+    rest = character.skeleton.rest_pose()
+    size = float(np.ptp(p0, axis=0).max())
+    cols, params = [], []
+    for j in chosen:
+        for a in range(3):
+            pose = rest.copy()
+            pose.translation[j, a] += STEP_T * size
+            cols.append((_sample(character, pose, verts, bary, prim) - p0)[:, :2].ravel() / (STEP_T * size))
+            params.append((j, "t", a))
+        if "jaw" in names[j].lower():
+            for a in range(3):
+                pose = rest.copy()
+                pose.rotation[j] = quat_multiply(pose.rotation[j], axis_angle_quat(np.eye(3)[a], STEP_R))
+                cols.append((_sample(character, pose, verts, bary, prim) - p0)[:, :2].ravel() / STEP_R)
+                params.append((j, "r", a))
+    return np.stack(cols, axis=1), params
+
+
+HEAD_ITERATIONS = 4  # the head's similarity is removed exactly, then the fit redone, this many times
+
+
+def _solve_with_head_motion(jac: np.ndarray, rest: np.ndarray, moved: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The bone parameters ``x`` with ``jac @ x ~ moved - rest`` once the head's own motion between the
+    shots (a similarity of the face in the image plane, unregularised) is taken out, and the motion
+    left to the bones ``(N, 2)``.
+
+    The similarity is solved with the bones, then undone exactly on ``moved`` and the solve repeated:
+    a linear term alone would leave the bones' motion turned and scaled with the head's.
+    """
+    m = rest.mean(0)
+    c = rest - m
+    one, zero = np.ones(len(c)), np.zeros(len(c))
+    head = np.stack(
+        [np.stack(v, axis=1).ravel() for v in ((c[:, 0], c[:, 1]), (-c[:, 1], c[:, 0]), (one, zero), (zero, one))],
+        axis=1,
+    )
+    full = np.concatenate([jac, head], axis=1)
+    n = jac.shape[1]
+    lam = RIDGE * float(np.trace(jac.T @ jac)) / n
+    lhs = full.T @ full + np.diag([lam] * n + [0.0] * 4)
+    q = np.asarray(moved, np.float64).copy()
+    for _ in range(HEAD_ITERATIONS):
+        sol = np.linalg.solve(lhs, full.T @ (q - rest).ravel())
+        a, b, tx, ty = sol[n:]
+        turn = np.array([[1 + a, -b], [b, 1 + a]])
+        q = m + (q - m - (tx, ty)) @ np.linalg.inv(turn).T  # the head's similarity undone
+    sol = np.linalg.solve(lhs, full.T @ (q - rest).ravel())
+    return sol[:n], (q - rest).reshape(-1, 2) - (head @ sol[n:]).reshape(-1, 2)
+
+
 def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expression: np.ndarray, head: int,
              bones: list[str] | None = None) -> PoseFit:  # fmt: skip
     """Fit the facial bones to the landmark motion from ``neutral`` to ``expression`` (photo pixels).
@@ -107,15 +176,18 @@ def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expressio
     where unknown. The photo motion is scaled to model units by a similarity of the neutral
     landmarks onto their rest positions; then the bones' local translations (and, for a jaw, rotation) are
     found by regularised least squares through finite differences of the skinning, together with a
-    similarity of the whole face in the image plane (the head's motion, left unregularised).
+    similarity of the whole face in the image plane (the head's motion, left unregularised and
+    removed exactly: :func:`_solve_with_head_motion`).
+
+    Landmarks detected independently on each photo slide over the skin between expressions; track
+    the expression's from the neutral's first (:func:`wrinkles.landmarks.track.track_landmarks`).
     """
     neutral, expression = np.asarray(neutral, np.float64), np.asarray(expression, np.float64)
     if neutral.shape != expression.shape or len(neutral) != len(positions_uv):
         raise WrinklesError(
             f"landmark files of different lengths: {len(neutral)}, {len(expression)} and {len(positions_uv)} UV landmarks"
         )
-    prim = skin_primitive(character, positions_uv)
-    verts, bary, found = surface_samples(character, positions_uv, prim)
+    prim, verts, bary, found = skin_primitive(character, positions_uv)
     ok = found & np.isfinite(neutral).all(1) & np.isfinite(expression).all(1)
     if ok.sum() < MIN_LANDMARKS:
         raise WrinklesError(f"{int(ok.sum())} usable landmarks on the character; at least {MIN_LANDMARKS} are needed")
@@ -131,36 +203,9 @@ def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expressio
     )
     if not chosen:
         raise WrinklesError("no facial bones below the head weight the landmarks (give --bones)")
-    size = float(np.ptp(p0, axis=0).max())
-    cols, params = [], []
-    for j in chosen:
-        for a in range(3):
-            pose = rest.copy()
-            pose.translation[j, a] += STEP_T * size
-            cols.append((_sample(character, pose, verts[ok], bary[ok], prim) - p0)[:, :2].ravel() / (STEP_T * size))
-            params.append((j, "t", a))
-        if "jaw" in names[j].lower():
-            for a in range(3):
-                pose = rest.copy()
-                pose.rotation[j] = quat_multiply(pose.rotation[j], axis_angle_quat(np.eye(3)[a], STEP_R))
-                cols.append((_sample(character, pose, verts[ok], bary[ok], prim) - p0)[:, :2].ravel() / STEP_R)
-                params.append((j, "r", a))
-    jac = np.stack(cols, axis=1)
-    # the head's own motion between the shots, a similarity of the face in the image plane, solved
-    # with the bones and left free: what all landmarks do together is the head, not a bone
-    c = p0[:, :2] - p0[:, :2].mean(0)
-    one, zero = np.ones(len(c)), np.zeros(len(c))
-    head_cols = [
-        np.stack(v, axis=1).ravel() for v in ((c[:, 0], c[:, 1]), (-c[:, 1], c[:, 0]), (one, zero), (zero, one))
-    ]
-    full = np.concatenate([jac, np.stack(head_cols, axis=1)], axis=1)
-    jtj = full.T @ full
-    lam = RIDGE * float(np.trace(jac.T @ jac)) / len(params)
-    ridge = np.diag([lam] * len(params) + [0.0] * 4)
-    sol = np.linalg.solve(jtj + ridge, full.T @ moved.ravel())
-    x = sol[: len(params)]
+    jac, params = _jacobian(character, chosen, verts[ok], bary[ok], prim, p0)
+    x, target = _solve_with_head_motion(jac, p0[:, :2], p0[:, :2] + moved)
     fitted = (jac @ x).reshape(-1, 2)
-    target = (moved.ravel() - full[:, len(params) :] @ sol[len(params) :]).reshape(-1, 2)  # less the head
     pose_doc: dict = {}
     for (j, kind, a), v in zip(params, x, strict=True):
         entry = pose_doc.setdefault(names[j], {})
@@ -173,4 +218,4 @@ def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expressio
         if rot is not None and np.linalg.norm(rot) > 1e-9:
             deg = float(np.linalg.norm(rot))
             entry["rotate"] = [*(round(float(c), 7) for c in rot / deg), round(deg, 5)]
-    return PoseFit(pose_doc, [names[j] for j in chosen], int(ok.sum()), target, fitted)
+    return PoseFit(pose_doc, [names[j] for j in chosen], int(ok.sum()), target, fitted, p0)
