@@ -151,3 +151,14 @@ def test_fit_pose_bad_inputs(tmp_path, capsys, demo_face_glb):
     one_line_error(capsys, [*base, "--expression", str(tmp_path / "n.json"), "--neutral-photo", str(tmp_path / "x.png"),
                             "-o", str(tmp_path / "p.json")], "--neutral-photo and --expression-photo")  # fmt: skip
     assert not (tmp_path / "p.json").exists()
+
+
+def test_the_default_bones_are_the_face_s_without_its_eyeballs(data):
+    from helpers import ROCKETBOX
+    from wrinkles.rig.fitting import face_bones
+
+    ch = load_character(data(*ROCKETBOX))
+    bones = {ch.skeleton.names[j] for k, p in enumerate(ch.primitives)
+             for j in face_bones(ch, ch.find_head(), np.arange(len(p.positions)), k)}  # fmt: skip
+    assert "Bip01 MJaw" in bones and "Bip01 LEyeBlinkTop" in bones and "Bip01 RInnerEyebrow" in bones
+    assert "Bip01 LEye" not in bones and "Bip01 REye" not in bones

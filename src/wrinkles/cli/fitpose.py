@@ -14,7 +14,7 @@ The photo landmarks' displacement from neutral to expression, scaled into model 
 landmarks' rest positions (`wrinkles uv-landmarks`), is matched by the facial bones' local
 translations (and, for a jaw, rotation) under linear blend skinning, by regularised least squares,
 together with a similarity of the whole face (the head's own motion between the shots). The bones
-are the head's descendants that weight the face (--bones to choose). Writes {"pose": {bone:
+are the head's descendants that weight the face, eyeballs left out (--bones to choose). Writes {"pose": {bone:
 {"offset": [...], "rotate": [...]}}}, a poses-file pose block.
 
 Give the photos too (--neutral-photo, --expression-photo) when the landmarks were detected: a

@@ -8,6 +8,7 @@ poses file's ``offset``; rotations are ``rotate`` ``[ax, ay, az, degrees]`` abou
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -105,13 +106,19 @@ def _sample(character, pose, verts, bary, prim: int) -> np.ndarray:
     return np.einsum("nk,nkc->nc", bary, pos[verts])
 
 
+SIDE = re.compile(r"[._ -]?(l|r|left|right)$", re.IGNORECASE)  # a side suffix: "eye.L", "Eye_R"
+EYEBALL = re.compile(r"eye(ball)?$|eye[ _.-]?(ball|globe)", re.IGNORECASE)  # "Bip01 LEye", "eyeball_L"
+
+
 def face_bones(character, head: int, verts: np.ndarray, prim: int = 0) -> list[int]:
-    """The head's descendants (not the head) that weight the landmark vertices."""
+    """The head's descendants (not the head) that weight the landmark vertices, eyeballs left out
+    (an eyeball turns, it does not slide with the skin)."""
     p = character.primitives[prim]
     below = set(descendants(character.skeleton.parents, head).tolist()) - {head}
     v = np.unique(verts)
     used = set(p.node_joints[v][p.weights[v] > 1e-3].tolist())
-    return sorted(below & used)
+    names = character.skeleton.names
+    return sorted(j for j in below & used if not EYEBALL.search(SIDE.sub("", names[j])))
 
 
 def _jacobian(character, chosen: list[int], verts, bary, prim: int, p0: np.ndarray) -> tuple[np.ndarray, list]:
