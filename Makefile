@@ -1,7 +1,7 @@
 # Two commands do all the set-up on a fresh machine: `make demo` and `make test`.
 PY      := .venv/bin/python
 STAMP   := .venv/.installed
-SYSPKGS := libgl1 libglib2.0-0 libegl1 libgl1-mesa-dri libegl-mesa0 libgbm1 xvfb xauth
+SYSPKGS := libgl1 libglib2.0-0 libegl1 libgl1-mesa-dri libegl-mesa0 libgbm1 xvfb xauth chromium
 
 .PHONY: demo test test-fast lint fuzz bench sysdeps clean
 

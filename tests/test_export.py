@@ -1,8 +1,6 @@
 """`wrinkles export`: one glb with the maps and poses, valid by the Khronos validator, read alone."""
 
 import json
-import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,21 +14,8 @@ pytestmark = pytest.mark.gl
 
 
 @pytest.fixture(scope="module")
-def face(tmp_path_factory, demo_face_glb):
-    d = tmp_path_factory.mktemp("export")
-    glb = Path(shutil.copy(demo_face_glb, d / "demo-face.glb"))
-    for name, kind in {"brows_up": "forehead", "frown": "glabella"}.items():
-        write_normal_map(d / f"w-{name}.png", F.crease_normals(kind, 256))
-    refs = [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()]
-    doc = {
-        "head_bone": "head",
-        "reference_poses": refs,
-        "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()},
-    }
-    (d / "poses.json").write_text(json.dumps(doc))
-    out = d / "face-wrinkles.glb"
-    assert main(["export", str(glb), "--poses", str(d / "poses.json"), "-q", "-o", str(out)]) == 0
-    return d, glb, out
+def face(demo_face_exported):
+    return demo_face_exported
 
 
 def test_the_exported_glb_is_valid_gltf(face):

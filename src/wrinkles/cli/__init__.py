@@ -26,6 +26,7 @@ from . import poses as _poses
 from . import render as _render
 from . import uvlandmarks as _uvlandmarks
 from . import view as _view
+from . import web as _web
 
 PROG = "wrinkles"
 
@@ -60,6 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     _coefficients.add_parser(sub)
     _render.add_parser(sub)
     _view.add_parser(sub)
+    _web.add_parser(sub)
     _demo.add_parser(sub)
     return parser
 

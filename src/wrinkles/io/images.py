@@ -119,12 +119,12 @@ def read_grey(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
 
 
 def encode_png(image: np.ndarray, compression: int = PNG_COMPRESSION) -> bytes:
-    """PNG bytes of an RGB ``(H, W, 3)`` or grey ``(H, W)`` uint8 / uint16 array."""
+    """PNG bytes of an RGB ``(H, W, 3)``, RGBA ``(H, W, 4)`` or grey ``(H, W)`` uint8 / uint16 array."""
     image = np.asarray(image)
     if image.dtype not in (np.uint8, np.uint16):
         raise TypeError(f"encode_png needs uint8 or uint16, got {image.dtype}")
     if image.ndim == 3:
-        image = cv2.cvtColor(image, cv2.COLOR_RGB2BGR) if image.shape[2] == 3 else image
+        image = cv2.cvtColor(image, cv2.COLOR_RGB2BGR if image.shape[2] == 3 else cv2.COLOR_RGBA2BGRA)
     ok, buf = cv2.imencode(".png", image, [cv2.IMWRITE_PNG_COMPRESSION, int(compression)])
     if not ok:
         raise OSError("PNG encoding failed")

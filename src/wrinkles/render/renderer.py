@@ -218,6 +218,87 @@ def pack_wrinkle_maps(maps: list[np.ndarray], max_size: int | None = None) -> np
     return layers
 
 
+WHITE_RGB = np.full((1, 1, 3), 255, np.uint8)
+ATTRIBUTES = {  # the vertex attributes face.glsl reads, and their moderngl formats
+    "in_position": "3f", "in_normal": "3f", "in_tangent": "4f", "in_uv": "2f", "in_joints": "4i", "in_weights": "4f",
+}  # fmt: skip
+
+
+def texture_image(character, index, srgb: bool, fallback: np.ndarray) -> tuple[np.ndarray, str | None]:
+    """The image the renderer uses for texture ``index`` (``fallback`` for None), and a note when a
+    placeholder (Rocketbox's glb carries 1x1 ones) is replaced by a neutral texture; shrunk to
+    ``MAX_TEXTURE_SIZE``."""
+    img = fallback if index is None else character.textures[index].decode()
+    h, w = img.shape[:2]
+    note = None
+    if index is not None and max(h, w) <= PLACEHOLDER_SIZE:
+        note = f"{'base-colour' if srgb else 'normal'} texture {index} is a {w}x{h} placeholder; a neutral one is used instead"
+        img = (np.array(PLACEHOLDER_SKIN) * 255).astype(np.uint8).reshape(1, 1, 3) if srgb else fallback
+        h, w = img.shape[:2]
+    if max(h, w) > MAX_TEXTURE_SIZE:  # shrunk on the CPU, in its own 8 bits
+        s = MAX_TEXTURE_SIZE / max(h, w)
+        img = cv2.resize(img, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA)
+    return img, note
+
+
+def primitive_arrays(character, p) -> dict[str, np.ndarray]:
+    """The vertex attributes (:data:`ATTRIBUTES`, float32 / int32) and ``indices`` (uint32) of a
+    primitive as drawn: normals and tangents made where the file has none."""
+    if p.uvs is None:
+        raise WrinklesError(
+            f"{character.path.name}: mesh {p.mesh!r} has no UVs (TEXCOORD_0); it cannot be normal-mapped"
+        )
+    normals = p.normals if p.normals is not None else vertex_normals(p.positions, p.triangles)
+    tangents = p.tangents if p.tangents is not None else tangents_from_uvs(p.positions, normals, p.uvs, p.triangles)
+    arrays = (p.positions, normals, tangents, p.uvs, p.joints, p.weights)
+    out = {
+        name: np.ascontiguousarray(a, dtype="i4" if fmt.endswith("i") else "f4")
+        for (name, fmt), a in zip(ATTRIBUTES.items(), arrays, strict=True)
+    }
+    out["indices"] = np.ascontiguousarray(p.triangles, dtype="u4")
+    return out
+
+
+@dataclass
+class MaterialParams:
+    """What a primitive's material gives the shader: texture indices (None: the fallback), factors."""
+
+    base: int | None
+    normal: int | None
+    factor: tuple[float, float, float, float]
+    normal_scale: float
+    double_sided: bool
+
+
+def material_params(character, p, plain_color=None) -> MaterialParams:
+    """A primitive's material as drawn; ``plain_color`` replaces the base colour (its normal map kept)."""
+    mats = character.materials
+    mat = mats[p.material] if p.material is not None and p.material < len(mats) else None
+    factor = tuple(float(v) for v in (mat.base_color_factor if mat else (1, 1, 1, 1)))
+    base = mat.base_color_texture if mat else None
+    if plain_color is not None:
+        base, factor = None, (*plain_color, 1.0)
+    return MaterialParams(
+        base, mat.normal_texture if mat else None, factor,  # type: ignore[arg-type]
+        float(mat.normal_scale) if mat else 1.0, bool(mat.double_sided) if mat else False,
+    )  # fmt: skip
+
+
+def focus_points(character, rig=None, points: np.ndarray | None = None) -> np.ndarray:
+    """The rest-pose points of the head when there is one (vertices weighted mostly to it and the
+    bones below it), else ``points`` (default: every vertex at rest)."""
+    every = np.concatenate(character.skinned_positions(character.skeleton.rest_pose())) if points is None else points
+    try:
+        head = rig.head if rig is not None else character.find_head()
+    except WrinklesError:
+        return every
+    below = descendants(character.skeleton.parents, head)
+    joints, weights = character.all_joints_weights()
+    share = (weights * np.isin(joints, below)).sum(axis=1)
+    pts = every[share > 0.5]
+    return pts if len(pts) > 10 else every
+
+
 class Renderer:
     """Draws a :class:`~wrinkles.rig.Character` with its wrinkle rig into an offscreen framebuffer.
 
@@ -337,70 +418,26 @@ class Renderer:
     def _texture(self, index, srgb: bool, fallback: np.ndarray):
         key = (index, srgb)
         if key not in self._textures:
-            img = fallback if index is None else self.character.textures[index].decode()
-            h, w = img.shape[:2]
-            if index is not None and max(h, w) <= PLACEHOLDER_SIZE:
-                # a placeholder (Rocketbox's glb carries 1x1 ones): a neutral texture instead
-                what = "base-colour" if srgb else "normal"
-                self.notes.append(f"{what} texture {index} is a {w}x{h} placeholder; a neutral one is used instead")
-                img = (np.array(PLACEHOLDER_SKIN) * 255).astype(np.uint8).reshape(1, 1, 3) if srgb else fallback
-                h, w = img.shape[:2]
-            if max(h, w) > MAX_TEXTURE_SIZE:  # shrunk on the CPU, in its own 8 bits
-                s = MAX_TEXTURE_SIZE / max(h, w)
-                img = cv2.resize(img, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA)
+            img, note = texture_image(self.character, index, srgb, fallback)
+            if note:
+                self.notes.append(note)
             self._textures[key] = _texture_rgba(self.ctx, _rgba(img), srgb, self.anisotropy, self.trilinear)
         return self._textures[key]
 
     def _primitive(self, p) -> DrawItem:
         ctx = self.ctx
-        if p.uvs is None:
-            raise WrinklesError(
-                f"{self.character.path.name}: mesh {p.mesh!r} has no UVs (TEXCOORD_0); it cannot be normal-mapped"
-            )
-        normals = p.normals if p.normals is not None else vertex_normals(p.positions, p.triangles)
-        tangents = p.tangents if p.tangents is not None else tangents_from_uvs(p.positions, normals, p.uvs, p.triangles)
-        bufs = [
-            (ctx.buffer(p.positions.astype("f4").tobytes()), "3f", "in_position"),
-            (ctx.buffer(normals.astype("f4").tobytes()), "3f", "in_normal"),
-            (ctx.buffer(tangents.astype("f4").tobytes()), "4f", "in_tangent"),
-            (ctx.buffer(p.uvs.astype("f4").tobytes()), "2f", "in_uv"),
-            (ctx.buffer(p.joints.astype("i4").tobytes()), "4i", "in_joints"),
-            (ctx.buffer(p.weights.astype("f4").tobytes()), "4f", "in_weights"),
-        ]
-        ibo = ctx.buffer(p.triangles.astype("u4").tobytes())
-        mats = self.character.materials
-        mat = mats[p.material] if p.material is not None and p.material < len(mats) else None
-        if self.plain_color is not None:  # every surface one colour, its normal map kept
-            white = np.full((1, 1, 3), 255, np.uint8)
-            return DrawItem(
-                p, bufs, ibo, self._texture(None, True, white),
-                self._texture(mat.normal_texture if mat else None, False, FLAT_RGB), (*self.plain_color, 1.0),
-                float(mat.normal_scale) if mat else 1.0, bool(mat.double_sided) if mat else False,
-            )  # fmt: skip
+        a = primitive_arrays(self.character, p)
+        bufs = [(ctx.buffer(a[name].tobytes()), fmt, name) for name, fmt in ATTRIBUTES.items()]
+        ibo = ctx.buffer(a["indices"].tobytes())
+        m = material_params(self.character, p, self.plain_color)
         return DrawItem(
-            prim=p,
-            buffers=bufs,
-            ibo=ibo,
-            base=self._texture(mat.base_color_texture if mat else None, True, np.full((1, 1, 3), 255, np.uint8)),
-            normal=self._texture(mat.normal_texture if mat else None, False, FLAT_RGB),
-            factor=tuple(float(v) for v in (mat.base_color_factor if mat else (1, 1, 1, 1))),
-            normal_scale=float(mat.normal_scale) if mat else 1.0,
-            double_sided=bool(mat.double_sided) if mat else False,
-        )
+            p, bufs, ibo, self._texture(m.base, True, WHITE_RGB), self._texture(m.normal, False, FLAT_RGB),
+            m.factor, m.normal_scale, m.double_sided,
+        )  # fmt: skip
 
     def _focus_points(self) -> np.ndarray:
         """The head when there is one (vertices weighted mostly to it and the bones below it)."""
-        ch = self.character
-        try:
-            head = self.rig.head if self.rig is not None else ch.find_head()
-        except WrinklesError:
-            return self._frame_points
-        below = descendants(ch.skeleton.parents, head)
-        joints, weights = ch.all_joints_weights()
-        mask = np.isin(joints, below)
-        share = (weights * mask).sum(axis=1)
-        pts = self._frame_points[share > 0.5]
-        return pts if len(pts) > 10 else self._frame_points
+        return focus_points(self.character, self.rig, self._frame_points)
 
     def framing_points(self, frame: str = "head") -> np.ndarray:
         """The rest-pose points a camera fits: ``full`` all, ``head`` the head's (the default),

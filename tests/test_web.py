@@ -1,0 +1,136 @@
+"""`wrinkles web`: the self-contained viewer page, driven in a real headless Chromium (Debian's, by
+Playwright) on its software WebGL2 (SwiftShader), and compared with the desktop renderer."""
+
+import base64
+import os
+import shutil
+
+import cv2
+import numpy as np
+import pytest
+
+from helpers import one_line_error
+from wrinkles.cli import main
+from wrinkles.io import read_image
+
+pytestmark = [pytest.mark.gl, pytest.mark.slow]
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+FLAGS = ["--enable-unsafe-swiftshader", "--use-angle=swiftshader", "--ignore-gpu-blocklist"]
+SIZE = 384
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if not os.path.exists(CHROMIUM):
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail("chromium is missing (`make` installs it)")
+        pytest.skip("chromium is not installed (`make test` installs it)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def page_file(tmp_path_factory, demo_face_exported):
+    out = tmp_path_factory.mktemp("web") / "face.html"
+    assert main(["web", str(demo_face_exported[2]), "-q", "-o", str(out)]) == 0
+    return out
+
+
+def open_page(browser, url: str, frames: int = 2):
+    """Load ``url``; wait for ``frames`` frames drawn (or an error or a message): the canvas as an RGB
+    array, what the console and the network said, and the page's ``window.wrinkles``."""
+    page = browser.new_page(viewport={"width": 1100, "height": 800})
+    logs = []
+    page.on("console", lambda m: logs.append(f"console {m.type}: {m.text}"))
+    page.on("pageerror", lambda e: logs.append(f"page error: {e}"))
+    page.on("requestfailed", lambda r: logs.append(f"request failed: {r.url[:100]}"))
+    page.goto(url)
+    page.wait_for_function(
+        f"window.wrinkles && (window.wrinkles.frames >= {frames} || window.wrinkles.error || window.wrinkles.messages.length)",
+        timeout=90_000,
+    )
+    api = page.evaluate(
+        "({frames: wrinkles.frames, fps: wrinkles.fps, error: wrinkles.error, messages: wrinkles.messages})"
+    )
+    data = page.evaluate("document.querySelector('canvas').toDataURL('image/png')")
+    img = cv2.imdecode(np.frombuffer(base64.b64decode(data.split(",", 1)[1]), np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
+    shown = page.locator("#message").is_visible()
+    text = page.locator("#message").inner_text() if shown else ""
+    page.close()
+    return img.astype(int), logs, api, text
+
+
+def desktop(tmp_path, glb, *args):
+    out = tmp_path / f"desk-{len(list(tmp_path.iterdir()))}.png"
+    assert main(["render", str(glb), "--size", str(SIZE), "-q", *args, "-o", str(out)]) == 0
+    return read_image(out).astype(int)
+
+
+def url(path, **q):
+    return path.as_uri() + "?" + "&".join(f"{k}={v}" for k, v in {"size": SIZE, **q}.items())
+
+
+def test_the_page_loads_with_no_console_error_and_no_failed_request(browser, page_file):
+    img, logs, api, message = open_page(browser, url(page_file))
+    assert logs == [] and api["error"] is None and message == ""
+    assert api["frames"] >= 2
+    assert (np.abs(img - img[0, 0]).max(axis=2) > 10).mean() > 0.1  # a face, not a blank canvas
+
+
+def test_surprise_wrinkles_on_the_forehead_only_and_as_the_desktop_draws_them(
+    browser, page_file, demo_face_exported, tmp_path
+):
+    glb = demo_face_exported[2]
+    on, logs, _, _ = open_page(browser, url(page_file, expression="surprise", strength=1))
+    off, _, _, _ = open_page(browser, url(page_file, expression="surprise", strength=1, wrinkles=0))
+    assert logs == []
+    d_on, d_off = (
+        desktop(tmp_path, glb, "--expression", "surprise"),
+        desktop(tmp_path, glb, "--expression", "surprise", "--no-wrinkles"),
+    )
+    background = np.abs(d_off - d_off[0, 0]).max(axis=2) <= 2  # the desktop's silhouette of the face
+    web_diff = np.abs(on - off).max(axis=2) > 8
+    desk_diff = np.abs(d_on - d_off).max(axis=2) > 8
+    assert web_diff.sum() > 200
+    assert not (web_diff & background).any()  # nowhere outside the face
+    rows = np.flatnonzero(~background.all(axis=1))
+    top, bottom = rows.min(), rows.max()
+    ys = np.nonzero(web_diff)[0]
+    assert np.median(ys) < top + 0.45 * (bottom - top)  # on the forehead, above the eyes
+    overlap = (web_diff & desk_diff).sum() / max((web_diff | desk_diff).sum(), 1)
+    assert overlap > 0.5, overlap
+    # the same image as the desktop renderer, within what two software rasterizers differ by
+    diff = np.abs(on - d_on).max(axis=2)
+    assert diff.mean() < 1.5 and np.percentile(diff, 99) < 12, (
+        diff.mean(),
+        np.percentile(diff, 99),
+    )  # measured: 0.45, 4
+
+
+def test_the_influence_view_shows_pose_1_red_where_the_desktop_does(browser, page_file, demo_face_exported, tmp_path):
+    img, logs, _, _ = open_page(browser, url(page_file, expression="surprise", view="influence"))
+    ref = desktop(tmp_path, demo_face_exported[2], "--expression", "surprise", "--view", "influence")
+    red = lambda a: (a[..., 0] > 150) & (a[..., 1] < 100)  # noqa: E731
+    assert logs == [] and red(ref).sum() > 300
+    assert (red(img) & red(ref)).sum() / (red(img) | red(ref)).sum() > 0.8
+
+
+def test_an_unknown_expression_shows_a_message(browser, page_file):
+    _, logs, api, message = open_page(browser, url(page_file, expression="nosuch"))
+    assert "unknown expression 'nosuch'" in message and "surprise" in message and logs == []
+    assert api["messages"] and api["error"] is None
+
+
+def test_web_bad_inputs(tmp_path, capsys, demo_face_exported):
+    d, plain, exported = demo_face_exported
+    one_line_error(capsys, ["web", str(plain), "-q", "-o", str(tmp_path / "x.html")], "carries no wrinkles poses")
+    one_line_error(capsys, ["web", str(exported), "-q", "-o", str(exported)], "")
+    one_line_error(capsys, ["web", str(exported), "-q", "-o", str(tmp_path / "x.txt")], ".html")
+    assert not (tmp_path / "x.html").exists()
+    # with --poses, the page carries the glb export writes
+    assert main(["web", str(plain), "--poses", str(d / "poses.json"), "-q", "-o", str(tmp_path / "p.html")]) == 0
+    assert (tmp_path / "p.html").stat().st_size > 100_000
