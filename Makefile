@@ -29,9 +29,10 @@ $(STAMP): pyproject.toml requirements-landmarks.txt | .venv
 	$(PY) -m pip install -q --no-deps mediapipe==0.10.14
 	touch $(STAMP)
 
+# the real chain first: the demo's index.html then shows both characters
 demo: sysdeps $(STAMP)
-	$(PY) -m wrinkles demo -o demo-out
 	demo-data/real-chain.sh demo-out/real $(PY)
+	$(PY) -m wrinkles demo -o demo-out
 
 # the suite starts many Python processes (the CLI's tests, the real chain): let them keep the
 # compiled bytecode (under .venv, even where PYTHONDONTWRITEBYTECODE is set) instead of compiling anew
@@ -62,6 +63,7 @@ bench: sysdeps $(STAMP)
 	$(PY) benchmarks/uv_landmarks.py
 	$(PY) benchmarks/poses.py
 	$(PY) benchmarks/fit_pose.py
+	$(PY) benchmarks/web.py
 
 clean:
 	rm -rf demo-out .pytest_cache benchmarks/out

@@ -2,7 +2,7 @@
 # The real chain with the CLI alone: FRL London 136's smile onto the Rocketbox Female_Adult_01 rig.
 #   demo-data/real-chain.sh OUT_DIR [PYTHON]
 # Writes OUT_DIR: uv.json (+ preview), the acquisition, smile.png (the map in UV space),
-# smile-pose.json and fit-pose.png (the fitted pose, before and after), poses.json, rb-smile.glb (everything in one glb), render-*.png (neutral, half and full smile with
+# viewer.html (the browser viewer), smile-pose.json and fit-pose.png (the fitted pose, before and after), poses.json, rb-smile.glb (everything in one glb), render-*.png (neutral, half and full smile with
 # and without wrinkles, a close-up, the influence view) and figure.png.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -21,6 +21,7 @@ w fit-pose "$rb" --uv-landmarks "$out/uv.json" --neutral "$out/acquisition/landm
     --expression-photo "$frl/136_08.jpg" -o "$out/smile-pose.json" --preview "$out/fit-pose.png" -q
 w poses "$rb" --uv-landmarks "$out/uv.json" --pair smile "$frl/136_03.jpg" "$frl/136_08.jpg" -o "$out/poses.json" -q
 w export "$rb" --poses "$out/poses.json" -o "$out/rb-smile.glb" -q 2>/dev/null  # its placeholder warnings are known
+w web "$out/rb-smile.glb" -o "$out/viewer.html" --title "Rocketbox Female_Adult_01 with FRL 136's smile" -q 2>/dev/null
 r() { w render "$out/rb-smile.glb" --size 512 -q "$@" 2> >(grep -v "placeholder" >&2); }
 echo '{"pose": {}}' > "$out/rest-pose.json"
 r --pose "$out/rest-pose.json" -o "$out/render-neutral.png"

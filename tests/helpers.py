@@ -1,3 +1,5 @@
+import base64
+import contextlib
 import json
 import os
 import shutil
@@ -157,3 +159,56 @@ def validate(path: Path) -> dict:
                        capture_output=True, text=True, timeout=120)  # fmt: skip
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout)
+
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+CHROMIUM_FLAGS = ["--enable-unsafe-swiftshader", "--use-angle=swiftshader", "--ignore-gpu-blocklist"]
+
+
+@contextlib.contextmanager
+def chromium():
+    """Debian's headless Chromium driven by Playwright (WebGL2 on SwiftShader); skipped with a reason
+    when it is missing outside CI (`make` installs it), a failure under CI."""
+    if not os.path.exists(CHROMIUM):
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail("chromium is missing (`make` installs it)")
+        pytest.skip("chromium is not installed (`make test` installs it)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_FLAGS)
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+def open_page(browser, url: str, frames: int = 2, in_frame: str | None = None):
+    """Load ``url``; wait for ``frames`` frames drawn (or an error or a message) by the viewer (the one
+    in the iframe whose address ends with ``in_frame`` when given): its canvas as an RGB int array,
+    what the console and the network said, the viewer's ``window.wrinkles`` and its visible message."""
+    import cv2
+
+    page = browser.new_page(viewport={"width": 1100, "height": 800})
+    logs = []
+    page.on("console", lambda m: logs.append(f"console {m.type}: {m.text}"))
+    page.on("pageerror", lambda e: logs.append(f"page error: {e}"))
+    page.on("requestfailed", lambda r: logs.append(f"request failed: {r.url[:100]}"))
+    page.goto(url)
+    target = page
+    if in_frame is not None:
+        page.wait_for_load_state("load")
+        target = next(f for f in page.frames if f.url.split("?")[0].endswith(in_frame))
+    target.wait_for_function(
+        f"window.wrinkles && (wrinkles.frames >= {frames} || wrinkles.error || wrinkles.messages.length)",
+        timeout=90_000,
+    )
+    api = target.evaluate(
+        "({frames: wrinkles.frames, fps: wrinkles.fps, error: wrinkles.error, messages: wrinkles.messages})"
+    )
+    data = target.evaluate("document.querySelector('canvas').toDataURL('image/png')")
+    img = cv2.imdecode(np.frombuffer(base64.b64decode(data.split(",", 1)[1]), np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
+    shown = target.locator("#message").is_visible()
+    text = target.locator("#message").inner_text() if shown else ""
+    page.close()
+    return img.astype(int), logs, api, text

@@ -88,3 +88,23 @@ def test_the_figures_and_video_have_their_shapes(demo_out):
 
     frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(demo_out / "expressions.mp4"))
     assert frames == 30 and seconds == pytest.approx(1.0, abs=0.1)
+
+
+def test_the_demo_index_opens_from_disk_with_the_face_viewer_wrinkling(demo_out):
+    """index.html links only files that are there; its face viewer draws from disk with no error, and
+    the surprise with wrinkles differs from the same without."""
+    import re
+
+    from helpers import chromium, open_page
+
+    text = (demo_out / "index.html").read_text()
+    links = set(re.findall(r'(?:src|href)="([^"]+)"', text))
+    assert {"face.html", "preview.png", "figure7.png"} <= links
+    assert all((demo_out / link).is_file() for link in links)
+    with chromium() as browser:
+        img, logs, api, message = open_page(browser, (demo_out / "index.html").as_uri(), in_frame="face.html")
+        assert logs == [] and api["error"] is None and message == "" and api["frames"] >= 2
+        face = (demo_out / "face.html").as_uri()
+        on = open_page(browser, face + "?expression=surprise&size=256")[0]
+        off = open_page(browser, face + "?expression=surprise&wrinkles=0&size=256")[0]
+    assert (np.abs(on - off).max(axis=2) > 8).sum() > 100

@@ -60,3 +60,14 @@ def test_fit_pose_alone_gives_the_pose_that_poses_fitted(real):
         assert np.allclose(alone[bone]["offset"], v["offset"], atol=1e-3 * size), bone
     prev = read_image(real / "fit-pose.png")
     assert prev.shape[1] > 2 * prev.shape[0]  # before and after
+
+
+def test_the_real_character_wrinkles_in_its_browser_viewer(real):
+    from helpers import chromium, open_page
+
+    page = (real / "viewer.html").as_uri()
+    with chromium() as browser:
+        on, logs, api, message = open_page(browser, page + "?expression=smile&size=256")
+        off = open_page(browser, page + "?expression=smile&wrinkles=0&size=256")[0]
+    assert logs == [] and api["error"] is None and message == ""
+    assert (np.abs(on - off).max(axis=2) > 8).sum() > 50  # the smile's wrinkles show

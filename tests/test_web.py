@@ -1,36 +1,21 @@
 """`wrinkles web`: the self-contained viewer page, driven in a real headless Chromium (Debian's, by
 Playwright) on its software WebGL2 (SwiftShader), and compared with the desktop renderer."""
 
-import base64
-import os
-import shutil
-
-import cv2
 import numpy as np
 import pytest
 
-from helpers import one_line_error
+from helpers import chromium, one_line_error, open_page
 from wrinkles.cli import main
 from wrinkles.io import read_image
 
 pytestmark = [pytest.mark.gl, pytest.mark.slow]
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-FLAGS = ["--enable-unsafe-swiftshader", "--use-angle=swiftshader", "--ignore-gpu-blocklist"]
 SIZE = 384
 
 
 @pytest.fixture(scope="module")
 def browser():
-    if not os.path.exists(CHROMIUM):
-        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
-            pytest.fail("chromium is missing (`make` installs it)")
-        pytest.skip("chromium is not installed (`make test` installs it)")
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+    with chromium() as b:
         yield b
-        b.close()
 
 
 @pytest.fixture(scope="module")
@@ -38,30 +23,6 @@ def page_file(tmp_path_factory, demo_face_exported):
     out = tmp_path_factory.mktemp("web") / "face.html"
     assert main(["web", str(demo_face_exported[2]), "-q", "-o", str(out)]) == 0
     return out
-
-
-def open_page(browser, url: str, frames: int = 2):
-    """Load ``url``; wait for ``frames`` frames drawn (or an error or a message): the canvas as an RGB
-    array, what the console and the network said, and the page's ``window.wrinkles``."""
-    page = browser.new_page(viewport={"width": 1100, "height": 800})
-    logs = []
-    page.on("console", lambda m: logs.append(f"console {m.type}: {m.text}"))
-    page.on("pageerror", lambda e: logs.append(f"page error: {e}"))
-    page.on("requestfailed", lambda r: logs.append(f"request failed: {r.url[:100]}"))
-    page.goto(url)
-    page.wait_for_function(
-        f"window.wrinkles && (window.wrinkles.frames >= {frames} || window.wrinkles.error || window.wrinkles.messages.length)",
-        timeout=90_000,
-    )
-    api = page.evaluate(
-        "({frames: wrinkles.frames, fps: wrinkles.fps, error: wrinkles.error, messages: wrinkles.messages})"
-    )
-    data = page.evaluate("document.querySelector('canvas').toDataURL('image/png')")
-    img = cv2.imdecode(np.frombuffer(base64.b64decode(data.split(",", 1)[1]), np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
-    shown = page.locator("#message").is_visible()
-    text = page.locator("#message").inner_text() if shown else ""
-    page.close()
-    return img.astype(int), logs, api, text
 
 
 def desktop(tmp_path, glb, *args):

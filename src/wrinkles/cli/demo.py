@@ -32,5 +32,19 @@ def run(args) -> int:
     build_acquisition_demo(out, say)
     if not args.skip_face:
         build_face_demo(out, say, video_seconds=args.video)
-    say(f"demo written to {out}/ (open preview.png, figure6.png, figure7.png, expressions.mp4)")
+        _web_pages(out, say)
+    say(f"demo written to {out}/ (open index.html: the viewers and the pictures)")
     return 0
+
+
+def _web_pages(out, say) -> None:
+    """``face.html`` (the demo face's browser viewer) and ``index.html`` (the viewers and the pictures)."""
+    from ..io import atomic_write_bytes
+    from ..web.gallery import index_html
+    from . import build_parser
+
+    say("face.html: the demo face in a self-contained browser viewer (`wrinkles web`)")
+    argv = ["web", str(out / "demo-face.glb"), "-q", "-o", str(out / "face.html"), "--title", "the demo face"]
+    web = build_parser().parse_args(argv)
+    web.run(web)
+    atomic_write_bytes(out / "index.html", index_html(out).encode("utf-8"))
