@@ -17,11 +17,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from helpers import CHROMIUM, CHROMIUM_FLAGS  # noqa: E402
-from wrinkles.cli import main  # noqa: E402
-from wrinkles.demo import face as F  # noqa: E402
-from wrinkles.demo.build import write_face  # noqa: E402
-from wrinkles.io import write_normal_map  # noqa: E402
+from helpers import CHROMIUM, CHROMIUM_FLAGS
+from wrinkles.cli import main
+from wrinkles.demo import face as F
+from wrinkles.demo.build import write_face
+from wrinkles.io import write_normal_map
 
 WINDOW_S = 4.0
 ROUNDS = 3
@@ -33,7 +33,11 @@ def page(d: Path) -> Path:
     for name, kind in {"brows_up": "forehead", "frown": "glabella"}.items():
         write_normal_map(d / f"w-{name}.png", F.crease_normals(kind, 1024))
     refs = [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()]
-    doc = {"head_bone": "head", "reference_poses": refs, "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()}}
+    doc = {
+        "head_bone": "head",
+        "reference_poses": refs,
+        "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()},
+    }
     (d / "poses.json").write_text(json.dumps(doc))
     assert main(["web", str(glb), "--poses", str(d / "poses.json"), "-q", "-o", str(d / "face.html")]) == 0
     return d / "face.html"

@@ -102,7 +102,7 @@ def test_the_demo_index_opens_from_disk_with_the_face_viewer_wrinkling(demo_out)
     assert {"face.html", "preview.png", "figure7.png"} <= links
     assert all((demo_out / link).is_file() for link in links)
     with chromium() as browser:
-        img, logs, api, message = open_page(browser, (demo_out / "index.html").as_uri(), in_frame="face.html")
+        _, logs, api, message = open_page(browser, (demo_out / "index.html").as_uri(), in_frame="face.html")
         assert logs == [] and api["error"] is None and message == "" and api["frames"] >= 2
         face = (demo_out / "face.html").as_uri()
         on = open_page(browser, face + "?expression=surprise&size=256")[0]
