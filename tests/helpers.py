@@ -183,12 +183,20 @@ def chromium():
             b.close()
 
 
-def open_page(browser, url: str, frames: int = 2, in_frame: str | None = None):
-    """Load ``url``; wait for ``frames`` frames drawn (or an error or a message) by the viewer (the one
-    in the iframe whose address ends with ``in_frame`` when given): its canvas as an RGB int array,
-    what the console and the network said, the viewer's ``window.wrinkles`` and its visible message."""
+def _canvas(target) -> np.ndarray:
     import cv2
 
+    data = target.evaluate("document.querySelector('canvas').toDataURL('image/png')")
+    img = cv2.imdecode(np.frombuffer(base64.b64decode(data.split(",", 1)[1]), np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
+    return img.astype(int)
+
+
+def open_page(browser, url: str, states: tuple = (), in_frame: str | None = None):
+    """Load ``url``; wait for two frames drawn (or an error or a message) by the viewer (the one in the
+    iframe whose address ends with ``in_frame`` when given); capture its canvas, then again after each
+    of ``states`` (patches for ``wrinkles.set``, two frames each). Returns the canvases (RGB int
+    arrays), what the console and the network said, the viewer's ``window.wrinkles`` and its visible
+    message."""
     page = browser.new_page(viewport={"width": 1100, "height": 800})
     logs = []
     page.on("console", lambda m: logs.append(f"console {m.type}: {m.text}"))
@@ -199,16 +207,17 @@ def open_page(browser, url: str, frames: int = 2, in_frame: str | None = None):
     if in_frame is not None:
         page.wait_for_load_state("load")
         target = next(f for f in page.frames if f.url.split("?")[0].endswith(in_frame))
-    target.wait_for_function(
-        f"window.wrinkles && (wrinkles.frames >= {frames} || wrinkles.error || wrinkles.messages.length)",
-        timeout=90_000,
-    )
+    done = "wrinkles.error || wrinkles.messages.length"
+    target.wait_for_function(f"window.wrinkles && (wrinkles.frames >= 2 || {done})", timeout=90_000)
+    images = [_canvas(target)]
+    for patch in states:
+        n = target.evaluate(f"(wrinkles.set({json.dumps(patch)}), wrinkles.frames)")
+        target.wait_for_function(f"wrinkles.frames >= {n + 2} || {done}", timeout=90_000)
+        images.append(_canvas(target))
     api = target.evaluate(
         "({frames: wrinkles.frames, fps: wrinkles.fps, error: wrinkles.error, messages: wrinkles.messages})"
     )
-    data = target.evaluate("document.querySelector('canvas').toDataURL('image/png')")
-    img = cv2.imdecode(np.frombuffer(base64.b64decode(data.split(",", 1)[1]), np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
     shown = target.locator("#message").is_visible()
     text = target.locator("#message").inner_text() if shown else ""
     page.close()
-    return img.astype(int), logs, api, text
+    return images, logs, api, text

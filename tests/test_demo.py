@@ -102,9 +102,9 @@ def test_the_demo_index_opens_from_disk_with_the_face_viewer_wrinkling(demo_out)
     assert {"face.html", "preview.png", "figure7.png"} <= links
     assert all((demo_out / link).is_file() for link in links)
     with chromium() as browser:
-        _, logs, api, message = open_page(browser, (demo_out / "index.html").as_uri(), in_frame="face.html")
-        assert logs == [] and api["error"] is None and message == "" and api["frames"] >= 2
-        face = (demo_out / "face.html").as_uri()
-        on = open_page(browser, face + "?expression=surprise&size=256")[0]
-        off = open_page(browser, face + "?expression=surprise&wrinkles=0&size=256")[0]
+        index = (demo_out / "index.html").as_uri()
+        (_, on, off), logs, api, message = open_page(
+            browser, index, ({"strengths": {"surprise": 1}}, {"wrinkles": False}), in_frame="face.html"
+        )
+    assert logs == [] and api["error"] is None and message == "" and api["frames"] >= 6
     assert (np.abs(on - off).max(axis=2) > 8).sum() > 100

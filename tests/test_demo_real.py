@@ -67,7 +67,6 @@ def test_the_real_character_wrinkles_in_its_browser_viewer(real):
 
     page = (real / "viewer.html").as_uri()
     with chromium() as browser:
-        on, logs, api, message = open_page(browser, page + "?expression=smile&size=256")
-        off = open_page(browser, page + "?expression=smile&wrinkles=0&size=256")[0]
+        (on, off), logs, api, message = open_page(browser, page + "?expression=smile&size=256", ({"wrinkles": False},))
     assert logs == [] and api["error"] is None and message == ""
     assert (np.abs(on - off).max(axis=2) > 8).sum() > 50  # the smile's wrinkles show

@@ -25,6 +25,13 @@ def page_file(tmp_path_factory, demo_face_exported):
     return out
 
 
+@pytest.fixture(scope="module")
+def surprise(browser, page_file):
+    """One page load: the surprise with wrinkles, then without, then the influence view."""
+    states = ({"wrinkles": False}, {"wrinkles": True, "view": "influence"})
+    return open_page(browser, url(page_file, expression="surprise", strength=1), states)
+
+
 def desktop(tmp_path, glb, *args):
     out = tmp_path / f"desk-{len(list(tmp_path.iterdir()))}.png"
     assert main(["render", str(glb), "--size", str(SIZE), "-q", *args, "-o", str(out)]) == 0
@@ -35,24 +42,18 @@ def url(path, **q):
     return path.as_uri() + "?" + "&".join(f"{k}={v}" for k, v in {"size": SIZE, **q}.items())
 
 
-def test_the_page_loads_with_no_console_error_and_no_failed_request(browser, page_file):
-    img, logs, api, message = open_page(browser, url(page_file))
+def test_the_page_loads_with_no_console_error_and_no_failed_request(surprise):
+    (img, *_), logs, api, message = surprise
     assert logs == [] and api["error"] is None and message == ""
-    assert api["frames"] >= 2
+    assert api["frames"] >= 6
     assert (np.abs(img - img[0, 0]).max(axis=2) > 10).mean() > 0.1  # a face, not a blank canvas
 
 
-def test_surprise_wrinkles_on_the_forehead_only_and_as_the_desktop_draws_them(
-    browser, page_file, demo_face_exported, tmp_path
-):
+def test_surprise_wrinkles_on_the_forehead_only_and_as_the_desktop_draws_them(surprise, demo_face_exported, tmp_path):
     glb = demo_face_exported[2]
-    on, logs, _, _ = open_page(browser, url(page_file, expression="surprise", strength=1))
-    off, _, _, _ = open_page(browser, url(page_file, expression="surprise", strength=1, wrinkles=0))
-    assert logs == []
-    d_on, d_off = (
-        desktop(tmp_path, glb, "--expression", "surprise"),
-        desktop(tmp_path, glb, "--expression", "surprise", "--no-wrinkles"),
-    )
+    (on, off, _), _, _, _ = surprise
+    d_on = desktop(tmp_path, glb, "--expression", "surprise")
+    d_off = desktop(tmp_path, glb, "--expression", "surprise", "--no-wrinkles")
     background = np.abs(d_off - d_off[0, 0]).max(axis=2) <= 2  # the desktop's silhouette of the face
     web_diff = np.abs(on - off).max(axis=2) > 8
     desk_diff = np.abs(d_on - d_off).max(axis=2) > 8
@@ -72,11 +73,11 @@ def test_surprise_wrinkles_on_the_forehead_only_and_as_the_desktop_draws_them(
     )  # measured: 0.45, 4
 
 
-def test_the_influence_view_shows_pose_1_red_where_the_desktop_does(browser, page_file, demo_face_exported, tmp_path):
-    img, logs, _, _ = open_page(browser, url(page_file, expression="surprise", view="influence"))
+def test_the_influence_view_shows_pose_1_red_where_the_desktop_does(surprise, demo_face_exported, tmp_path):
+    img = surprise[0][2]
     ref = desktop(tmp_path, demo_face_exported[2], "--expression", "surprise", "--view", "influence")
     red = lambda a: (a[..., 0] > 150) & (a[..., 1] < 100)  # noqa: E731
-    assert logs == [] and red(ref).sum() > 300
+    assert red(ref).sum() > 300
     assert (red(img) & red(ref)).sum() / (red(img) | red(ref)).sum() > 0.8
 
 

@@ -11,7 +11,7 @@ const LOCATIONS = { in_position: 0, in_normal: 1, in_tangent: 2, in_uv: 3, in_jo
 const SIZES = { in_position: 3, in_normal: 3, in_tangent: 4, in_uv: 2, in_joints: 4, in_weights: 4 };
 const UNITS = { u_curve: 2, u_base_color: 3, u_normal_map: 4, u_wrinkles: 5 };
 const BACKGROUND = [0.02, 0.022, 0.027]; // linear, as the desktop renderer clears
-const api = { ready: false, frames: 0, fps: 0, error: null, messages: [] };
+const api = { ready: false, frames: 0, fps: 0, error: null, messages: [], timings: { scene: performance.now() } };
 window.wrinkles = api;
 
 function bytes(b64) {
@@ -412,6 +412,13 @@ async function main() {
   canvas.width = canvas.height = size;
   const state = stateFromUrl();
   api.state = state;
+  api.set = (patch) => {
+    // change the state as the controls do (tests and scripts): {strengths: {name: s}, wrinkles, view, blend, yaw, ...}
+    for (const [k, v] of Object.entries(patch)) {
+      if (k === "strengths") Object.assign(state.strengths, v);
+      else state[k] = v;
+    }
+  };
   controls(state);
   const ubo = [0, 1].map((b) => {
     const buf = gl.createBuffer();
@@ -421,6 +428,7 @@ async function main() {
     return buf;
   });
   const gpu = { textures: await textures(), meshes: meshes(), ubo };
+  api.timings.uploaded = performance.now();
   const fpsEl = document.getElementById("fps");
   let since = performance.now(), count = 0;
   const frame = () => {
@@ -432,6 +440,7 @@ async function main() {
       throw e;
     }
     api.frames++;
+    if (api.frames === 1) api.timings.first_frame = performance.now();
     count++;
     const now = performance.now();
     if (now - since >= 1000) {
