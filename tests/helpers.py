@@ -183,7 +183,7 @@ def chromium():
             b.close()
 
 
-def _canvas(target) -> np.ndarray:
+def canvas_image(target) -> np.ndarray:
     import cv2
 
     data = target.evaluate("document.querySelector('canvas').toDataURL('image/png')")
@@ -209,11 +209,11 @@ def open_page(browser, url: str, states: tuple = (), in_frame: str | None = None
         target = next(f for f in page.frames if f.url.split("?")[0].endswith(in_frame))
     done = "wrinkles.error || wrinkles.messages.length"
     target.wait_for_function(f"window.wrinkles && (wrinkles.frames >= 2 || {done})", timeout=90_000)
-    images = [_canvas(target)]
+    images = [canvas_image(target)]
     for patch in states:
         n = target.evaluate(f"(wrinkles.set({json.dumps(patch)}), wrinkles.frames)")
         target.wait_for_function(f"wrinkles.frames >= {n + 2} || {done}", timeout=90_000)
-        images.append(_canvas(target))
+        images.append(canvas_image(target))
     api = target.evaluate(
         "({frames: wrinkles.frames, fps: wrinkles.fps, error: wrinkles.error, messages: wrinkles.messages})"
     )

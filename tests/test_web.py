@@ -96,3 +96,22 @@ def test_web_bad_inputs(tmp_path, capsys, demo_face_exported):
     # with --poses, the page carries the glb export writes
     assert main(["web", str(plain), "--poses", str(d / "poses.json"), "-q", "-o", str(tmp_path / "p.html")]) == 0
     assert (tmp_path / "p.html").stat().st_size > 100_000
+
+
+def test_the_sliders_and_the_checkbox_drive_it_as_the_url_does(browser, page_file, surprise):
+    """Dragging the surprise slider to 1 draws what ?expression=surprise draws; unticking wrinkles,
+    what ?wrinkles=0 draws."""
+    from helpers import canvas_image
+
+    page = browser.new_page(viewport={"width": 1100, "height": 800})
+    page.goto(url(page_file))
+    page.wait_for_function("window.wrinkles && wrinkles.frames >= 2", timeout=90_000)
+    shots = []
+    for act in (lambda: page.locator("#expression-surprise").fill("1"), lambda: page.locator("#wrinkles").uncheck()):
+        act()
+        n = page.evaluate("wrinkles.frames")
+        page.wait_for_function(f"wrinkles.frames >= {n + 2}", timeout=90_000)
+        shots.append(canvas_image(page))
+    page.close()
+    (on, off, _), _, _, _ = surprise
+    assert np.array_equal(shots[0], on) and np.array_equal(shots[1], off)
