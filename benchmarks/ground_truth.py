@@ -1,59 +1,105 @@
-"""Angular error of the acquisition on the project's ground-truth pairs, and the blur sweep.
+"""The acquisition on the ground-truth suite (``wrinkles.synthetic.suite``): one table.
 
-Prints the mean angular error (degrees) on crease pixels (true tilt > 3 deg) and on flat pixels,
-for the robust default and the literal section 3.1, on clean flash pairs and on realistic ones
-(JPEG 4:2:0 q90, sensor noise, exposure 0.82, flash 3 deg off axis, specular). The defaults in
-wrinkles/acquisition/pipeline.py were chosen from this sweep.
+Rows: the methods and ablations. Columns: each family of crease profile (Gaussian, V, flat-floored U,
+sharp quadratic, mixed; half-widths 1.5 to 8 px, odd seeds a tight set 8 to 15 px apart) and the mixed
+family on a curved base, clean and realistic (JPEG 4:2:0 q90, sensor noise, exposure 0.82, flash 3 deg
+off axis, specular): the mean angular error in degrees on crease pixels (true tilt > 3 deg), then the
+mean over the five profile families. Then the flat-skin false detail (mean tilt measured where the
+truth is flat, every family and a patch with no crease at all), and the depth sweep: the mean tilt
+measured on crease pixels against the true one, for walls 5 to 30 degrees steep.
 
-    .venv/bin/python benchmarks/ground_truth.py [--seeds 5]
+Tuning seeds by default; ``--held-out`` measures the held-out seeds (never used to choose a default).
+
+    .venv/bin/python benchmarks/ground_truth.py [--held-out] [--seeds N]
 """
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 
 import numpy as np
 
 from wrinkles import acquire
-from wrinkles.synthetic import CLEAN, REALISTIC, render_pair
+from wrinkles.synthetic import render_pair
 from wrinkles.synthetic.evaluate import angular_error_deg, crease_error
+from wrinkles.synthetic.suite import (
+    FAMILIES,
+    HELD_OUT_SEEDS,
+    PROFILE_FAMILIES,
+    SWEEP_SLOPES_DEG,
+    TUNING_SEEDS,
+    family_config,
+    sweep_config,
+)
+
+ROWS = [
+    ("robust (default)", {}),
+    ("literal section 3.1", {"method": "literal"}),
+    ("robust, no specular removal", {"specular": False}),
+    ("robust, no shading flattening", {"flatten": 0}),
+    ("robust, blur 1.0", {"blur": 1.0}),
+]
 
 
 def flat_error(pair, normals, border=40):
+    """Mean tilt error where the truth is flat (true tilt under 0.5 deg), away from the border."""
     flat = pair.tilt_deg < 0.5
     flat[:border], flat[-border:], flat[:, :border], flat[:, -border:] = False, False, False, False
     return float(angular_error_deg(normals, pair.true_normals)[flat].mean())
 
 
-def score(pairs, **kw):
-    ce, fe = [], []
-    for p in pairs:
-        n = acquire(p.neutral, p.expression, p.landmarks_neutral, p.landmarks_expression, **kw).normals
-        ce.append(crease_error(p, n))
-        fe.append(flat_error(p, n))
-    return float(np.mean(ce)), float(np.mean(fe))
+def run(pair, **kw):
+    return acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, **kw).normals
+
+
+def tilt(normals):
+    return np.degrees(np.arccos(np.clip(normals[..., 2], -1, 1)))
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--held-out", action="store_true", help="the held-out seeds (final figures only)")
+    ap.add_argument("--seeds", type=int, default=4, help="seeds per family (default 4)")
     args = ap.parse_args()
-    # seeds 100+ are not the ones the tests use
-    sets = {
-        "clean": [render_pair(replace(CLEAN, seed=100 + s)) for s in range(args.seeds)],
-        "realistic": [render_pair(replace(REALISTIC, seed=100 + s)) for s in range(args.seeds)],
-    }
-    print(f"{args.seeds} pairs of 512x384 per set; mean angular error in degrees (crease pixels / flat pixels)")
-    print(f"{'method':<34}{'clean':>16}{'realistic':>18}")
-    rows = [("robust (default)", {}), ("literal section 3.1", {"method": "literal"})]
-    rows += [("robust, no specular removal", {"specular": False}), ("robust, no shading flattening", {"flatten": 0})]
-    rows += [("robust, azimuth from the tilt ratio", {"direction_blur": 0})]
-    rows += [(f"robust, blur {b}", {"blur": b}) for b in (0.5, 1.0, 2.0, 3.0)]
-    rows += [(f"literal, blur {b}", {"method": "literal", "blur": b}) for b in (0.5, 2.0, 3.0)]
-    for name, kw in rows:
-        c, r = score(sets["clean"], **kw), score(sets["realistic"], **kw)
-        print(f"{name:<34}{c[0]:>8.2f} / {c[1]:<5.2f}{r[0]:>10.2f} / {r[1]:<5.2f}")
+    seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
+    sets = {(f, r): [render_pair(family_config(f, s, r)) for s in seeds] for f in FAMILIES for r in (False, True)}
+    flat_sets = {r: [render_pair(family_config("flat", s, r)) for s in seeds] for r in (False, True)}
+    print(
+        f"{'held-out' if args.held_out else 'tuning'} seeds {list(seeds)}; 512x384 pairs; mean angular error (deg) on crease pixels"
+    )
+    cols = [(f, r) for f in FAMILIES for r in (False, True)]
+    head = "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in cols)
+    print(f"{'method':<30}{head}{'mean5 C':>9}{'mean5 R':>9}")
+    false_detail = {}
+    for name, kw in ROWS:
+        errs, flats = {}, {}
+        for key, pairs in sets.items():
+            out = [run(p, **kw) for p in pairs]
+            errs[key] = float(np.mean([crease_error(p, n) for p, n in zip(pairs, out, strict=True)]))
+            flats[key] = float(np.mean([flat_error(p, n) for p, n in zip(pairs, out, strict=True)]))
+        for r in (False, True):
+            flats[("flat", r)] = float(np.mean([flat_error(p, run(p, **kw)) for p in flat_sets[r]]))
+        false_detail[name] = flats
+        m = [np.mean([errs[(f, r)] for f in PROFILE_FAMILIES]) for r in (False, True)]
+        print(f"{name:<30}" + "".join(f"{errs[c]:>11.2f}" for c in cols) + f"{m[0]:>9.2f}{m[1]:>9.2f}")
+    print("\nflat-skin false detail (deg, mean where the truth is flat), C clean / R realistic")
+    fcols = [*cols, ("flat", False), ("flat", True)]
+    print(f"{'method':<30}" + "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in fcols))
+    for name in (ROWS[0][0], ROWS[1][0]):
+        print(f"{name:<30}" + "".join(f"{false_detail[name][c]:>11.2f}" for c in fcols))
+    print("\ndepth sweep: mean measured tilt / mean true tilt on crease pixels (1.00 = proportional)")
+    print(f"{'method':<30}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
+    for name, kw in ROWS[:2]:
+        cells = []
+        for s in SWEEP_SLOPES_DEG:
+            for r in (False, True):
+                ratios = []
+                for seed in seeds[:2]:
+                    p = render_pair(sweep_config(s, seed, r))
+                    sel = p.crease_pixels(3.0, 16)
+                    ratios.append(tilt(run(p, **kw))[sel].mean() / p.tilt_deg[sel].mean())
+                cells.append(float(np.mean(ratios)))
+        print(f"{name:<30}" + "".join(f"{c:>11.2f}" for c in cells))
 
 
 if __name__ == "__main__":

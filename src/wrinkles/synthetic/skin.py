@@ -26,8 +26,9 @@ from ..conventions import linear_to_srgb, normalize
 
 @dataclass(frozen=True)
 class Crease:
-    """One valley: centre ``(x, y)``, direction angle (degrees, 0 = along x), half length, Gaussian
-    width sigma (pixels), largest wall slope (degrees) and bend (1/pixels)."""
+    """One valley: centre ``(x, y)``, direction angle (degrees, 0 = along x), half length, half-width
+    (pixels: a Gaussian's sigma, or where the other profiles' walls end), largest wall slope (degrees),
+    bend (1/pixels) and cross-section ``profile`` (:data:`PROFILES`)."""
 
     centre: tuple[float, float]
     angle_deg: float
@@ -35,6 +36,22 @@ class Crease:
     width: float
     slope_deg: float
     bend: float = 0.0
+    profile: str = "gaussian"
+
+
+def _smoothstep(t: np.ndarray) -> np.ndarray:
+    t = np.clip(t, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
+# Cross-sections of a crease, ``(u) -> depth in [0, 1]`` with ``u = across / width``, and the largest
+# slope of each (per unit of u), so every profile's steepest wall is the crease's ``slope_deg``.
+PROFILES = {
+    "gaussian": (lambda u: np.exp(-0.5 * u**2), math.exp(-0.5)),  # smooth bottom and edges
+    "v": (lambda u: np.clip(1.0 - np.abs(u), 0.0, None), 1.0),  # sharp bottom, sharp edges
+    "flat-u": (lambda u: 1.0 - _smoothstep(np.abs(u) - 0.5), 1.5),  # a flat floor |u| < 0.5, smooth walls
+    "sharp-quadratic": (lambda u: np.clip(1.0 - np.abs(u), 0.0, None) ** 2, 2.0),  # a cusp at the bottom
+}
 
 
 @dataclass(frozen=True)
@@ -48,6 +65,9 @@ class SkinConfig:
     n_creases: int = 6
     crease_width: tuple[float, float] = (2.5, 5.0)
     crease_slope_deg: tuple[float, float] = (15.0, 35.0)
+    profile: str = "gaussian"  # a key of PROFILES, or "mixed": each crease one of them at random
+    spacing: float | None = None  # pixels between neighbouring creases (None: spread over the patch)
+    base_slope_deg: float = 0.0  # a face's large-scale shape: a dome this steep at the patch's edge
     pore_density: float = 0.004  # pores per pixel
     pore_width: tuple[float, float] = (0.8, 1.6)
     pore_slope_deg: float = 12.0
@@ -131,17 +151,23 @@ def random_creases(cfg: SkinConfig, rng: np.random.Generator) -> tuple[Crease, .
     """Creases placed at random across the patch, as the config asks."""
     h, w = cfg.height, cfg.width
     out = []
-    ys = np.linspace(0.22 * h, 0.78 * h, cfg.n_creases)
+    if cfg.spacing is None:
+        ys = np.linspace(0.22 * h, 0.78 * h, cfg.n_creases)
+    else:  # a tight set in the middle
+        ys = h / 2 + (np.arange(cfg.n_creases) - (cfg.n_creases - 1) / 2) * cfg.spacing
+    names = sorted(PROFILES)
     for i, y in enumerate(ys):
-        vertical = i % 3 == 2
+        vertical = i % 3 == 2 and cfg.spacing is None
+        profile = names[int(rng.integers(len(names)))] if cfg.profile == "mixed" else cfg.profile
         out.append(
             Crease(
-                centre=(w * rng.uniform(0.4, 0.6), float(y + rng.uniform(-0.03, 0.03) * h)),
-                angle_deg=float(rng.uniform(60, 120) if vertical else rng.uniform(-20, 20)),
+                centre=(w * rng.uniform(0.4, 0.6), float(y + rng.uniform(-0.03, 0.03) * h * (cfg.spacing is None))),
+                angle_deg=float(rng.uniform(60, 120) if vertical else rng.uniform(-20, 20) * (cfg.spacing is None)),
                 half_length=float((0.15 if vertical else 0.3) * w * rng.uniform(0.8, 1.1)),
                 width=float(rng.uniform(*cfg.crease_width)),
                 slope_deg=float(rng.uniform(*cfg.crease_slope_deg)),
-                bend=float(rng.uniform(-1, 1) / (2.0 * w)),
+                bend=float(rng.uniform(-1, 1) / (2.0 * w)) * (cfg.spacing is None),
+                profile=profile,
             )
         )
     return tuple(out)
@@ -155,10 +181,22 @@ def crease_height(creases, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         dx, dy = x - c.centre[0], y - c.centre[1]
         along = dx * math.cos(t) + dy * math.sin(t)
         across = -dx * math.sin(t) + dy * math.cos(t) - c.bend * along**2
-        depth = math.tan(math.radians(c.slope_deg)) * c.width * math.exp(0.5)
+        shape, steepest = PROFILES[c.profile]
+        depth = math.tan(math.radians(c.slope_deg)) * c.width / steepest
         env = np.exp(-((along / c.half_length) ** 6))
-        hgt -= depth * env * np.exp(-0.5 * (across / c.width) ** 2)
+        hgt -= depth * env * shape(across / c.width)
     return hgt
+
+
+def _dome(cfg: SkinConfig, h: int, w: int, margin: int) -> np.ndarray:
+    """The large-scale shape of a face under the patch: a paraboloid whose slope reaches
+    ``base_slope_deg`` at the patch's half-width (zero for a flat patch)."""
+    if cfg.base_slope_deg == 0:
+        return np.zeros((h + 2 * margin, w + 2 * margin), np.float32)
+    yy, xx = np.mgrid[-margin : h + margin, -margin : w + margin].astype(np.float64)
+    r = w / 2
+    k = math.tan(math.radians(cfg.base_slope_deg)) / (2 * r)
+    return (-k * ((xx - (w - 1) / 2) ** 2 + (yy - (h - 1) / 2) ** 2)).astype(np.float32)
 
 
 def _noise_texture(rng, h, w, scales, margin) -> np.ndarray:
@@ -233,7 +271,7 @@ def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
     albedo_tex = np.clip(tone[None, None] * (1.0 + var[..., None] * np.array([1.0, 1.2, 1.3], np.float32)), 0.02, 1)
     pores = _pore_texture(cfg, rng, h, w, margin)
     undulation = 2.0 * _noise_texture(rng, h, w, [(96, 1.0)], margin)
-    skin_height = pores + undulation
+    skin_height = pores + undulation + _dome(cfg, h, w, margin)
     spec_tex = np.clip(0.5 + _noise_texture(rng, h, w, [(48, 0.6), (12, 0.3)], margin), 0, None)
 
     def sample(tex: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
