@@ -151,6 +151,7 @@ def random_creases(cfg: SkinConfig, rng: np.random.Generator) -> tuple[Crease, .
     """Creases placed at random across the patch, as the config asks."""
     h, w = cfg.height, cfg.width
     out = []
+    ys: np.ndarray
     if cfg.spacing is None:
         ys = np.linspace(0.22 * h, 0.78 * h, cfg.n_creases)
     else:  # a tight set in the middle
