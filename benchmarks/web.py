@@ -7,7 +7,6 @@ without (``?wrinkles=0``), in one run, alternating, median of 3 windows of 4 s e
 
 from __future__ import annotations
 
-import json
 import shutil
 import statistics
 import sys
@@ -19,27 +18,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from helpers import CHROMIUM, CHROMIUM_FLAGS
 from wrinkles.cli import main
-from wrinkles.demo import face as F
-from wrinkles.demo.build import write_face
-from wrinkles.io import write_normal_map
+from wrinkles.demo.build import write_crease_poses, write_face
 
 WINDOW_S = 4.0
 ROUNDS = 3
 
 
 def page(d: Path) -> Path:
-    """The demo face with two reference poses (procedural crease maps), exported and made a page."""
-    glb = write_face(d)
-    for name, kind in {"brows_up": "forehead", "frown": "glabella"}.items():
-        write_normal_map(d / f"w-{name}.png", F.crease_normals(kind, 1024))
-    refs = [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()]
-    doc = {
-        "head_bone": "head",
-        "reference_poses": refs,
-        "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()},
-    }
-    (d / "poses.json").write_text(json.dumps(doc))
-    assert main(["web", str(glb), "--poses", str(d / "poses.json"), "-q", "-o", str(d / "face.html")]) == 0
+    """The demo face with two reference poses (procedural crease maps), made a page."""
+    glb, poses = write_face(d), write_crease_poses(d, 1024)
+    assert main(["web", str(glb), "--poses", str(poses), "-q", "-o", str(d / "face.html")]) == 0
     return d / "face.html"
 
 

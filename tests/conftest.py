@@ -74,24 +74,14 @@ def demo_face_exported(tmp_path_factory, demo_face_glb):
     """The demo face exported with two reference poses (procedural forehead and glabella crease maps)
     and the demo's expressions: ``(folder, the plain glb, the exported glb)``; the folder holds the
     poses file ``poses.json`` and the maps."""
-    import json
     import shutil
 
     from wrinkles.cli import main
-    from wrinkles.demo import face as F
-    from wrinkles.io import write_normal_map
+    from wrinkles.demo.build import write_crease_poses
 
     d = tmp_path_factory.mktemp("exported")
     glb = Path(shutil.copy(demo_face_glb, d / "demo-face.glb"))
-    for name, kind in {"brows_up": "forehead", "frown": "glabella"}.items():
-        write_normal_map(d / f"w-{name}.png", F.crease_normals(kind, 256))
-    refs = [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()]
-    doc = {
-        "head_bone": "head",
-        "reference_poses": refs,
-        "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()},
-    }
-    (d / "poses.json").write_text(json.dumps(doc))
+    poses = write_crease_poses(d)
     out = d / "face-wrinkles.glb"
-    assert main(["export", str(glb), "--poses", str(d / "poses.json"), "-q", "-o", str(out)]) == 0
+    assert main(["export", str(glb), "--poses", str(poses), "-q", "-o", str(out)]) == 0
     return d, glb, out

@@ -624,24 +624,14 @@ def _large_valid_cases(root, d, o, demo, photo, write_normal_map, write_landmark
 
 
 def _demo_base(root: Path) -> Base:
-    from wrinkles.demo import face as F
-    from wrinkles.demo.build import write_face
-    from wrinkles.io import write_normal_map
+    from wrinkles.demo.build import write_crease_poses, write_face
 
     folder = root / "bases" / "demo"
     folder.mkdir(parents=True, exist_ok=True)
     glb = write_face(folder)
-    for name, kind in {"brows_up": "forehead", "frown": "glabella"}.items():
-        write_normal_map(folder / f"w-{name}.png", F.crease_normals(kind, 128))
-    refs = [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()]
-    doc = {
-        "head_bone": "head",
-        "reference_poses": refs,
-        "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()},
-    }
-    (folder / "poses.json").write_text(json.dumps(doc))
+    poses = write_crease_poses(folder, 128)
     d, blob = read_asset(glb)
-    return Base("demo", d, blob, ".glb", folder / "poses.json", "joy", render=True)
+    return Base("demo", d, blob, ".glb", poses, "joy", render=True)
 
 
 def build(root: Path, full: bool) -> list[Case]:

@@ -42,6 +42,22 @@ def _poses_doc(maps: dict[str, str]) -> dict:
     }
 
 
+def write_crease_poses(out: Path, size: int = 256) -> Path:
+    """A poses file for the demo face in ``out`` whose two reference poses carry procedural crease
+    maps (forehead, glabella; ``size`` texels, ``w-NAME.png``) instead of acquired ones, and the six
+    expressions: quick to make, for tests and benchmarks. Returns its path."""
+    for name, kind in {"brows_up": "forehead", "frown": "glabella"}.items():
+        write_normal_map(out / f"w-{name}.png", F.crease_normals(kind, size))
+    refs = [{"name": n, "wrinkle_map": f"w-{n}.png", "pose": p} for n, p in F.REFERENCE_POSES.items()]
+    doc = {
+        "head_bone": "head",
+        "reference_poses": refs,
+        "expressions": {n: {"pose": p} for n, p in F.EXPRESSIONS.items()},
+    }
+    atomic_write_bytes(out / "poses.json", json.dumps(doc).encode())
+    return out / "poses.json"
+
+
 def write_face(out: Path) -> Path:
     """Build the demo face and write it as ``demo-face.glb`` in ``out``; returns the path."""
     face = F.build_face()
