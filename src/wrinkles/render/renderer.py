@@ -191,7 +191,8 @@ def _texture_rgba(ctx, rgba: np.ndarray, srgb: bool, anisotropy: float, trilinea
     return tex
 
 
-def _rgba(img: np.ndarray) -> np.ndarray:
+def rgba8(img: np.ndarray) -> np.ndarray:
+    """A grey, RGB or RGBA image as RGBA uint8 (opaque where it had no alpha), as textures are uploaded."""
     img = np.asarray(img)
     if img.ndim == 2:
         img = np.repeat(img[..., None], 3, axis=2)
@@ -421,7 +422,7 @@ class Renderer:
             img, note = texture_image(self.character, index, srgb, fallback)
             if note:
                 self.notes.append(note)
-            self._textures[key] = _texture_rgba(self.ctx, _rgba(img), srgb, self.anisotropy, self.trilinear)
+            self._textures[key] = _texture_rgba(self.ctx, rgba8(img), srgb, self.anisotropy, self.trilinear)
         return self._textures[key]
 
     def _primitive(self, p) -> DrawItem:

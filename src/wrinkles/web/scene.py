@@ -24,11 +24,11 @@ from ..render.renderer import (
     SHADER,
     VIEWS,
     WHITE_RGB,
-    _rgba,
     focus_points,
     material_params,
     pack_wrinkle_maps,
     primitive_arrays,
+    rgba8,
     texture_image,
 )
 from ..rig.bones import tail_offsets
@@ -75,7 +75,7 @@ def _textures(character, plain_color) -> tuple[list[dict], dict, list[str]]:
                 img, note = texture_image(character, index, srgb, fallback)
                 if note:
                     notes.append(note)
-                textures[key] = {"png": _png(_rgba(img)), "srgb": srgb}
+                textures[key] = {"png": _png(rgba8(img)), "srgb": srgb}
             keys.append(key)
         prims.append({
             "skin": int(p.skin), "count": int(a["indices"].size), "base": keys[0], "normal": keys[1],
