@@ -16,10 +16,12 @@ Tuning seeds by default; ``--held-out`` measures the held-out seeds (never used 
 from __future__ import annotations
 
 import argparse
+from contextlib import contextmanager
 
 import numpy as np
 
 from wrinkles import acquire
+from wrinkles.acquisition import valleys
 from wrinkles.synthetic import render_pair
 from wrinkles.synthetic.evaluate import angular_error_deg, crease_error
 from wrinkles.synthetic.suite import (
@@ -32,13 +34,30 @@ from wrinkles.synthetic.suite import (
     sweep_config,
 )
 
+# (label, acquire's keywords, constants of wrinkles.acquisition.valleys patched for the row)
 ROWS = [
-    ("robust (default)", {}),
-    ("literal section 3.1", {"method": "literal"}),
-    ("robust, no specular removal", {"specular": False}),
-    ("robust, no shading flattening", {"flatten": 0}),
-    ("robust, blur 1.0", {"blur": 1.0}),
+    ("robust (default)", {}, {}),
+    ("literal section 3.1", {"method": "literal"}, {}),
+    ("robust, no specular removal", {"specular": False}, {}),
+    ("robust, no shading flattening", {"flatten": 0}, {}),
+    ("robust, blur 1.0", {"blur": 1.0}, {}),
+    ("robust, one scale (no coarse)", {"direction_blur": 0.0}, {}),
+    ("robust, smoothing along 4 px", {}, {"ALONG_BLUR": 4.0}),
+    ("robust, no fade", {}, {"CONFIDENCE": (-1e9, -1e9 + 1.0)}),
 ]
+
+
+@contextmanager
+def patched(constants):
+    """Set constants of :mod:`wrinkles.acquisition.valleys` for a block (an ablation)."""
+    old = {k: getattr(valleys, k) for k in constants}
+    for k, v in constants.items():
+        setattr(valleys, k, v)
+    try:
+        yield
+    finally:
+        for k, v in old.items():
+            setattr(valleys, k, v)
 
 
 def flat_error(pair, normals, border=40):
@@ -56,6 +75,18 @@ def tilt(normals):
     return np.degrees(np.arccos(np.clip(normals[..., 2], -1, 1)))
 
 
+def table_row(sets, flat_sets, kw):
+    """Mean crease error and flat-skin false detail per column for one row's keywords."""
+    errs, flats = {}, {}
+    for key, pairs in sets.items():
+        out = [run(p, **kw) for p in pairs]
+        errs[key] = float(np.mean([crease_error(p, n) for p, n in zip(pairs, out, strict=True)]))
+        flats[key] = float(np.mean([flat_error(p, n) for p, n in zip(pairs, out, strict=True)]))
+    for r in (False, True):
+        flats[("flat", r)] = float(np.mean([flat_error(p, run(p, **kw)) for p in flat_sets[r]]))
+    return errs, flats
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--held-out", action="store_true", help="the held-out seeds (final figures only)")
@@ -71,17 +102,12 @@ def main() -> None:
     head = "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in cols)
     print(f"{'method':<30}{head}{'mean5 C':>9}{'mean5 R':>9}")
     false_detail = {}
-    for name, kw in ROWS:
-        errs, flats = {}, {}
-        for key, pairs in sets.items():
-            out = [run(p, **kw) for p in pairs]
-            errs[key] = float(np.mean([crease_error(p, n) for p, n in zip(pairs, out, strict=True)]))
-            flats[key] = float(np.mean([flat_error(p, n) for p, n in zip(pairs, out, strict=True)]))
-        for r in (False, True):
-            flats[("flat", r)] = float(np.mean([flat_error(p, run(p, **kw)) for p in flat_sets[r]]))
+    for name, kw, constants in ROWS:
+        with patched(constants):
+            errs, flats = table_row(sets, flat_sets, kw)
         false_detail[name] = flats
         m = [np.mean([errs[(f, r)] for f in PROFILE_FAMILIES]) for r in (False, True)]
-        print(f"{name:<30}" + "".join(f"{errs[c]:>11.2f}" for c in cols) + f"{m[0]:>9.2f}{m[1]:>9.2f}")
+        print(f"{name:<30}" + "".join(f"{errs[c]:>11.2f}" for c in cols) + f"{m[0]:>9.2f}{m[1]:>9.2f}", flush=True)
     print("\nflat-skin false detail (deg, mean where the truth is flat), C clean / R realistic")
     fcols = [*cols, ("flat", False), ("flat", True)]
     print(f"{'method':<30}" + "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in fcols))
@@ -89,17 +115,18 @@ def main() -> None:
         print(f"{name:<30}" + "".join(f"{false_detail[name][c]:>11.2f}" for c in fcols))
     print("\ndepth sweep: mean measured tilt / mean true tilt on crease pixels (1.00 = proportional)")
     print(f"{'method':<30}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
-    for name, kw in ROWS[:2]:
+    for name, kw, constants in ROWS[:2]:
         cells = []
-        for s in SWEEP_SLOPES_DEG:
-            for r in (False, True):
-                ratios = []
-                for seed in seeds[:2]:
-                    p = render_pair(sweep_config(s, seed, r))
-                    sel = p.crease_pixels(3.0, 16)
-                    ratios.append(tilt(run(p, **kw))[sel].mean() / p.tilt_deg[sel].mean())
-                cells.append(float(np.mean(ratios)))
-        print(f"{name:<30}" + "".join(f"{c:>11.2f}" for c in cells))
+        with patched(constants):
+            for s in SWEEP_SLOPES_DEG:
+                for r in (False, True):
+                    ratios = []
+                    for seed in seeds[:2]:
+                        p = render_pair(sweep_config(s, seed, r))
+                        sel = p.crease_pixels(3.0, 16)
+                        ratios.append(tilt(run(p, **kw))[sel].mean() / p.tilt_deg[sel].mean())
+                    cells.append(float(np.mean(ratios)))
+        print(f"{name:<30}" + "".join(f"{c:>11.2f}" for c in cells), flush=True)
 
 
 if __name__ == "__main__":

@@ -24,8 +24,8 @@ def main() -> None:
     if not (FRL / "024_03.jpg").exists():
         print(f"needs {FRL}")
         sys.exit(1)
-    import wrinkles.acquisition.pipeline as pipeline
     from wrinkles import acquire
+    from wrinkles.acquisition import valleys
     from wrinkles.io import read_image
     from wrinkles.landmarks import detect_landmarks, region_masks
 
@@ -57,10 +57,10 @@ def main() -> None:
     run("blur 2 px", smoothing=0.1, blur=2.0)
     run("no specular removal", smoothing=0.1, specular=False)
     run("no shading flattening", smoothing=0.1, flatten=0)
-    shrink = pipeline.NOISE_SHRINK
-    pipeline.NOISE_SHRINK = 0.0
-    run("no noise threshold", smoothing=0.1)
-    pipeline.NOISE_SHRINK = shrink
+    confidence = valleys.CONFIDENCE
+    valleys.CONFIDENCE = (-1e9, -1e9 + 1.0)
+    run("no fade by the noise level", smoothing=0.1)
+    valleys.CONFIDENCE = confidence
     run("literal section 3.1", smoothing=0.1, method="literal")
 
 

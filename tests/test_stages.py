@@ -113,9 +113,12 @@ def test_clean_ratio_normalises_to_a_median_of_one():
     opts = AcquisitionOptions(method="literal").resolved(False)
     r = P.clean_ratio(raw.copy(), mask, mask > 0, None, opts)
     assert r.median == pytest.approx(0.8, abs=0.002)
-    assert np.median(r.tilt) == pytest.approx(1.0, abs=0.002) and r.noise == 0.0
+    assert np.median(r.tilt) == pytest.approx(1.0, abs=0.002) and r.azimuth is None and r.fade is None
+    # the noise level is the robust spread of the blurred ratio: about 0.01 / 0.8 / (2 sqrt(pi) 1.5)
+    assert r.noise == pytest.approx(0.0125 / (2 * np.sqrt(np.pi) * 1.5), rel=0.25)
     robust = P.clean_ratio(raw.copy(), mask, mask > 0, None, AcquisitionOptions().resolved(False))
-    assert robust.noise > 0 and robust.direction.shape == raw.shape
+    assert robust.fade is not None and robust.fade.shape == raw.shape and robust.azimuth is not None
+    assert robust.fade.mean() < 0.05  # pure noise: hardly any pixel is clearly darker than it
 
 
 def test_normalize_by_regions_gives_each_zone_its_own_median():
@@ -130,9 +133,20 @@ def test_normalize_by_regions_gives_each_zone_its_own_median():
 
 def test_ratio_to_normals_is_flat_on_a_flat_ratio():
     flat = np.ones((64, 64), np.float32)
-    ratio = P.CleanRatio(flat.copy(), flat.copy(), 0.0, 1.0, {})
-    n = P.ratio_to_normals(ratio, np.ones_like(flat), 1.0, AcquisitionOptions().resolved(False))
-    assert np.allclose(n, [0, 0, 1])
+    for azimuth in (None, (np.ones_like(flat), np.zeros_like(flat))):
+        ratio = P.CleanRatio(flat.copy(), 0.0, 1.0, {}, azimuth, None if azimuth is None else np.ones_like(flat))
+        n = P.ratio_to_normals(ratio, np.ones_like(flat), 1.0, AcquisitionOptions().resolved(False))
+        assert np.allclose(n, [0, 0, 1])
+
+
+def test_ratio_to_normals_leans_along_the_azimuth_by_the_tilt_faded():
+    r = np.full((8, 8), np.cos(np.radians(20.0)), np.float32)
+    fade = np.full_like(r, 0.5)
+    for sign, lean in (("valley", 1.0), ("bulge", -1.0)):
+        ratio = P.CleanRatio(r.copy(), 0.0, 1.0, {}, (np.zeros_like(r), np.full_like(r, 2.0)), fade)
+        n = P.ratio_to_normals(ratio, np.ones_like(r), 1.0, AcquisitionOptions(sign=sign).resolved(False))
+        assert np.allclose(n[..., 1], lean * np.sin(np.radians(10.0)), atol=1e-5) and np.allclose(n[..., 0], 0)
+        assert np.allclose(ratio.tilt, np.cos(np.radians(10.0)), atol=1e-5)  # the ratio shows the faded tilt
 
 
 def test_build_report_has_the_sections(pair, inputs):

@@ -50,3 +50,56 @@ def test_the_families_hold_what_they_say():
     assert creases(family_config("mixed", 100)) == render_pair(family_config("mixed", 100)).creases
     assert render_pair(family_config("flat", 100)).tilt_deg.max() == 0.0
     assert {c.slope_deg for c in creases(sweep_config(5.0, 100))} == {5.0}
+
+
+def _acquire(pair, **kw):
+    from wrinkles import acquire
+
+    return acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, **kw).normals
+
+
+def _flat_error(pair, normals, border=40):
+    from wrinkles.synthetic.evaluate import angular_error_deg
+
+    flat = pair.tilt_deg < 0.5
+    flat[:border], flat[-border:], flat[:, :border], flat[:, -border:] = False, False, False, False
+    return float(angular_error_deg(normals, pair.true_normals)[flat].mean())
+
+
+@pytest.mark.parametrize("realistic", [False, True], ids=["clean", "realistic"])
+def test_the_default_holds_on_a_held_in_case_of_each_family(realistic):
+    """One tuning seed per family (benchmarks/ground_truth.py has the whole table, four seeds): no
+    family above 14 degrees on the suite, so no single case above 15 (one realistic flat-U case is
+    14.2 where its family's mean is 11.2), the mean of the five profiles at most 8 clean and 10.5 realistic, flat-skin false
+    detail at most 0.8 degrees, and the default below literal on every family but the sharp
+    quadratic (where it is not, on the whole suite either: the README says so)."""
+    from wrinkles.synthetic.evaluate import crease_error
+    from wrinkles.synthetic.suite import PROFILE_FAMILIES
+
+    errors = {}
+    for family in (*FAMILIES, "flat"):
+        pair = render_pair(family_config(family, 100, realistic))
+        robust = _acquire(pair)
+        assert _flat_error(pair, robust) <= 0.8, family
+        if family == "flat":
+            continue
+        errors[family] = crease_error(pair, robust)
+        assert errors[family] <= 15.0, family
+        if family != "sharp-quadratic":
+            assert errors[family] < crease_error(pair, _acquire(pair, method="literal")), family
+    assert np.mean([errors[f] for f in PROFILE_FAMILIES]) <= (10.5 if realistic else 8.0)
+
+
+def test_the_depth_sweep_rises_with_the_true_tilt():
+    """Measured tilt against true tilt on creases whose walls are 5 to 30 degrees steep: it rises
+    with the truth, and is within 25 % of it from 20 degrees on (the fade by the noise level still
+    takes most of the shallowest: the README gives the figures)."""
+    ratios = []
+    for slope in (5.0, 10.0, 20.0, 30.0):
+        pair = render_pair(sweep_config(slope, 100))
+        sel = pair.crease_pixels(3.0, 16)
+        measured = np.degrees(np.arccos(np.clip(_acquire(pair)[..., 2], -1, 1)))
+        ratios.append(measured[sel].mean() / pair.tilt_deg[sel].mean())
+    assert np.all(np.diff(ratios) > 0), ratios
+    assert all(0.75 <= r <= 1.25 for r in ratios[2:]), ratios
+    assert ratios[0] > 0.2, ratios  # shallow creases are weakened, no longer erased

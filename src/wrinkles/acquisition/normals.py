@@ -88,3 +88,46 @@ def normals_from_ratio(
 
     for_row_blocks(h, block)
     return out
+
+
+def normals_from_axis(
+    ratio_tilt: np.ndarray,
+    axis_x: np.ndarray,
+    axis_y: np.ndarray,
+    nz: float | np.ndarray = 1.0,
+    fade: np.ndarray | None = None,
+    mask: np.ndarray | None = None,
+) -> np.ndarray:
+    """Normals whose tilt comes from the ratio (Eq. 2) and whose azimuth is given.
+
+    The tilt is ``acos(clamp(R * Nz, 0, 1))``, scaled by ``fade`` and ``mask`` (both in [0, 1],
+    optional); the normal leans along the unit vector ``(axis_x, axis_y)`` (normal frame, y up; a
+    zero vector gives the flat normal).
+
+    Returns
+    -------
+    (H, W, 3) float32, unit, never NaN.
+    """
+    rt = np.asarray(ratio_tilt, dtype=np.float32)
+    out = np.empty((*rt.shape, 3), dtype=np.float32)
+    scalar = np.isscalar(nz)
+    nz_map = None if scalar else np.asarray(nz, dtype=np.float32)
+    nz_val = np.float32(float(nz)) if scalar else np.float32(1.0)
+
+    def block(r0: int, r1: int) -> None:
+        c = rt[r0:r1] * (nz_map[r0:r1] if nz_map is not None else nz_val)
+        np.clip(c, 0.0, 1.0, out=c)
+        tilt = np.arccos(c)
+        if fade is not None:
+            tilt *= fade[r0:r1]
+        if mask is not None:
+            tilt *= mask[r0:r1]
+        ux, uy = axis_x[r0:r1], axis_y[r0:r1]
+        norm = np.sqrt(ux * ux + uy * uy)
+        tilt[norm < 1e-12] = 0.0  # no direction: flat
+        s = np.sin(tilt) / np.maximum(norm, np.float32(1e-12))
+        o = out[r0:r1]
+        o[..., 0], o[..., 1], o[..., 2] = ux * s, uy * s, np.cos(tilt)
+
+    for_row_blocks(rt.shape[0], block)
+    return out

@@ -21,7 +21,8 @@ from ..io.landmarks import check_points_on_image, read_landmark_file
 from ..warp import dense_map, fit_tps, inside, warp_image
 from ..warp.tps import ThinPlateSpline, check_landmark_pair, drop_coincident
 from . import masks as _masks
-from .normals import SIGNS, normals_from_ratio
+from . import valleys
+from .normals import SIGNS, normals_from_axis, normals_from_ratio
 from .ratio import blur as _blur
 from .ratio import (
     luminance,
@@ -29,19 +30,16 @@ from .ratio import (
     remove_specular,
     shading_lowpass,
     skin_colour,
-    smooth_blur,
     spread,
     weighted_median,
 )
 
 METHODS = ACQUISITION_METHODS
-# Defaults chosen by measurement on the ground-truth pairs (benchmarks/ground_truth.py).
+# Defaults chosen by measurement on the ground-truth suite (benchmarks/ground_truth.py, tuning seeds).
 DEFAULT_BLUR = 1.5
-DEFAULT_DIRECTION_BLUR = 6.0
+DEFAULT_DIRECTION_BLUR = 3.5  # the coarse scale at which each valley is one band (valleys.valley_sign)
 DEFAULT_FLATTEN = 32.0
-DEFAULT_GRADIENT_FLOOR = 3e-4
 DETECTED_SMOOTHING = 0.1  # lowest leave-one-out residual on real pairs (benchmarks/real_pairs.py)
-NOISE_SHRINK = 1.5  # in units of the ratio noise (robust spread), measured on the ground truth
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -136,11 +134,13 @@ class AcquisitionOptions:
     ----------
     method : "robust" or "literal"
         ``literal`` is section 3.1 as written (one blur, the azimuth from the same ratio);
-        ``robust`` adds the shading flattening and the two-scale azimuth described in the README.
+        ``robust`` adds specular removal, shading flattening, the azimuth of a valley (across the
+        crease, toward its centre line) and a tilt smoothed along the crease (see the README).
     blur : float
         Gaussian sigma in pixels applied to the ratio before the tilt is read from it.
     direction_blur : float
-        (robust) sigma of the ratio whose gradient gives the azimuth.
+        (robust) the coarse scale (sigma, pixels) at which each valley is one dark band, whose
+        centre line the normals lean toward (see :mod:`wrinkles.acquisition.valleys`).
     flatten : float
         (robust) sigma of the low-pass the ratio is divided by, removing shading changes broader
         than wrinkles (exposure gradients, a flash off the lens axis, head motion); 0 turns it off.
@@ -239,10 +239,13 @@ class CleanRatio:
     """The ratio image after normalisation and clean-up, ready for Eq. 2-3."""
 
     tilt: np.ndarray  # (H, W) float32: the ratio the tilt is read from
-    direction: np.ndarray  # (H, W) float32: the ratio whose gradient gives the azimuth
-    noise: float  # robust spread of the tilt ratio over the mask (0: no threshold)
+    noise: float  # robust spread of the tilt ratio over the mask
     median: float  # the median over the mask before normalisation
     region_medians: dict[str, float]
+    # robust only: the direction each normal leans toward (toward the valley's centre line, not
+    # unit) and the fade of the tilt by how clearly the pixel is darker than the noise
+    azimuth: tuple[np.ndarray, np.ndarray] | None = None
+    fade: np.ndarray | None = None
 
 
 class _Clock:
@@ -411,7 +414,8 @@ def clean_ratio(
     zones: dict[str, np.ndarray] | None,
     opts: AcquisitionOptions,
 ) -> CleanRatio:
-    """Normalise the raw ratio (Eq. 1) and clean it: medians, flattening, blurs, noise level.
+    """Normalise the raw ratio (Eq. 1) and clean it: medians, flattening, blurs, noise level; for
+    ``robust`` also the valleys' azimuth and the tilt smoothed along them (:mod:`.valleys`).
 
     ``opts`` must be resolved (:meth:`AcquisitionOptions.resolved`); ``ratio`` is consumed.
     """
@@ -424,27 +428,35 @@ def clean_ratio(
         ratio, region_medians = normalize_by_regions(ratio, zones, valid)
     if opts.flatten > 0:
         ratio /= np.maximum(shading_lowpass(ratio, mask, opts.flatten), np.float32(1e-3))
-    r_tilt = _blur(ratio, opts.blur)
-    noise = 0.0
-    if not opts.literal and NOISE_SHRINK > 0:
-        # soft threshold on the darkening at the ratio's own noise level (robust spread over the mask)
-        noise = 1.4826 * spread(r_tilt, mask)
-    r_dir = smooth_blur(ratio, opts.direction_blur) if opts.direction_blur > opts.blur else r_tilt
-    return CleanRatio(r_tilt, r_dir, noise, float(med), region_medians)
+    if opts.literal:
+        r_tilt = _blur(ratio, opts.blur)
+        return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), float(med), region_medians)
+    noise = 1.4826 * spread(_blur(ratio, opts.blur), mask)
+    ax, ay = valleys.crease_axis(ratio)
+    sx, sy = valleys.valley_sign(ratio, noise, opts.direction_blur)
+    flip = (ax * sx + ay * sy) < 0
+    ax[flip] *= -1.0
+    ay[flip] *= -1.0
+    ax[(sx == 0) & (sy == 0)] = 0.0  # no valley near: no direction
+    del sx, sy, flip
+    r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR, opts.blur)
+    fade = valleys.confidence(r_tilt, mask)
+    return CleanRatio(r_tilt, noise, float(med), region_medians, (ax, ay), fade)
 
 
 def ratio_to_normals(
     ratio: CleanRatio, mask: np.ndarray, nz: float | np.ndarray, opts: AcquisitionOptions
 ) -> np.ndarray:
-    """Eq. 2-3 on the clean ratio, inside the mask; the tilt ratio is then lifted by the threshold
-    (in place) so that it shows what the normals were read from."""
-    floor = 1e-6 if opts.literal else DEFAULT_GRADIENT_FLOOR
-    shrink = NOISE_SHRINK * ratio.noise
-    n = normals_from_ratio(
-        ratio.tilt, ratio.direction, nz=nz, sign=SIGNS[opts.sign], gradient_floor=floor, mask=mask, shrink=shrink
-    )
-    if ratio.noise > 0:
-        np.minimum(ratio.tilt + np.float32(shrink), np.float32(1.0), out=ratio.tilt)
+    """Eq. 2-3 on the clean ratio, inside the mask. For ``robust`` the tilt ratio is then replaced
+    (in place) by the normals' z (the faded, masked tilt as a ratio), so that it shows what they show."""
+    if ratio.azimuth is None:
+        return normals_from_ratio(ratio.tilt, None, nz=nz, sign=SIGNS[opts.sign], gradient_floor=1e-6, mask=mask)
+    ax, ay = ratio.azimuth
+    if SIGNS[opts.sign] > 0:  # bulges lean away from the centre line, valleys toward it
+        ax, ay = -ax, -ay
+    fade = ratio.fade if ratio.fade is not None else np.ones_like(ratio.tilt)
+    n = normals_from_axis(ratio.tilt, ax, ay, nz=nz, fade=fade * mask)
+    ratio.tilt[...] = n[..., 2]
     return n
 
 

@@ -87,7 +87,7 @@ def _add_extraction_args(g) -> None:
         "--direction-blur",
         type=float,
         metavar="S",
-        help="(robust) sigma of the ratio whose gradient gives the direction (default 6)",
+        help="(robust) the coarse scale, sigma in pixels, at which each valley is one dark band whose centre line the normals lean toward (default 3.5)",
     )
     g.add_argument(
         "--flatten",

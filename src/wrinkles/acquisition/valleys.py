@@ -1,0 +1,141 @@
+"""Reading creases as valleys: their axis, which way is down, and a tilt smoothed along them.
+
+The ratio image gives each pixel's tilt but not its azimuth. The literal method takes the azimuth
+from the ratio's gradient, which points the wrong way wherever a wall's tilt falls toward the floor
+(the inner half of every smooth valley) and is undefined on a wall of constant slope (a V). Here the
+azimuth is split in two:
+
+- the **axis** across the crease, from the structure tensor of the ratio (the gradient's direction
+  up to sign, averaged over a few pixels): right on both walls of any profile;
+- the **sign**, toward the valley's centre line: away from the nearest flat skin, from the distance
+  transform of the darkened region at a fine scale. A valley whose own floor is flat (or whose
+  smooth floor faces the flash) splits in two there, so the region is also taken at a coarser
+  scale, where each valley is one band, and the coarse band gives the sign; where it holds three or
+  more fine bands (a tight set of creases, merged at the coarse scale), the fine scale is kept.
+
+Noise: the tilt is read from the ratio smoothed along the crease (an oriented Gaussian, long along
+the axis's normal, the tilt blur across), which averages noise without widening the crease, and is
+faded by how clearly the pixel is darker than the ratio's own noise.
+
+All functions are arrays in, arrays out; images ``(H, W)`` float32; vectors in the normal frame
+(x right, y up), as :func:`wrinkles.acquisition.normals.gradient` gives them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from .normals import gradient
+from .ratio import blur, spread
+
+AXIS_GRADIENT_BLUR = 1.0  # sigma of the ratio whose gradient feeds the structure tensor
+AXIS_SCALE = 3.0  # sigma over which the structure tensor is averaged
+ALONG_BLUR = 0.0  # sigma of the tilt's smoothing along the crease (0: none; 4 px gained 0.1 degree realistic, lost nothing on flat skin, and cost 5 s at 12 MP)
+ORIENTATIONS = 8  # the oriented smoothing is interpolated between this many directions
+FINE_SCALE = 1.5  # sigma of the fine scale at which the darkened region is taken
+TIGHT_SET = 3  # a coarse band holding this many fine bands is a tight set of creases
+FINE_BAND_FRACTION = 0.03  # fine bands smaller than this fraction of their coarse band are noise
+DARK_THRESHOLD = 1.0  # darkened region: the ratio below 1 - this many noise levels
+CONFIDENCE = (1.5, 3.5)  # the tilt fades in between these many noise levels of darkening
+
+
+def crease_axis(ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors across the creases (sign arbitrary), from the ratio's structure tensor."""
+    gx, gy = gradient(blur(ratio, AXIS_GRADIENT_BLUR))
+    jxx, jxy, jyy = blur(gx * gx, AXIS_SCALE), blur(gx * gy, AXIS_SCALE), blur(gy * gy, AXIS_SCALE)
+    del gx, gy
+    # the leading eigenvector, without trigonometry: (d + sqrt(d^2 + 4 b^2), 2 b), d = jxx - jyy
+    d = jxx - jyy
+    vx = d + np.sqrt(d * d + 4.0 * jxy * jxy)
+    vy = 2.0 * jxy
+    norm = np.sqrt(vx * vx + vy * vy)
+    flat = norm < 1e-20
+    norm[flat] = 1.0
+    vx /= norm
+    vy /= norm
+    vx[flat & (d < 0)] = 0.0  # d <= 0 and no cross term: the y axis (or no gradient at all)
+    vy[flat & (d < 0)] = 1.0
+    vx[flat & (d >= 0)] = 1.0
+    return vx, vy
+
+
+def _toward_centre(dark: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Direction away from the nearest pixel outside ``dark``: the gradient of its distance."""
+    d = cv2.distanceTransform(dark.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return gradient(blur(d, 1.0))
+
+
+def tight_sets(fine: np.ndarray, coarse: np.ndarray) -> np.ndarray:
+    """Where a band of ``coarse`` (bool) holds :data:`TIGHT_SET` or more bands of ``fine`` (bool),
+    each at least :data:`FINE_BAND_FRACTION` of it: creases so close that the coarse scale merges them.
+    """
+    n_c, lab_c, stats_c, _ = cv2.connectedComponentsWithStats(coarse.view(np.uint8), connectivity=8)
+    n_f, lab_f, stats_f, _ = cv2.connectedComponentsWithStats(fine.view(np.uint8), connectivity=8)
+    both = (lab_f > 0) & (lab_c > 0)
+    owner = np.zeros(n_f, np.int32)  # each fine band's coarse band (the largest label it touches)
+    np.maximum.at(owner, lab_f[both], lab_c[both])
+    area_c = stats_c[:, cv2.CC_STAT_AREA]
+    counted = (owner > 0) & (stats_f[:, cv2.CC_STAT_AREA] >= FINE_BAND_FRACTION * area_c[owner])
+    counted[0] = False
+    tight = np.bincount(owner[counted], minlength=n_c) >= TIGHT_SET
+    tight[0] = False
+    return tight[lab_c]
+
+
+def valley_sign(
+    ratio: np.ndarray, noise: float, coarse: float, fine: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vectors pointing toward the nearest valley's centre line (not unit; zero on flat skin).
+
+    ``noise``: the ratio's noise level (its robust spread); ``coarse``, ``fine``: the two blurs
+    (sigma, pixels) at which the darkened region is taken (``fine``: :data:`FINE_SCALE`).
+    """
+    fine = FINE_SCALE if fine is None else fine
+    level = np.float32(1.0 - DARK_THRESHOLD * max(noise, 1e-4))
+    dark_f = blur(ratio, fine) < level
+    dark_c = blur(ratio, max(coarse, fine)) < level
+    fx, fy = _toward_centre(dark_f)
+    cx, cy = _toward_centre(dark_c)
+    tight = tight_sets(dark_f, dark_c)
+    return np.where(tight, fx, cx), np.where(tight, fy, cy)
+
+
+def _oriented_kernel(theta: float, along: float, across: float) -> np.ndarray:
+    r = math.ceil(3.0 * max(along, across))
+    yy, xx = np.mgrid[-r : r + 1, -r : r + 1].astype(np.float64)
+    u = xx * math.cos(theta) + yy * math.sin(theta)
+    v = -xx * math.sin(theta) + yy * math.cos(theta)
+    k = np.exp(-0.5 * (u / along) ** 2 - 0.5 * (v / across) ** 2)
+    return (k / k.sum()).astype(np.float32)
+
+
+def oriented_blur(image: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, along: float, across: float) -> np.ndarray:
+    """``image`` blurred by a Gaussian ``along`` pixels long in the direction normal to the axis
+    (along the crease) and ``across`` wide along it, per pixel: the filter at the two nearest of
+    :data:`ORIENTATIONS` directions, interpolated."""
+    if along <= across:
+        return blur(image, across)
+    # the crease's direction in the image frame (y down), modulo pi, in units of the step
+    pos = ((np.arctan2(-axis_y, axis_x) + np.pi / 2) % np.pi) * (ORIENTATIONS / np.pi)
+    out = np.zeros_like(image)
+    for k in range(ORIENTATIONS):
+        d = np.abs(pos - k)
+        w = np.clip(1.0 - np.minimum(d, ORIENTATIONS - d), 0.0, 1.0).astype(np.float32)
+        if w.any():
+            kernel = _oriented_kernel(k * np.pi / ORIENTATIONS, along, across)
+            out += w * cv2.filter2D(image, -1, kernel, borderType=cv2.BORDER_REFLECT)
+    return out
+
+
+def confidence(ratio: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    """How clearly each pixel is darker than the noise: 0 below :data:`CONFIDENCE` [0] noise levels
+    of darkening, 1 above [1], linear between; the ratio blurred by 2 px, its noise level the robust
+    spread where ``weight > 0.5``."""
+    lo, hi = CONFIDENCE
+    r = blur(ratio, 2.0)
+    noise = 1.4826 * spread(r, weight)
+    z = (1.0 - r) / np.float32(max(noise, 1e-5))
+    return np.clip((z - np.float32(lo)) / np.float32(hi - lo), 0.0, 1.0)

@@ -1,0 +1,89 @@
+"""The valley reading of the ratio (wrinkles.acquisition.valleys): the axis across a crease, the sign
+toward its centre line on both walls of every profile, tight sets kept at the fine scale, the
+smoothing along a crease, and the fade by the noise level."""
+
+import math
+
+import numpy as np
+import pytest
+
+from wrinkles.acquisition import valleys
+from wrinkles.synthetic import PROFILES, Crease, crease_height
+
+
+def ratio_of(creases, shape=(160, 200)):
+    """The co-located flash ratio of a height field of creases: ``n_z`` of the surface."""
+    yy, xx = np.mgrid[0 : shape[0], 0 : shape[1]].astype(np.float64)
+    h = crease_height(creases, xx, yy)
+    gy, gx = np.gradient(h)
+    return (1.0 / np.sqrt(1.0 + gx * gx + gy * gy)).astype(np.float32), h
+
+
+def crease(y, angle=0.0, width=4.0, profile="gaussian", slope=25.0, x=100.0):
+    return Crease(centre=(x, y), angle_deg=angle, half_length=1e4, width=width, slope_deg=slope, profile=profile)
+
+
+@pytest.mark.parametrize("angle", [0.0, 30.0, 90.0, 135.0])
+def test_the_axis_is_across_the_crease(angle):
+    r, _ = ratio_of([crease(80.0, angle)])
+    ax, ay = valleys.crease_axis(r)
+    t = math.radians(angle)
+    across = np.array([-math.sin(t), -math.cos(t)])  # the normal of the line, normal frame (y up)
+    sel = r < 0.97
+    cos = np.abs(ax[sel] * across[0] + ay[sel] * across[1])
+    assert np.median(cos) > 0.995 and np.mean(np.hypot(ax, ay)) == pytest.approx(1.0, abs=1e-5)
+
+
+@pytest.mark.parametrize("profile", sorted(PROFILES))
+def test_the_sign_points_to_the_centre_line_on_both_walls(profile):
+    """Up (y decreasing in the image) on the wall below the centre line, down on the wall above:
+    for smooth floors (Gaussian), flat floors (U) and constant walls (V) alike."""
+    width = 6.0 if profile in ("gaussian", "flat-u") else 4.0
+    r, _ = ratio_of([crease(80.0, width=width, profile=profile)])
+    _, sy = valleys.valley_sign(r, 1e-3, 3.5, 1.5)
+    tilted = r < 0.97
+    rows = np.nonzero(tilted.any(axis=1))[0]
+    below, above = rows[rows > 80], rows[rows < 80]
+    assert len(below) and len(above)
+    assert np.mean(sy[below][tilted[below]] > 0) > 0.97  # y up: from the lower wall toward the line
+    assert np.mean(sy[above][tilted[above]] < 0) > 0.97
+
+
+def test_the_fine_scale_reads_the_walls_of_a_tight_set():
+    """Nine V creases 9 px apart merge into one band at the coarse scale; there the fine scale is kept,
+    and each crease's walls still face its own centre line."""
+    ys = 80.0 + 9.0 * (np.arange(9) - 4)
+    r, h = ratio_of([crease(y, width=3.0, profile="v") for y in ys])
+    _, sy = valleys.valley_sign(r, 0.01, 3.5, 0.7)
+    level = 1.0 - 0.01
+    tight = valleys.tight_sets(valleys.blur(r, 0.7) < level, valleys.blur(r, 3.5) < level)
+    assert tight[80, 100] and not tight[5, 100]
+    gy_img = np.gradient(h, axis=0)  # height along y down: the truth's sign
+    walls = np.abs(gy_img) > 0.2
+    assert np.mean(np.sign(sy[walls]) == np.sign(gy_img[walls])) > 0.9  # toward the deeper side
+    alone, _ = ratio_of([crease(80.0, width=3.0, profile="v")])
+    assert not valleys.tight_sets(valleys.blur(alone, 0.7) < level, valleys.blur(alone, 3.5) < level).any()
+
+
+def test_oriented_blur_averages_noise_along_the_crease_not_across():
+    rng = np.random.default_rng(3)
+    r, _ = ratio_of([crease(80.0, width=3.0, profile="v")])
+    noisy = (r + 0.01 * rng.standard_normal(r.shape)).astype(np.float32)
+    ax, ay = valleys.crease_axis(r)
+    along = valleys.oriented_blur(noisy, ax, ay, 4.0, 1.0)
+    iso = valleys.blur(noisy, 1.0)
+    flat_rows = slice(10, 40)
+    assert along[flat_rows].std() < 0.5 * iso[flat_rows].std()  # about 1 / sqrt(2 sqrt(pi) 4) less
+    profile_along = along[60:100, 20:180].mean(axis=1)
+    profile_iso = iso[60:100, 20:180].mean(axis=1)
+    assert np.abs(profile_along - profile_iso).max() < 2e-3  # the cross-section is the isotropic one's
+    assert profile_along.min() == pytest.approx(valleys.blur(r, 1.0)[60:100, 100].min(), abs=2e-3)
+
+
+def test_the_fade_is_zero_on_noise_and_one_on_a_clear_crease():
+    rng = np.random.default_rng(4)
+    r, _ = ratio_of([crease(80.0, width=4.0, slope=20.0)])
+    noisy = (r + 0.004 * rng.standard_normal(r.shape)).astype(np.float32)
+    fade = valleys.confidence(noisy, np.ones_like(r))
+    assert fade[5:40].mean() < 0.05 and fade[76:85].mean() > 0.9
+    assert 0.0 <= fade.min() and fade.max() <= 1.0
