@@ -1,9 +1,11 @@
 """Real pairs: where the fully automatic acquisition puts its detail on the FRL London smiles.
 
 For each pair: the mean tilt (degrees) of the wrinkle map in the smile's zones (crow's feet and
-nasolabial folds) and in zones a smile leaves alone (forehead, glabella), and the thin-plate
-leave-one-out landmark residual; averaged over the four pairs, for the default and for the parts
-of the robust ratio turned off one at a time.
+nasolabial folds, together and apart) and in zones a smile leaves alone (forehead, glabella), their
+ratios, the 95th percentile of tilt along the crow's-feet zones' outer border (a band 9 px wide,
+where the temple's hair and the face's outline moving between the shots show as false detail), and
+the thin-plate leave-one-out landmark residual; averaged over the four pairs, for the default (each
+pair too) and for the parts of the robust ratio turned off one at a time.
 
     .venv/bin/python benchmarks/real_pairs.py
 """
@@ -16,8 +18,20 @@ from pathlib import Path
 import numpy as np
 
 FRL = Path(__file__).resolve().parents[2] / "shared" / "data" / "frl_london_neutral_smiling"
-SMILE = ["crows_feet_left", "crows_feet_right", "nasolabial_left", "nasolabial_right"]
+CROWS_FEET = ["crows_feet_left", "crows_feet_right"]
+NASOLABIAL = ["nasolabial_left", "nasolabial_right"]
+SMILE = [*CROWS_FEET, *NASOLABIAL]
 CALM = ["forehead", "glabella"]
+BORDER_PX = 9  # the width of a zone's outer border, pixels of the 1350 px photos
+
+
+def border(zone):
+    """The band just inside a zone's edge, where a moving outline or hair shows as false detail."""
+    import cv2
+
+    inside = (zone > 0.5).astype(np.uint8)
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * BORDER_PX + 1, 2 * BORDER_PX + 1))
+    return (inside > 0) & (cv2.erode(inside, k) == 0)
 
 
 def main() -> None:
@@ -35,22 +49,38 @@ def main() -> None:
         ln, le = detect_landmarks(n).points, detect_landmarks(e).points
         pairs.append((n, e, ln, le, region_masks(ln, n.shape)))
 
-    def run(label, **kw):
+    def run(label, per_pair=False, **kw):
         rows = []
-        for n, e, ln, le, zones in pairs:
+        for (n, e, ln, le, zones), name in zip(pairs, ("021", "024", "107", "136"), strict=True):
             res = acquire(n, e, ln, le, regions="all", **kw)
             tilt = np.degrees(np.arccos(np.clip(res.normals[..., 2], -1, 1)))
-            s = np.mean([tilt[zones[z] > 0.5].mean() for z in SMILE])
-            c = np.mean([tilt[zones[z] > 0.5].mean() for z in CALM])
-            rows.append((s, c, res.report["landmarks"]["leave_one_out_residual_px"]["mean"]))
-        r = np.array(rows)
+
+            def mean_tilt(names, tilt=tilt, zones=zones):
+                return np.mean([tilt[zones[z] > 0.5].mean() for z in names])
+
+            edge = np.concatenate([tilt[border(zones[z])] for z in CROWS_FEET])
+            row = (
+                mean_tilt(SMILE),
+                mean_tilt(CROWS_FEET),
+                mean_tilt(NASOLABIAL),
+                mean_tilt(CALM),
+                float(np.percentile(edge, 95)),
+                res.report["landmarks"]["leave_one_out_residual_px"]["mean"],
+            )
+            rows.append(row)
+            if per_pair:
+                print(f"  pair {name}: crow's feet {row[1]:.2f}, nasolabial {row[2]:.2f}, calm {row[3]:.2f}, "
+                      f"crow's-feet border p95 {row[4]:.2f}")  # fmt: skip
+        r = np.array(rows).mean(axis=0)
+        calm = max(r[3], 1e-3)
         print(
-            f"{label:<44}{r[:, 0].mean():>8.2f}{r[:, 1].mean():>8.2f}{r[:, 0].mean() / max(r[:, 1].mean(), 1e-3):>9.1f}"
-            f"{r[:, 2].mean():>8.2f}"
+            f"{label:<44}{r[0]:>8.2f}{r[1]:>8.2f}{r[2]:>8.2f}{r[3]:>8.2f}{r[0] / calm:>8.1f}{r[1] / calm:>8.1f}"
+            f"{r[4]:>8.2f}{r[5]:>8.2f}",
+            flush=True,
         )
 
-    print(f"{'':<44}{'smile':>8}{'calm':>8}{'ratio':>9}{'LOO px':>8}")
-    run("default (smoothing 0.1 for detected points)", smoothing=0.1)
+    print(f"{'':<44}{'smile':>8}{'crow':>8}{'naso':>8}{'calm':>8}{'ratio':>8}{'crow/c':>8}{'edgep95':>8}{'LOO px':>8}")
+    run("default (smoothing 0.1 for detected points)", per_pair=True, smoothing=0.1)
     run("no per-region median (one median)", smoothing=0.1, normalize=False)
     run("thin-plate interpolating (smoothing 0)", smoothing=0.0)
     run("blur 1 px", smoothing=0.1, blur=1.0)

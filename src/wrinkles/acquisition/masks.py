@@ -11,10 +11,15 @@ import numpy as np
 WORK_SIZE = 1024  # masks are smooth: they are feathered at this resolution, then scaled up
 
 
+def face_span(points: np.ndarray) -> float:
+    """The size of the face in pixels: the square root of the landmarks' convex hull area."""
+    hull = cv2.convexHull(np.asarray(points, dtype=np.float32))
+    return float(np.sqrt(max(cv2.contourArea(hull), 1.0)))
+
+
 def default_feather(points: np.ndarray) -> float:
     """Feather width in pixels for a landmark hull: 4 % of the square root of its area."""
-    hull = cv2.convexHull(np.asarray(points, dtype=np.float32))
-    return 0.04 * float(np.sqrt(max(cv2.contourArea(hull), 1.0)))
+    return 0.04 * face_span(points)
 
 
 def _work_scale(shape) -> float:

@@ -101,8 +101,8 @@ def normals_from_axis(
     """Normals whose tilt comes from the ratio (Eq. 2) and whose azimuth is given.
 
     The tilt is ``acos(clamp(R * Nz, 0, 1))``, scaled by ``fade`` and ``mask`` (both in [0, 1],
-    optional); the normal leans along the unit vector ``(axis_x, axis_y)`` (normal frame, y up; a
-    zero vector gives the flat normal).
+    optional); the normal leans along the vector ``(axis_x, axis_y)``, of any length (normal frame,
+    y up; a zero vector gives the flat normal).
 
     Returns
     -------
@@ -115,19 +115,27 @@ def normals_from_axis(
     nz_val = np.float32(float(nz)) if scalar else np.float32(1.0)
 
     def block(r0: int, r1: int) -> None:
-        c = rt[r0:r1] * (nz_map[r0:r1] if nz_map is not None else nz_val)
+        o = out[r0:r1]
+        o[..., :2] = 0.0
+        o[..., 2] = 1.0
+        ux, uy = axis_x[r0:r1], axis_y[r0:r1]
+        norm = np.sqrt(ux * ux + uy * uy)
+        sel = norm >= 1e-12  # no direction: flat
+        if fade is not None:
+            sel &= fade[r0:r1] > 0
+        if mask is not None:
+            sel &= mask[r0:r1] > 0
+        if not sel.any():
+            return
+        c = rt[r0:r1][sel] * (nz_map[r0:r1][sel] if nz_map is not None else nz_val)
         np.clip(c, 0.0, 1.0, out=c)
         tilt = np.arccos(c)
         if fade is not None:
-            tilt *= fade[r0:r1]
+            tilt *= fade[r0:r1][sel]
         if mask is not None:
-            tilt *= mask[r0:r1]
-        ux, uy = axis_x[r0:r1], axis_y[r0:r1]
-        norm = np.sqrt(ux * ux + uy * uy)
-        tilt[norm < 1e-12] = 0.0  # no direction: flat
-        s = np.sin(tilt) / np.maximum(norm, np.float32(1e-12))
-        o = out[r0:r1]
-        o[..., 0], o[..., 1], o[..., 2] = ux * s, uy * s, np.cos(tilt)
+            tilt *= mask[r0:r1][sel]
+        k = np.sin(tilt) / norm[sel]
+        o[sel] = np.stack([ux[sel] * k, uy[sel] * k, np.cos(tilt)], axis=-1)
 
     for_row_blocks(rt.shape[0], block)
     return out

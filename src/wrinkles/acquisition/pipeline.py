@@ -30,6 +30,7 @@ from .ratio import (
     remove_specular,
     shading_lowpass,
     skin_colour,
+    smooth_blur,
     spread,
     weighted_median,
 )
@@ -413,11 +414,14 @@ def clean_ratio(
     valid: np.ndarray,
     zones: dict[str, np.ndarray] | None,
     opts: AcquisitionOptions,
+    scale: float = 1.0,
 ) -> CleanRatio:
     """Normalise the raw ratio (Eq. 1) and clean it: medians, flattening, blurs, noise level; for
-    ``robust`` also the valleys' azimuth and the tilt smoothed along them (:mod:`.valleys`).
+    ``robust`` also the valleys' azimuth and the fade by the noise level (:mod:`.valleys`).
 
     ``opts`` must be resolved (:meth:`AcquisitionOptions.resolved`); ``ratio`` is consumed.
+    ``scale`` (robust): the face's size over the reference's (:func:`.valleys.scale_of`); every blur
+    is multiplied by it.
     """
     assert opts.blur is not None and opts.flatten is not None and opts.direction_blur is not None
     med = weighted_median(ratio, mask) if opts.normalize else 1.0
@@ -426,22 +430,18 @@ def clean_ratio(
     region_medians: dict[str, float] = {}
     if opts.normalize and zones and not opts.literal:
         ratio, region_medians = normalize_by_regions(ratio, zones, valid)
+    k = 1.0 if opts.literal else scale
     if opts.flatten > 0:
-        ratio /= np.maximum(shading_lowpass(ratio, mask, opts.flatten), np.float32(1e-3))
+        ratio /= np.maximum(shading_lowpass(ratio, mask, opts.flatten * k), np.float32(1e-3))
     if opts.literal:
         r_tilt = _blur(ratio, opts.blur)
         return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), float(med), region_medians)
-    noise = 1.4826 * spread(_blur(ratio, opts.blur), mask)
-    ax, ay = valleys.crease_axis(ratio)
-    sx, sy = valleys.valley_sign(ratio, noise, opts.direction_blur)
-    flip = (ax * sx + ay * sy) < 0
-    ax[flip] *= -1.0
-    ay[flip] *= -1.0
-    ax[(sx == 0) & (sy == 0)] = 0.0  # no valley near: no direction
-    del sx, sy, flip
-    r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR, opts.blur)
-    fade = valleys.confidence(r_tilt, mask)
-    return CleanRatio(r_tilt, noise, float(med), region_medians, (ax, ay), fade)
+    ax, ay, fade = valleys.valley_fields(ratio, mask, opts.direction_blur, scale, opts.blur)
+    if valleys.ALONG_BLUR > opts.blur:
+        r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR * k, opts.blur * k)
+    else:
+        r_tilt = smooth_blur(ratio, opts.blur * k)
+    return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), float(med), region_medians, (ax, ay), fade)
 
 
 def ratio_to_normals(
@@ -454,8 +454,8 @@ def ratio_to_normals(
     ax, ay = ratio.azimuth
     if SIGNS[opts.sign] > 0:  # bulges lean away from the centre line, valleys toward it
         ax, ay = -ax, -ay
-    fade = ratio.fade if ratio.fade is not None else np.ones_like(ratio.tilt)
-    n = normals_from_axis(ratio.tilt, ax, ay, nz=nz, fade=fade * mask)
+    fade = mask if ratio.fade is None else np.multiply(ratio.fade, mask, out=ratio.fade)
+    n = normals_from_axis(ratio.tilt, ax, ay, nz=nz, fade=fade)
     ratio.tilt[...] = n[..., 2]
     return n
 
@@ -566,7 +566,8 @@ def acquire(
     say("ratio image")
     raw = ratio_image(y_e, y_n, reg.valid)
     del y_e, y_n
-    ratio = clean_ratio(raw, m, reg.valid, zones, opts)
+    scale = valleys.scale_of(_masks.face_span(inputs.points_neutral))
+    ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale)
     del raw
     clock.lap("ratio")
 
@@ -575,6 +576,7 @@ def acquire(
     clock.lap("normals")
 
     report = build_report(inputs, opts, reg, m, ratio, colour is not None, clock.total())
+    report["parameters"]["scale"] = 1.0 if opts.literal else round(scale, 4)
     return AcquisitionResult(
         normals=normals,
         ratio=ratio.tilt,

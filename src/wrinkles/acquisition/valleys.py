@@ -29,7 +29,7 @@ import cv2
 import numpy as np
 
 from .normals import gradient
-from .ratio import blur, spread
+from .ratio import blur, smooth_blur, spread
 
 AXIS_GRADIENT_BLUR = 1.0  # sigma of the ratio whose gradient feeds the structure tensor
 AXIS_SCALE = 3.0  # sigma over which the structure tensor is averaged
@@ -40,6 +40,50 @@ TIGHT_SET = 3  # a coarse band holding this many fine bands is a tight set of cr
 FINE_BAND_FRACTION = 0.03  # fine bands smaller than this fraction of their coarse band are noise
 DARK_THRESHOLD = 1.0  # darkened region: the ratio below 1 - this many noise levels
 CONFIDENCE = (1.5, 3.5)  # the tilt fades in between these many noise levels of darkening
+FACE_REFERENCE = 512.0  # the parameters are pixels of a face this big (landmark span, masks.face_span)
+
+
+def scale_of(face_span: float) -> float:
+    """How much bigger than :data:`FACE_REFERENCE` a face is (at least 1): the factor every blur of
+    the acquisition is multiplied by, so a 4000 px photo of a face reads like a 1350 px one. (Faces
+    smaller than the reference keep the reference's pixels.)"""
+    return max(1.0, float(face_span) / FACE_REFERENCE)
+
+
+def valley_fields(
+    ratio: np.ndarray, weight: np.ndarray, coarse: float, scale: float = 1.0, tilt_blur: float = 1.5
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What the robust method reads from the ratio besides the tilt: the direction each normal leans
+    for a valley, across the crease (:func:`crease_axis`) toward its centre line (:func:`valley_sign`;
+    zero where no valley is near; not unit), and the fade (:func:`confidence`) of the tilt blurred by
+    ``tilt_blur``.
+
+    For ``scale`` of 1.5 or more the ratio is read at ``1 / round(scale)`` of its resolution (area
+    average), where the face is the reference's size, and the fields scaled back up: they are
+    smooth at the scale of a crease's width.
+    """
+    h, w = ratio.shape
+    f = max(1, round(scale))
+    small, wt = ratio, weight
+    if f > 1:
+        size = (max(1, w // f), max(1, h // f))
+        small = cv2.resize(ratio, size, interpolation=cv2.INTER_AREA)
+        wt = cv2.resize(weight.astype(np.float32, copy=False), size, interpolation=cv2.INTER_AREA)
+    noise = 1.4826 * spread(blur(small, FINE_SCALE), wt)
+    ax, ay = crease_axis(small)
+    sx, sy = valley_sign(small, noise, coarse)
+    away = (ax * sx + ay * sy) < 0
+    ax[away] *= -1.0
+    ay[away] *= -1.0
+    none = (sx == 0) & (sy == 0)  # no valley near: no direction
+    ax[none] = 0.0
+    ay[none] = 0.0
+    del sx, sy, away, none
+    # the fade reads the tilt's ratio blurred by 2 px more: blur(blur(r, t), 2) = blur(r, hypot(t, 2))
+    fade = confidence(small, wt, float(np.hypot(tilt_blur, 2.0)))
+    if f > 1:
+        ax, ay, fade = (cv2.resize(a, (w, h), interpolation=cv2.INTER_LINEAR) for a in (ax, ay, fade))
+    return ax, ay, fade
 
 
 def crease_axis(ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -130,12 +174,12 @@ def oriented_blur(image: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, alo
     return out
 
 
-def confidence(ratio: np.ndarray, weight: np.ndarray) -> np.ndarray:
+def confidence(ratio: np.ndarray, weight: np.ndarray, sigma: float = 2.0) -> np.ndarray:
     """How clearly each pixel is darker than the noise: 0 below :data:`CONFIDENCE` [0] noise levels
-    of darkening, 1 above [1], linear between; the ratio blurred by 2 px, its noise level the robust
-    spread where ``weight > 0.5``."""
+    of darkening, 1 above [1], linear between; the ratio blurred by ``sigma`` px, its noise level the
+    robust spread where ``weight > 0.5``."""
     lo, hi = CONFIDENCE
-    r = blur(ratio, 2.0)
+    r = smooth_blur(ratio, sigma)
     noise = 1.4826 * spread(r, weight)
     z = (1.0 - r) / np.float32(max(noise, 1e-5))
     return np.clip((z - np.float32(lo)) / np.float32(hi - lo), 0.0, 1.0)
