@@ -154,3 +154,30 @@ def test_build_report_has_the_sections(pair, inputs):
     assert set(res.report) == {"neutral", "expression", "landmarks", "parameters", "warnings", "ratio", "seconds"}
     assert res.report["parameters"]["mask"] == "landmark hull"
     assert res.report["seconds"]["total"] >= sum(v for k, v in res.report["seconds"].items() if k != "total") - 1e-3
+
+
+def test_the_skin_test_masks_out_hair_that_moves_over_the_skin():
+    """A band of greyish-brown hair over the skin in the expression shot only (hair that fell over the
+    temple): without the skin test its darkness reads as deep creases; with it the band is left out,
+    and the creases elsewhere are read as before."""
+    from wrinkles.conventions import linear_to_srgb
+    from wrinkles.synthetic import CLEAN, render_pair
+    from wrinkles.synthetic.evaluate import crease_error
+
+    pair = render_pair(CLEAN)
+    hair = (linear_to_srgb(np.array([0.06, 0.05, 0.045])) * 255 + 0.5).astype(np.uint8)
+    expression = pair.expression.copy()
+    band = np.zeros(expression.shape[:2], bool)
+    band[:, 40:90] = True
+    expression[band] = hair
+    args = (pair.neutral, expression, pair.landmarks_neutral, pair.landmarks_expression)
+    with_test, without = acquire(*args), acquire(*args, skin=False)
+    tilt = lambda n: np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))  # noqa: E731
+    inner = band.copy()
+    inner[:, 40:58] = inner[:, 76:90] = False  # the head moves up to 11 px between the shots
+    inner[:40], inner[-40:] = False, False
+    assert tilt(without.normals)[inner].mean() > 20  # the band reads as deep creases
+    assert with_test.mask[inner].max() < 0.05 and tilt(with_test.normals)[inner].max() < 1e-3
+    assert with_test.report["parameters"]["skin_test"] and not without.report["parameters"]["skin_test"]
+    clean = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
+    assert crease_error(pair, with_test.normals) == pytest.approx(crease_error(pair, clean.normals), abs=0.5)

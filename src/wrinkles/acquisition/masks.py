@@ -60,3 +60,32 @@ def feather_mask(mask: np.ndarray, feather: float) -> np.ndarray:
     else:
         soft = cv2.GaussianBlur(m, (0, 0), 0.5 * feather)
     return np.clip(soft, 0.0, 1.0).astype(np.float32)
+
+
+SKIN_DISTANCE = (0.12, 0.18)  # chromaticity distance from the skin's median colour: skin below, not above
+SKIN_BLUR = 2.0  # sigma (pixels of the masks' working resolution) of the chromaticity
+
+
+def _chromaticity(linear_rgb: np.ndarray) -> np.ndarray:
+    c = cv2.GaussianBlur(linear_rgb, (0, 0), SKIN_BLUR)
+    return c / np.maximum(c.sum(axis=-1, keepdims=True), 1e-4)
+
+
+def skin_mask(
+    neutral_rgb: np.ndarray, expression_rgb: np.ndarray, weight: np.ndarray, limits: tuple[float, float] = SKIN_DISTANCE
+) -> np.ndarray:
+    """Where both photos show skin: 1 there, 0 on hair, eyes, lips, background or clothing, in either.
+
+    ``neutral_rgb``, ``expression_rgb``: linear RGB ``(h, w, 3)`` float32 of the two photos,
+    registered (the expression warped onto the neutral), at any working resolution; ``weight``:
+    where to take the skin's colour (the median chromaticity where ``weight > 0.5``). A white flash
+    scales all three channels alike, so shading and creases leave a pixel's chromaticity alone; the
+    L1 distance of each photo's chromaticity from the skin's fades the mask from 1 to 0 between
+    ``limits``.
+    """
+    cn, ce = _chromaticity(neutral_rgb), _chromaticity(expression_rgb)
+    sel = weight > 0.5
+    skin = np.median(cn[sel] if sel.any() else cn.reshape(-1, 3), axis=0).astype(np.float32)
+    d = np.maximum(np.abs(cn - skin).sum(axis=-1), np.abs(ce - skin).sum(axis=-1))
+    t = np.clip((limits[1] - d) / (limits[1] - limits[0]), 0.0, 1.0)
+    return (t * t * (3.0 - 2.0 * t)).astype(np.float32)

@@ -12,6 +12,7 @@ import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 
+import cv2
 import numpy as np
 
 from ..choices import ACQUISITION_METHODS
@@ -25,6 +26,7 @@ from . import valleys
 from .normals import SIGNS, normals_from_axis, normals_from_ratio
 from .ratio import blur as _blur
 from .ratio import (
+    linear_rgb,
     luminance,
     ratio_image,
     remove_specular,
@@ -148,6 +150,10 @@ class AcquisitionOptions:
     specular : bool
         (robust, default on) take the white specular reflection off both photos before the ratio,
         by a per-pixel dichromatic split against the skin's median colour.
+    skin : bool
+        (robust, default on) leave out what is not skin in either registered photo (hair, eyes,
+        lips, background, clothing), by a chromaticity test against the skin's median colour
+        (:func:`wrinkles.acquisition.masks.skin_mask`); not with a mask of the user's own.
     smoothing : float
         Thin-plate regularisation (0 interpolates the landmarks exactly); default 0 for given
         landmarks, 0.1 for detected ones (whose points jitter by a pixel or two between photos).
@@ -168,6 +174,7 @@ class AcquisitionOptions:
     direction_blur: float | None = None
     flatten: float | None = None
     specular: bool | None = None
+    skin: bool | None = None
     smoothing: float | None = None
     feather: float | None = None
     sign: str = "valley"
@@ -200,6 +207,7 @@ class AcquisitionOptions:
             if lit
             else (DEFAULT_DIRECTION_BLUR if self.direction_blur is None else float(self.direction_blur)),
             specular=(not lit) if self.specular is None else bool(self.specular),
+            skin=(not lit) if self.skin is None else bool(self.skin),
             flatten=0.0 if lit else (DEFAULT_FLATTEN if self.flatten is None else float(self.flatten)),
             smoothing=(DETECTED_SMOOTHING if detected else 0.0) if self.smoothing is None else float(self.smoothing),
         )
@@ -373,6 +381,22 @@ def detail_mask(
     return m, zones
 
 
+def skin_test(inputs: Inputs, reg: Registration, mask: np.ndarray, linear: bool) -> np.ndarray:
+    """:func:`.masks.skin_mask` of the two photos, registered, at the masks' working resolution,
+    scaled up to the neutral's size; ``mask`` says where the skin's colour is taken."""
+    h, w = inputs.neutral.shape[:2]
+    s = _masks._work_scale((h, w))
+    size = (max(1, round(w * s)), max(1, round(h * s)))
+    small = (lambda a: a) if size == (w, h) else (lambda a: cv2.resize(a, size, interpolation=cv2.INTER_AREA))
+    neutral = linear_rgb(small(np.ascontiguousarray(inputs.neutral[..., :3])), linear)
+    mx, my = (cv2.resize(a, size, interpolation=cv2.INTER_LINEAR) for a in (reg.map_x, reg.map_y))
+    expression = linear_rgb(warp_image(np.ascontiguousarray(inputs.expression[..., :3]), mx, my), linear)
+    keep = _masks.skin_mask(neutral, expression, small(mask))
+    if size == (w, h):
+        return keep
+    return np.clip(cv2.resize(keep, (w, h), interpolation=cv2.INTER_LINEAR), 0.0, 1.0)
+
+
 def luminances(
     neutral: np.ndarray, expression: np.ndarray, mask: np.ndarray, specular: bool, linear: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
@@ -491,6 +515,10 @@ def build_report(
             "specular_removal": specular_removed,
             "nz": nz if isinstance(nz, float) else "map",
             "mask": mask_kind,
+            "scale": 1.0 if opts.literal else round(valleys.scale_of(_masks.face_span(inputs.points_neutral)), 4),
+            "skin_test": bool(
+                opts.skin and inputs.user_mask is None and inputs.neutral.ndim == 3 == inputs.expression.ndim
+            ),
             "regions": inputs.regions,
             "landmarks": "detected (mediapipe-478)" if inputs.detected else "given",
         },
@@ -552,6 +580,9 @@ def acquire(
     clock.lap("register")
 
     m, zones = detail_mask(inputs, reg.valid, opts.feather)
+    if opts.skin and inputs.neutral.ndim == 3 == inputs.expression.ndim and inputs.user_mask is None:
+        say("skin test")
+        m *= skin_test(inputs, reg, m, opts.linear)
     clock.lap("mask")
 
     split = opts.specular and inputs.neutral.ndim == 3 == inputs.expression.ndim
@@ -566,8 +597,7 @@ def acquire(
     say("ratio image")
     raw = ratio_image(y_e, y_n, reg.valid)
     del y_e, y_n
-    scale = valleys.scale_of(_masks.face_span(inputs.points_neutral))
-    ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale)
+    ratio = clean_ratio(raw, m, reg.valid, zones, opts, valleys.scale_of(_masks.face_span(inputs.points_neutral)))
     del raw
     clock.lap("ratio")
 
@@ -576,15 +606,7 @@ def acquire(
     clock.lap("normals")
 
     report = build_report(inputs, opts, reg, m, ratio, colour is not None, clock.total())
-    report["parameters"]["scale"] = 1.0 if opts.literal else round(scale, 4)
+    lm_n, lm_e = inputs.raw_neutral, inputs.raw_expression
     return AcquisitionResult(
-        normals=normals,
-        ratio=ratio.tilt,
-        mask=m,
-        report=report,
-        warp=reg.tps,
-        landmarks_neutral=inputs.raw_neutral,
-        landmarks_expression=inputs.raw_expression,
-        _expression=inputs.expression,
-        _maps=(reg.map_x, reg.map_y),
+        normals, ratio.tilt, m, report, reg.tps, lm_n, lm_e, inputs.expression, (reg.map_x, reg.map_y)
     )

@@ -14,7 +14,8 @@ HELP = "two photos (neutral, expression) to a tangent-space wrinkle normal map"
 DESCRIPTION = """\
 Register the expression photo onto the neutral one with a thin-plate warp on the landmarks, take
 the ratio of their linear luminances (paper Eq. 1), and turn it into a tangent-space normal map
-(Eq. 2, 3): the ratio gives each pixel's tilt, its gradient the direction. The map has the neutral
+(Eq. 2, 3): the ratio gives each pixel's tilt; the direction is across the crease toward its centre
+line (robust, the default) or the ratio's gradient (--method literal). The map has the neutral
 photo's size, OpenGL convention (+Y up) unless --convention directx.
 
 Landmark files: JSON {"points": [[x, y], ...]}, iBUG .pts, Psychomorph .tem or CSV x,y; pixels,
@@ -97,6 +98,12 @@ def _add_extraction_args(g) -> None:
     )
     g.add_argument("--no-specular", action="store_true", help="(robust) keep the specular reflection in the luminance")
     g.add_argument(
+        "--no-skin-test",
+        action="store_true",
+        help="(robust) keep what is not skin (hair, background, clothing) inside the mask; "
+        "by default a chromaticity test against the skin's colour leaves it out of both photos",
+    )
+    g.add_argument(
         "--smoothing",
         type=float,
         default=None,
@@ -135,6 +142,7 @@ def options_from_args(args):
         direction_blur=args.direction_blur,
         flatten=args.flatten,
         specular=False if args.no_specular else None,
+        skin=False if args.no_skin_test else None,
         smoothing=args.smoothing,
         feather=args.feather,
         sign=args.sign,
