@@ -63,7 +63,8 @@ def feather_mask(mask: np.ndarray, feather: float) -> np.ndarray:
 
 
 SKIN_DISTANCE = (0.12, 0.18)  # chromaticity distance from the skin's median colour: skin below, not above
-SKIN_BLUR = 2.0  # sigma (pixels of the masks' working resolution) of the chromaticity
+SKIN_WORK_SIZE = 512  # the skin test runs at about this many pixels on the long side
+SKIN_BLUR = 2.0  # sigma (pixels of that resolution) of the chromaticity
 
 
 def _chromaticity(linear_rgb: np.ndarray) -> np.ndarray:

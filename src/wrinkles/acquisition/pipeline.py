@@ -382,19 +382,21 @@ def detail_mask(
 
 
 def skin_test(inputs: Inputs, reg: Registration, mask: np.ndarray, linear: bool) -> np.ndarray:
-    """:func:`.masks.skin_mask` of the two photos, registered, at the masks' working resolution,
-    scaled up to the neutral's size; ``mask`` says where the skin's colour is taken."""
+    """:func:`.masks.skin_mask` of the two photos, registered, at about :data:`.masks.SKIN_WORK_SIZE`
+    pixels on the long side, scaled up to the neutral's size; ``mask`` says where the skin's colour is
+    taken."""
     h, w = inputs.neutral.shape[:2]
-    s = _masks._work_scale((h, w))
-    size = (max(1, round(w * s)), max(1, round(h * s)))
-    small = (lambda a: a) if size == (w, h) else (lambda a: cv2.resize(a, size, interpolation=cv2.INTER_AREA))
-    neutral = linear_rgb(small(np.ascontiguousarray(inputs.neutral[..., :3])), linear)
-    mx, my = (cv2.resize(a, size, interpolation=cv2.INTER_LINEAR) for a in (reg.map_x, reg.map_y))
-    expression = linear_rgb(warp_image(np.ascontiguousarray(inputs.expression[..., :3]), mx, my), linear)
-    keep = _masks.skin_mask(neutral, expression, small(mask))
-    if size == (w, h):
-        return keep
-    return np.clip(cv2.resize(keep, (w, h), interpolation=cv2.INTER_LINEAR), 0.0, 1.0)
+    step = max(1, -(-max(h, w) // _masks.SKIN_WORK_SIZE))
+    mx, my = reg.map_x[::step, ::step], reg.map_y[::step, ::step]
+    size = (mx.shape[1], mx.shape[0])
+    neutral = np.ascontiguousarray(inputs.neutral[..., :3])
+    if step > 1:
+        neutral = cv2.resize(neutral, size, interpolation=cv2.INTER_AREA)
+    expression = warp_image(
+        np.ascontiguousarray(inputs.expression[..., :3]), np.ascontiguousarray(mx), np.ascontiguousarray(my)
+    )
+    keep = _masks.skin_mask(linear_rgb(neutral, linear), linear_rgb(expression, linear), mask[::step, ::step])
+    return keep if step == 1 else cv2.resize(keep, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
 def luminances(
