@@ -87,3 +87,21 @@ def test_the_fade_is_zero_on_noise_and_one_on_a_clear_crease():
     fade = valleys.confidence(noisy, np.ones_like(r))
     assert fade[5:40].mean() < 0.05 and fade[76:85].mean() > 0.9
     assert 0.0 <= fade.min() and fade.max() <= 1.0
+
+
+def test_a_whole_valley_keeps_the_fine_scale_a_split_one_the_coarse():
+    """A V crease is one fine band without holes: the fine scale places its centre line. A wide
+    flat-floored U splits into its two walls at the fine scale: the coarse band gives their sign."""
+    level = 1.0 - 0.01
+    for profile, width, fine_expected in (("v", 4.0, True), ("flat-u", 6.0, False)):
+        r, _ = ratio_of([crease(80.0, width=width, profile=profile)])
+        fine, coarse = valleys.blur(r, 1.5) < level, valleys.blur(r, 3.5) < level
+        assert bool(valleys.fine_valleys(fine, coarse)[80, 100]) == fine_expected, profile
+    # a fine band with a hole (a Gaussian whose smooth floor faces the flash, here cut by hand)
+    r, _ = ratio_of([crease(80.0, width=6.0, profile="v")])
+    fine, coarse = valleys.blur(r, 1.5) < level, valleys.blur(r, 3.5) < level
+    fine[79:82, 60:140] = False
+    assert not valleys.fine_valleys(fine, coarse)[76, 100]
+    fine[79:82, 60:140] = True
+    fine[79:82, 60:64] = False  # a hole smaller than HOLE_MIN_PX is noise
+    assert valleys.fine_valleys(fine, coarse)[76, 100]

@@ -10,8 +10,10 @@ azimuth is split in two:
 - the **sign**, toward the valley's centre line: away from the nearest flat skin, from the distance
   transform of the darkened region at a fine scale. A valley whose own floor is flat (or whose
   smooth floor faces the flash) splits in two there, so the region is also taken at a coarser
-  scale, where each valley is one band, and the coarse band gives the sign; where it holds three or
-  more fine bands (a tight set of creases, merged at the coarse scale), the fine scale is kept.
+  scale, where each valley is one band. The coarse band gives the sign where it holds two fine
+  bands, or one with a hole (the walls of one valley, split by its floor); the fine scale where it
+  holds one without holes (it places a sharp valley's centre line best) or three or more (a tight
+  set of creases, merged at the coarse scale).
 
 Noise: the tilt is read from the ratio smoothed along the crease (an oriented Gaussian, long along
 the axis's normal, the tilt blur across), which averages noise without widening the crease, and is
@@ -37,6 +39,7 @@ ALONG_BLUR = 0.0  # sigma of the tilt's smoothing along the crease (0: none; 4 p
 ORIENTATIONS = 8  # the oriented smoothing is interpolated between this many directions
 FINE_SCALE = 1.5  # sigma of the fine scale at which the darkened region is taken
 TIGHT_SET = 3  # a coarse band holding this many fine bands is a tight set of creases
+HOLE_MIN_PX = 20  # a hole of a fine band smaller than this (pixels) is noise, not a split floor
 FINE_BAND_FRACTION = 0.03  # fine bands smaller than this fraction of their coarse band are noise
 DARK_THRESHOLD = 1.0  # darkened region: the ratio below 1 - this many noise levels
 CONFIDENCE = (1.5, 3.5)  # the tilt fades in between these many noise levels of darkening
@@ -112,10 +115,9 @@ def _toward_centre(dark: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return gradient(blur(d, 1.0))
 
 
-def tight_sets(fine: np.ndarray, coarse: np.ndarray) -> np.ndarray:
-    """Where a band of ``coarse`` (bool) holds :data:`TIGHT_SET` or more bands of ``fine`` (bool),
-    each at least :data:`FINE_BAND_FRACTION` of it: creases so close that the coarse scale merges them.
-    """
+def _fine_bands(fine: np.ndarray, coarse: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bands of ``coarse`` (labels, areas) and how many bands of ``fine`` each holds, counting
+    those at least :data:`FINE_BAND_FRACTION` of it."""
     n_c, lab_c, stats_c, _ = cv2.connectedComponentsWithStats(coarse.view(np.uint8), connectivity=8)
     n_f, lab_f, stats_f, _ = cv2.connectedComponentsWithStats(fine.view(np.uint8), connectivity=8)
     both = (lab_f > 0) & (lab_c > 0)
@@ -124,9 +126,46 @@ def tight_sets(fine: np.ndarray, coarse: np.ndarray) -> np.ndarray:
     area_c = stats_c[:, cv2.CC_STAT_AREA]
     counted = (owner > 0) & (stats_f[:, cv2.CC_STAT_AREA] >= FINE_BAND_FRACTION * area_c[owner])
     counted[0] = False
-    tight = np.bincount(owner[counted], minlength=n_c) >= TIGHT_SET
+    return lab_c, area_c, np.bincount(owner[counted], minlength=n_c)
+
+
+def tight_sets(fine: np.ndarray, coarse: np.ndarray) -> np.ndarray:
+    """Where a band of ``coarse`` (bool) holds :data:`TIGHT_SET` or more bands of ``fine`` (bool):
+    creases so close that the coarse scale merges them."""
+    lab_c, _, per_band = _fine_bands(fine, coarse)
+    tight = per_band >= TIGHT_SET
     tight[0] = False
     return tight[lab_c]
+
+
+def _holed(fine: np.ndarray, coarse: np.ndarray, lab_c: np.ndarray) -> np.ndarray:
+    """Per band of ``coarse``: whether its fine part has a hole of :data:`HOLE_MIN_PX` or more (a
+    piece of the band outside ``fine`` that does not reach the band's outer edge)."""
+    holed = np.zeros(int(lab_c.max()) + 1, bool)
+    n_h, lab_h, stats_h, _ = cv2.connectedComponentsWithStats((coarse & ~fine).view(np.uint8), connectivity=4)
+    if n_h < 2:
+        return holed
+    owner = np.zeros(n_h, np.int32)
+    sel = lab_h > 0
+    np.maximum.at(owner, lab_h[sel], lab_c[sel])
+    rim = cv2.dilate(coarse.view(np.uint8), np.ones((3, 3), np.uint8)).astype(bool) & ~coarse
+    outer = np.zeros(n_h, bool)  # reaches the flat skin around the band: its outer margin
+    outer[np.unique(cv2.dilate(lab_h.astype(np.float32), np.ones((3, 3), np.uint8))[rim].astype(np.int32))] = True
+    holes = ~outer & (stats_h[:, cv2.CC_STAT_AREA] >= HOLE_MIN_PX)
+    holes[0] = False
+    holed[owner[holes]] = True
+    return holed
+
+
+def fine_valleys(fine: np.ndarray, coarse: np.ndarray) -> np.ndarray:
+    """Where the fine scale gives the sign: in coarse bands that hold one fine band without holes (a
+    valley the fine scale sees whole, whose centre line it places best) or :data:`TIGHT_SET` or more
+    (a tight set the coarse scale merged). Two fine bands, or one with a hole, are one valley's walls
+    split apart by its floor: the coarse scale gives their sign."""
+    lab_c, _, per_band = _fine_bands(fine, coarse)
+    use = (per_band >= TIGHT_SET) | ((per_band == 1) & ~_holed(fine, coarse, lab_c))
+    use[0] = False
+    return use[lab_c]
 
 
 def valley_sign(
@@ -143,8 +182,8 @@ def valley_sign(
     dark_c = blur(ratio, max(coarse, fine)) < level
     fx, fy = _toward_centre(dark_f)
     cx, cy = _toward_centre(dark_c)
-    tight = tight_sets(dark_f, dark_c)
-    return np.where(tight, fx, cx), np.where(tight, fy, cy)
+    fine_here = fine_valleys(dark_f, dark_c)
+    return np.where(fine_here, fx, cx), np.where(fine_here, fy, cy)
 
 
 def _oriented_kernel(theta: float, along: float, across: float) -> np.ndarray:
