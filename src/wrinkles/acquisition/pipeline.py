@@ -137,8 +137,9 @@ class AcquisitionOptions:
     ----------
     method : "robust" or "literal"
         ``literal`` is section 3.1 as written (one blur, the azimuth from the same ratio);
-        ``robust`` adds specular removal, shading flattening, the azimuth of a valley (across the
-        crease, toward its centre line) and a tilt smoothed along the crease (see the README).
+        ``robust`` adds specular removal, shading flattening, a skin test, the azimuth of a valley
+        (across the crease, toward its centre line) and a fade of the tilt by the noise level (see
+        the README).
     blur : float
         Gaussian sigma in pixels applied to the ratio before the tilt is read from it.
     direction_blur : float
@@ -231,6 +232,10 @@ class Inputs:
     dropped: list[int] = field(default_factory=list)  # landmark pairs left out: coincident points
     raw_neutral: np.ndarray | None = None  # the neutral landmarks before any pair was dropped
     raw_expression: np.ndarray | None = None  # the expression's, likewise
+
+    def skin_tested(self, opts: AcquisitionOptions) -> bool:
+        """Whether the skin test applies: asked for, both photos in colour, no mask of the user's."""
+        return bool(opts.skin) and self.neutral.ndim == 3 == self.expression.ndim and self.user_mask is None
 
 
 @dataclass
@@ -494,6 +499,7 @@ def build_report(
     ratio: CleanRatio,
     specular_removed: bool,
     seconds: dict[str, float],
+    scale: float = 1.0,
 ) -> dict:
     """The ``report.json`` of an acquisition: sizes, landmark residuals, parameters, ratio, times."""
     shape, img_e, loo = inputs.neutral.shape, inputs.expression.shape, reg.tps.loo_residuals
@@ -517,10 +523,8 @@ def build_report(
             "specular_removal": specular_removed,
             "nz": nz if isinstance(nz, float) else "map",
             "mask": mask_kind,
-            "scale": 1.0 if opts.literal else round(valleys.scale_of(_masks.face_span(inputs.points_neutral)), 4),
-            "skin_test": bool(
-                opts.skin and inputs.user_mask is None and inputs.neutral.ndim == 3 == inputs.expression.ndim
-            ),
+            "scale": 1.0 if opts.literal else round(scale, 4),
+            "skin_test": inputs.skin_tested(opts),
             "regions": inputs.regions,
             "landmarks": "detected (mediapipe-478)" if inputs.detected else "given",
         },
@@ -582,7 +586,7 @@ def acquire(
     clock.lap("register")
 
     m, zones = detail_mask(inputs, reg.valid, opts.feather)
-    if opts.skin and inputs.neutral.ndim == 3 == inputs.expression.ndim and inputs.user_mask is None:
+    if inputs.skin_tested(opts):
         say("skin test")
         m *= skin_test(inputs, reg, m, opts.linear)
     clock.lap("mask")
@@ -599,7 +603,8 @@ def acquire(
     say("ratio image")
     raw = ratio_image(y_e, y_n, reg.valid)
     del y_e, y_n
-    ratio = clean_ratio(raw, m, reg.valid, zones, opts, valleys.scale_of(_masks.face_span(inputs.points_neutral)))
+    scale = valleys.scale_of(_masks.face_span(inputs.points_neutral))
+    ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale)
     del raw
     clock.lap("ratio")
 
@@ -607,8 +612,6 @@ def acquire(
     normals = ratio_to_normals(ratio, m, inputs.nz, opts)
     clock.lap("normals")
 
-    report = build_report(inputs, opts, reg, m, ratio, colour is not None, clock.total())
-    lm_n, lm_e = inputs.raw_neutral, inputs.raw_expression
-    return AcquisitionResult(
-        normals, ratio.tilt, m, report, reg.tps, lm_n, lm_e, inputs.expression, (reg.map_x, reg.map_y)
-    )
+    report = build_report(inputs, opts, reg, m, ratio, colour is not None, clock.total(), scale)
+    lm = (inputs.raw_neutral, inputs.raw_expression)
+    return AcquisitionResult(normals, ratio.tilt, m, report, reg.tps, *lm, inputs.expression, (reg.map_x, reg.map_y))

@@ -1,4 +1,4 @@
-"""Reading creases as valleys: their axis, which way is down, and a tilt smoothed along them.
+"""Reading creases as valleys: their axis, which way is down, and how clearly they stand out of noise.
 
 The ratio image gives each pixel's tilt but not its azimuth. The literal method takes the azimuth
 from the ratio's gradient, which points the wrong way wherever a wall's tilt falls toward the floor
@@ -15,9 +15,9 @@ azimuth is split in two:
   holds one without holes (it places a sharp valley's centre line best) or three or more (a tight
   set of creases, merged at the coarse scale).
 
-Noise: the tilt is read from the ratio smoothed along the crease (an oriented Gaussian, long along
-the axis's normal, the tilt blur across), which averages noise without widening the crease, and is
-faded by how clearly the pixel is darker than the ratio's own noise.
+Noise: the tilt is faded by how clearly the pixel is darker than the ratio's own noise
+(:func:`confidence`). The tilt can also be read from the ratio smoothed along the crease
+(:func:`oriented_blur`, :data:`ALONG_BLUR`); measured on the suite, that is off by default.
 
 All functions are arrays in, arrays out; images ``(H, W)`` float32; vectors in the normal frame
 (x right, y up), as :func:`wrinkles.acquisition.normals.gradient` gives them.
@@ -35,7 +35,9 @@ from .ratio import blur, smooth_blur, spread
 
 AXIS_GRADIENT_BLUR = 1.0  # sigma of the ratio whose gradient feeds the structure tensor
 AXIS_SCALE = 3.0  # sigma over which the structure tensor is averaged
-ALONG_BLUR = 0.0  # sigma of the tilt's smoothing along the crease (0: none; 4 px gained 0.1 degree realistic, lost nothing on flat skin, and cost 5 s at 12 MP)
+# sigma of the tilt's smoothing along the crease; 0: none (4 px gained 0.1 degree on realistic pairs,
+# nothing on flat skin, and cost 5 s at 12 MP)
+ALONG_BLUR = 0.0
 ORIENTATIONS = 8  # the oriented smoothing is interpolated between this many directions
 FINE_SCALE = 1.5  # sigma of the fine scale at which the darkened region is taken
 TIGHT_SET = 3  # a coarse band holding this many fine bands is a tight set of creases
