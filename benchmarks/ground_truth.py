@@ -43,7 +43,8 @@ ROWS = [
     ("robust, blur 1.0", {"blur": 1.0}, {}),
     ("robust, one scale (no coarse)", {"direction_blur": 0.0}, {}),
     ("robust, smoothing along 4 px", {}, {"ALONG_BLUR": 4.0}),
-    ("robust, no fade", {}, {"CONFIDENCE": (-1e9, -1e9 + 1.0)}),
+    ("robust, no valley detection", {}, {"DETECTION": (-1e9, -1e9)}),
+    ("robust, detection not grown", {}, {"DETECT_GROW": 0}),
 ]
 
 

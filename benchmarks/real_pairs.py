@@ -81,16 +81,17 @@ def main() -> None:
 
     print(f"{'':<44}{'smile':>8}{'crow':>8}{'naso':>8}{'calm':>8}{'ratio':>8}{'crow/c':>8}{'edgep95':>8}{'LOO px':>8}")
     run("default (smoothing 0.1 for detected points)", per_pair=True, smoothing=0.1)
+    run("refined on chromaticity (--refine)", per_pair=True, smoothing=0.1, refine=True)
     run("no per-region median (one median)", smoothing=0.1, normalize=False)
     run("thin-plate interpolating (smoothing 0)", smoothing=0.0)
     run("blur 1 px", smoothing=0.1, blur=1.0)
     run("blur 2 px", smoothing=0.1, blur=2.0)
     run("no specular removal", smoothing=0.1, specular=False)
     run("no shading flattening", smoothing=0.1, flatten=0)
-    confidence = valleys.CONFIDENCE
-    valleys.CONFIDENCE = (-1e9, -1e9 + 1.0)
-    run("no fade by the noise level", smoothing=0.1)
-    valleys.CONFIDENCE = confidence
+    detection = valleys.DETECTION
+    valleys.DETECTION = (-1e9, -1e9)
+    run("no valley detection (all kept)", smoothing=0.1)
+    valleys.DETECTION = detection
     run("literal section 3.1", smoothing=0.1, method="literal")
 
 

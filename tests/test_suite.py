@@ -71,8 +71,7 @@ def test_the_default_holds_on_a_held_in_case_of_each_family(realistic):
     """One tuning seed per family (benchmarks/ground_truth.py has the whole table, four seeds): no
     family above 14 degrees on the suite, so no single case above 15 (one realistic flat-U case is
     14.2 where its family's mean is 11.2), the mean of the five profiles at most 8 clean and 10.5 realistic, flat-skin false
-    detail at most 0.8 degrees, and the default below literal on every family but the sharp
-    quadratic (where it is not, on the whole suite either: the README says so)."""
+    detail at most 0.8 degrees, and the default below literal on every family."""
     from wrinkles.synthetic.evaluate import crease_error
     from wrinkles.synthetic.suite import PROFILE_FAMILIES
 
@@ -85,21 +84,22 @@ def test_the_default_holds_on_a_held_in_case_of_each_family(realistic):
             continue
         errors[family] = crease_error(pair, robust)
         assert errors[family] <= 15.0, family
-        if family != "sharp-quadratic":
-            assert errors[family] < crease_error(pair, _acquire(pair, method="literal")), family
+        assert errors[family] < crease_error(pair, _acquire(pair, method="literal")), family
     assert np.mean([errors[f] for f in PROFILE_FAMILIES]) <= (10.5 if realistic else 8.0)
 
 
-def test_the_depth_sweep_rises_with_the_true_tilt():
+@pytest.mark.parametrize("realistic", [False, True], ids=["clean", "realistic"])
+def test_the_depth_sweep_rises_with_the_true_tilt(realistic):
     """Measured tilt against true tilt on creases whose walls are 5 to 30 degrees steep: it rises
-    with the truth, and is within 25 % of it from 20 degrees on (the fade by the noise level still
-    takes most of the shallowest: the README gives the figures)."""
+    with the truth (clean), and is within 25 % of it from 10 degrees on; at 5 degrees it is about
+    two thirds (the README gives the figures)."""
     ratios = []
     for slope in (5.0, 10.0, 20.0, 30.0):
-        pair = render_pair(sweep_config(slope, 100))
+        pair = render_pair(sweep_config(slope, 100, realistic))
         sel = pair.crease_pixels(3.0, 16)
         measured = np.degrees(np.arccos(np.clip(_acquire(pair)[..., 2], -1, 1)))
         ratios.append(measured[sel].mean() / pair.tilt_deg[sel].mean())
-    assert np.all(np.diff(ratios) > 0), ratios
-    assert all(0.75 <= r <= 1.25 for r in ratios[2:]), ratios
-    assert ratios[0] > 0.2, ratios  # shallow creases are weakened, no longer erased
+    if not realistic:  # realistic: the specular that creases take away adds tilt, most from 15 degrees
+        assert np.all(np.diff(ratios) > 0), ratios
+    assert all(0.75 <= r <= 1.25 for r in ratios[1:]), ratios
+    assert ratios[0] > 0.55, ratios  # shallow creases: kept whole, no longer faded

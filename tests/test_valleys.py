@@ -80,13 +80,19 @@ def test_oriented_blur_averages_noise_along_the_crease_not_across():
     assert profile_along.min() == pytest.approx(valleys.blur(r, 1.0)[60:100, 100].min(), abs=2e-3)
 
 
-def test_the_fade_is_zero_on_noise_and_one_on_a_clear_crease():
+def test_detection_keeps_a_clear_and_a_shallow_crease_whole_and_leaves_noise_out():
+    """Hysteresis on the ratio smoothed along the creases: a deep crease and one whose darkening is
+    about the per-pixel noise are both kept along their length, and noise alone is not."""
     rng = np.random.default_rng(4)
-    r, _ = ratio_of([crease(80.0, width=4.0, slope=20.0)])
+    r, _ = ratio_of([crease(60.0, width=4.0, slope=20.0), crease(130.0, width=4.0, slope=6.0)], shape=(180, 200))
     noisy = (r + 0.004 * rng.standard_normal(r.shape)).astype(np.float32)
-    fade = valleys.confidence(noisy, np.ones_like(r))
-    assert fade[5:40].mean() < 0.05 and fade[76:85].mean() > 0.9
-    assert 0.0 <= fade.min() and fade.max() <= 1.0
+    ax, ay = valleys.crease_axis(noisy)
+    found = valleys.detected(noisy, np.ones_like(r), ax, ay, 2.5)
+    assert found.dtype == bool
+    assert found[5:30, 20:180].mean() < 0.02  # noise
+    assert found[56:65, 20:180].mean() > 0.95  # the deep crease, whole
+    shallow = 1.0 - r[120:141, 100] > 0.001  # where the shallow crease darkens the ratio at all
+    assert found[120:141, 40:160][shallow].mean() > 0.9
 
 
 def test_a_whole_valley_keeps_the_fine_scale_a_split_one_the_coarse():

@@ -20,28 +20,33 @@ from ..errors import WrinklesError
 from ..io.images import read_grey, read_image
 from ..io.landmarks import check_points_on_image, read_landmark_file
 from ..warp import dense_map, fit_tps, inside, warp_image
+from ..warp.refine import refine_map
 from ..warp.tps import ThinPlateSpline, check_landmark_pair, drop_coincident
 from . import masks as _masks
 from . import valleys
 from .normals import SIGNS, normals_from_axis, normals_from_ratio
-from .ratio import blur as _blur
 from .ratio import (
+    SPECULAR_SIGMA,
+    chroma_feature,
     linear_rgb,
     luminance,
     ratio_image,
     remove_specular,
+    shading_levels,
     shading_lowpass,
     skin_colour,
     smooth_blur,
     spread,
     weighted_median,
 )
+from .ratio import blur as _blur
 
 METHODS = ACQUISITION_METHODS
 # Defaults chosen by measurement on the ground-truth suite (benchmarks/ground_truth.py, tuning seeds).
 DEFAULT_BLUR = 1.5
 DEFAULT_DIRECTION_BLUR = 3.5  # the coarse scale at which each valley is one band (valleys.valley_sign)
 DEFAULT_FLATTEN = 32.0
+FLATTEN_TRIM = 3.0  # the trimmed shading level keeps pixels within this many noise levels of the first
 DETECTED_SMOOTHING = 0.1  # lowest leave-one-out residual on real pairs (benchmarks/real_pairs.py)
 
 ImageLike = "np.ndarray | str | os.PathLike"
@@ -155,6 +160,10 @@ class AcquisitionOptions:
         (robust, default on) leave out what is not skin in either registered photo (hair, eyes,
         lips, background, clothing), by a chromaticity test against the skin's median colour
         (:func:`wrinkles.acquisition.masks.skin_mask`); not with a mask of the user's own.
+    refine : bool
+        (robust, default off) refine the landmark warp by dense optical flow on the photos'
+        chromaticity (:func:`refine_registration`), which follows the skin's texture and not its
+        creases; both photos in colour.
     smoothing : float
         Thin-plate regularisation (0 interpolates the landmarks exactly); default 0 for given
         landmarks, 0.1 for detected ones (whose points jitter by a pixel or two between photos).
@@ -176,6 +185,7 @@ class AcquisitionOptions:
     flatten: float | None = None
     specular: bool | None = None
     skin: bool | None = None
+    refine: bool = False
     smoothing: float | None = None
     feather: float | None = None
     sign: str = "valley"
@@ -404,16 +414,38 @@ def skin_test(inputs: Inputs, reg: Registration, mask: np.ndarray, linear: bool)
     return keep if step == 1 else cv2.resize(keep, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
+def refine_registration(
+    inputs: Inputs, reg: Registration, mask: np.ndarray, scale: float
+) -> tuple[Registration, np.ndarray]:
+    """``reg`` refined by the optical flow of the photos' chromaticity (:func:`.ratio.chroma_feature`,
+    :func:`wrinkles.warp.refine.refine_map`) over ``mask``, and the mask less where the refined map
+    leaves the expression photo; ``scale``: the face's size over the reference's (the flow runs at
+    the reference's resolution)."""
+    feature = chroma_feature(inputs.neutral, mask)
+    mx, my, _ = refine_map(reg.map_x, reg.map_y, inputs.neutral, inputs.expression, mask, feature, scale)
+    refined = Registration(reg.tps, mx, my, reg.valid & inside(mx, my, inputs.expression.shape[:2]))
+    return refined, mask * refined.valid
+
+
 def luminances(
-    neutral: np.ndarray, expression: np.ndarray, mask: np.ndarray, specular: bool, linear: bool
+    neutral: np.ndarray,
+    expression: np.ndarray,
+    mask: np.ndarray,
+    specular: bool,
+    linear: bool,
+    scales: tuple[float, float] = (1.0, 1.0),
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Linear luminance of both photos, less the specular part when asked (and both are colour).
 
+    ``scales``: each photo's face size over the reference's (:func:`.valleys.scale_of`); the
+    specular estimate's blur (:data:`.ratio.SPECULAR_SIGMA`) is multiplied by it.
     Returns the two luminances and the skin colour used for the specular split (None: not split).
     """
     if specular and neutral.ndim == 3 and expression.ndim == 3:
         colour = skin_colour(neutral, mask, linear)
-        return remove_specular(neutral, colour, linear), remove_specular(expression, colour, linear), colour
+        sn, se = (SPECULAR_SIGMA * k for k in scales)
+        y_n, y_e = remove_specular(neutral, colour, linear, sn), remove_specular(expression, colour, linear, se)
+        return y_n, y_e, colour
     return luminance(neutral, linear), luminance(expression, linear), None
 
 
@@ -461,13 +493,25 @@ def clean_ratio(
     region_medians: dict[str, float] = {}
     if opts.normalize and zones and not opts.literal:
         ratio, region_medians = normalize_by_regions(ratio, zones, valid)
-    k = 1.0 if opts.literal else scale
-    if opts.flatten > 0:
-        ratio /= np.maximum(shading_lowpass(ratio, mask, opts.flatten * k), np.float32(1e-3))
     if opts.literal:
+        if opts.flatten > 0:
+            ratio /= np.maximum(shading_lowpass(ratio, mask, opts.flatten), np.float32(1e-3))
         r_tilt = _blur(ratio, opts.blur)
         return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), float(med), region_medians)
-    ax, ay, fade = valleys.valley_fields(ratio, mask, opts.direction_blur, scale, opts.blur)
+    k = scale
+    flat = ratio
+    if opts.flatten > 0:
+        # the valleys are read on the ratio flattened as ever (its flat skin a touch above 1, a
+        # margin that keeps the darkened regions to the valleys); the tilt on the one flattened by
+        # the trimmed level, which no crease pulls down, however weak
+        level, trimmed = shading_levels(ratio, mask, opts.flatten * k, trim=FLATTEN_TRIM, trim_scale=k)
+        assert trimmed is not None
+        flat = ratio / np.maximum(level, np.float32(1e-3))
+        del level
+        ratio /= np.maximum(trimmed, np.float32(1e-3))
+        del trimmed
+    ax, ay, fade = valleys.valley_fields(flat, mask, opts.direction_blur, scale, opts.blur)
+    del flat
     if valleys.ALONG_BLUR > opts.blur:
         r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR * k, opts.blur * k)
     else:
@@ -591,9 +635,15 @@ def acquire(
         m *= skin_test(inputs, reg, m, opts.linear)
     clock.lap("mask")
 
+    scale = valleys.scale_of(_masks.face_span(inputs.points_neutral))
+    if opts.refine and not opts.literal and inputs.neutral.ndim == 3 == inputs.expression.ndim:
+        say("refining the registration (optical flow on chromaticity)")
+        reg, m = refine_registration(inputs, reg, m, scale)
+
     split = opts.specular and inputs.neutral.ndim == 3 == inputs.expression.ndim
     say("luminance, less the specular" if split else "luminance")
-    y_n, y_e, colour = luminances(inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear)
+    scales = (scale, valleys.scale_of(_masks.face_span(inputs.points_expression)))
+    y_n, y_e, colour = luminances(inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear, scales)
     clock.lap("luminance")
 
     say("warping the expression photo")
@@ -603,7 +653,6 @@ def acquire(
     say("ratio image")
     raw = ratio_image(y_e, y_n, reg.valid)
     del y_e, y_n
-    scale = valleys.scale_of(_masks.face_span(inputs.points_neutral))
     ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale)
     del raw
     clock.lap("ratio")

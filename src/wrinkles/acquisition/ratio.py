@@ -13,7 +13,8 @@ from .blocks import for_row_blocks
 
 EPS = 1e-4  # linear luminance below this is treated as black: no ratio there
 MEDIAN_SAMPLES = 1 << 18  # medians of the ratio over the mask use at most about this many pixels
-SPECULAR_SIGMA = 4.0
+SPECULAR_SIGMA = 16.0  # pixels (of a reference-sized face) over which the specular estimate is smoothed
+TRIM_BLUR = 2.0  # the ratio's blur when the trimmed shading level picks the pixels it keeps
 
 
 def luminance(image: np.ndarray, linear: bool = False) -> np.ndarray:
@@ -82,26 +83,57 @@ def diffuse_luminance(rgb: np.ndarray, colour: np.ndarray) -> np.ndarray:
     return cv2.transform(np.ascontiguousarray(rgb), diffuse_projection(colour).reshape(1, 3))
 
 
+def log_chroma(image: np.ndarray) -> np.ndarray:
+    """``(log((R+1)/(G+1)), log((B+1)/(G+1)))`` of an RGB photo's code values (read on a 0-255
+    scale whatever the dtype), ``(H, W, 2)`` float32. Shading scales the three channels alike and a
+    gamma curve scales their logarithms alike, so a crease under a white flash leaves it unchanged
+    (up to sRGB's linear toe and a specular highlight's white); the skin's texture moves it."""
+    img = np.asarray(image)[..., :3]
+    to_255 = {np.dtype(np.uint8): 1.0, np.dtype(np.uint16): 255.0 / 65535.0}.get(img.dtype, 255.0)
+    c = img.astype(np.float32) * np.float32(to_255) + np.float32(1.0)
+    lg = np.log(c[..., 1])
+    return np.stack([np.log(c[..., 0]) - lg, np.log(c[..., 2]) - lg], axis=-1)
+
+
+def chroma_feature(neutral: np.ndarray, weight: np.ndarray):
+    """The function from a photo to its :func:`log_chroma` projected on the neutral photo's main
+    axis of chromatic variation where ``weight > 0.5``: one texture image that follows the skin, as
+    :func:`wrinkles.warp.refine.refine_map` wants."""
+    step = max(1, int(np.sqrt(weight.size / MEDIAN_SAMPLES)))
+    sel = weight[::step, ::step] > 0.5
+    px = log_chroma(np.ascontiguousarray(np.asarray(neutral)[::step, ::step]))
+    px = px[sel] if sel.sum() >= 16 else px.reshape(-1, 2)
+    _, vecs = np.linalg.eigh(np.cov((px - px.mean(axis=0)).T))
+    axis = vecs[:, -1].astype(np.float32)
+
+    def feature(image: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(log_chroma(image) @ axis)
+
+    return feature
+
+
 def remove_specular(
     image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None
 ) -> np.ndarray:
     """Linear luminance of a photo less its (smoothed) white specular part, (H, W) float32.
 
     The specular estimate ``Y - diffuse_luminance`` is noisy, since it comes from the colour
-    channels' small differences (and JPEG keeps colour at half resolution), so it is blurred,
-    then clipped at 0, before it is taken off. Being smooth, it is estimated at half resolution.
+    channels' small differences (and JPEG keeps colour at half resolution, in blocks of 16 px), so it
+    is blurred by ``sigma`` (default :data:`SPECULAR_SIGMA`), then clipped at 0, before it is taken
+    off. Being smooth, it is estimated at ``1 / int(sigma / 4)`` of the resolution.
     """
     img = np.asarray(image)
     h, w = img.shape[:2]
     sigma = SPECULAR_SIGMA if sigma is None else sigma
     row = (LUMA_WEIGHTS - diffuse_projection(colour)).reshape(1, 3).astype(np.float32)
-    if sigma >= 4 and min(h, w) >= 4:
-        half = cv2.resize(
+    f = max(1, int(sigma / 4))
+    if f > 1 and min(h, w) >= 2 * f:
+        small = cv2.resize(
             img if img.shape[2] == 3 else np.ascontiguousarray(img[..., :3]),
-            (w // 2, h // 2),
+            (w // f, h // f),
             interpolation=cv2.INTER_AREA,
         )
-        spec = blur(cv2.transform(linear_rgb(half, linear), row), float(np.sqrt(sigma * sigma - 1.0)) / 2.0)
+        spec = blur(cv2.transform(linear_rgb(small, linear), row), float(np.sqrt(sigma * sigma - f * f / 4.0)) / f)
         np.maximum(spec, 0.0, out=spec)
         spec = cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR)
     else:
@@ -177,6 +209,24 @@ def shading_lowpass(ratio: np.ndarray, weight: np.ndarray, sigma: float, crease_
     flattened away with the shading. Both passes run on a copy reduced so that ``sigma`` is about
     4 of its pixels; the level is scaled back up once.
     """
+    return shading_levels(ratio, weight, sigma, crease_margin)[0]
+
+
+def shading_levels(
+    ratio: np.ndarray,
+    weight: np.ndarray,
+    sigma: float,
+    crease_margin: float = 0.02,
+    trim: float | None = None,
+    trim_scale: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`shading_lowpass`'s level and, with ``trim``, a second one that leaves out every pixel
+    whose ratio (blurred by :data:`TRIM_BLUR` pixels times ``trim_scale``) is more than ``trim``
+    noise levels from the first pass's level, either way: the weakest creases as well, which the
+    block-averaged ``crease_margin`` cannot see. That level's flat skin sits at 1 without bias;
+    ``crease_margin``'s sits a touch above. The trimming is done at ``1 / round(trim_scale)`` of
+    the resolution. Both levels ``(H, W)`` float32 (the second None without ``trim``).
+    """
     h, w = ratio.shape
     factor = max(1, int(sigma / 4))
     sh, sw = max(1, h // factor), max(1, w // factor)
@@ -185,10 +235,26 @@ def shading_lowpass(ratio: np.ndarray, weight: np.ndarray, sigma: float, crease_
     small_rw = cv2.resize(ratio * wt, (sw, sh), interpolation=cv2.INTER_AREA)
     small_r = np.where(small_w > 1e-3, small_rw / np.maximum(small_w, 1e-3), 1.0).astype(np.float32)
     s = sigma / factor
-    level = _normalised_blur(small_r, small_w, s)
-    keep = (small_w * (small_r > level * np.float32(1.0 - crease_margin))).astype(np.float32)
-    level = _normalised_blur(small_r, keep, s)
-    return cv2.resize(level, (w, h), interpolation=cv2.INTER_LINEAR)
+    first = _normalised_blur(small_r, small_w, s)
+    keep = (small_w * (small_r > first * np.float32(1.0 - crease_margin))).astype(np.float32)
+    level = cv2.resize(_normalised_blur(small_r, keep, s), (w, h), interpolation=cv2.INTER_LINEAR)
+    if trim is None:
+        return level, None
+    f = max(1, round(trim_scale))
+    mid_size = (max(1, w // f), max(1, h // f))
+    mid_r = cv2.resize(ratio, mid_size, interpolation=cv2.INTER_AREA) if f > 1 else ratio
+    mid_w = cv2.resize(wt, mid_size, interpolation=cv2.INTER_AREA) if f > 1 else wt
+    dev = blur(mid_r, TRIM_BLUR * trim_scale / f) / np.maximum(
+        cv2.resize(first, mid_size, interpolation=cv2.INTER_LINEAR), np.float32(1e-3)
+    )
+    noise = max(1.4826 * spread(dev, mid_w), 1e-5)
+    kept = (mid_w * (np.abs(dev - np.float32(1.0)) < np.float32(trim * noise))).astype(np.float32)
+    del dev
+    small_k = cv2.resize(kept, (sw, sh), interpolation=cv2.INTER_AREA)
+    small_rk = cv2.resize(mid_r * kept, (sw, sh), interpolation=cv2.INTER_AREA)
+    small_rt = np.where(small_k > 1e-3, small_rk / np.maximum(small_k, 1e-3), 1.0).astype(np.float32)
+    trimmed = _normalised_blur(small_rt, small_k, s)
+    return level, cv2.resize(trimmed, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
 def _normalised_blur(image: np.ndarray, weight: np.ndarray, sigma: float) -> np.ndarray:

@@ -15,9 +15,13 @@ azimuth is split in two:
   holds one without holes (it places a sharp valley's centre line best) or three or more (a tight
   set of creases, merged at the coarse scale).
 
-Noise: the tilt is faded by how clearly the pixel is darker than the ratio's own noise
-(:func:`confidence`). The tilt can also be read from the ratio smoothed along the crease
-(:func:`oriented_blur`, :data:`ALONG_BLUR`); measured on the suite, that is off by default.
+Noise: a valley is kept or left out whole, not faded pixel by pixel (:func:`detected`). It is
+found in the ratio smoothed along the creases (:func:`oriented_blur`), by hysteresis: a connected
+region darker than the noise by :data:`DETECTION` [0] noise levels that somewhere reaches [1], grown
+by :data:`DETECT_GROW` pixels to take in its walls' shallow ends. Inside, the tilt is the ratio's,
+with nothing taken off, so the measured tilt stays proportional to the true one down to shallow
+creases; outside, the normal is flat. (The tilt itself can also be read from the ratio smoothed
+along the crease, :data:`ALONG_BLUR`; measured on the suite, that is off by default.)
 
 All functions are arrays in, arrays out; images ``(H, W)`` float32; vectors in the normal frame
 (x right, y up), as :func:`wrinkles.acquisition.normals.gradient` gives them.
@@ -31,7 +35,7 @@ import cv2
 import numpy as np
 
 from .normals import gradient
-from .ratio import blur, smooth_blur, spread
+from .ratio import blur, spread
 
 AXIS_GRADIENT_BLUR = 1.0  # sigma of the ratio whose gradient feeds the structure tensor
 AXIS_SCALE = 3.0  # sigma over which the structure tensor is averaged
@@ -44,7 +48,9 @@ TIGHT_SET = 3  # a coarse band holding this many fine bands is a tight set of cr
 HOLE_MIN_PX = 20  # a hole of a fine band smaller than this (pixels) is noise, not a split floor
 FINE_BAND_FRACTION = 0.03  # fine bands smaller than this fraction of their coarse band are noise
 DARK_THRESHOLD = 1.0  # darkened region: the ratio below 1 - this many noise levels
-CONFIDENCE = (1.5, 3.5)  # the tilt fades in between these many noise levels of darkening
+DETECTION = (1.0, 3.0)  # a valley: darker than this many noise levels, reaching the second somewhere
+DETECT_ALONG = 8.0  # sigma along the crease of the smoothing the valleys are detected on
+DETECT_GROW = 3  # pixels the detected valleys are grown by
 FACE_REFERENCE = 512.0  # the parameters are pixels of a face this big (landmark span, masks.face_span)
 
 
@@ -60,8 +66,8 @@ def valley_fields(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """What the robust method reads from the ratio besides the tilt: the direction each normal leans
     for a valley, across the crease (:func:`crease_axis`) toward its centre line (:func:`valley_sign`;
-    zero where no valley is near; not unit), and the fade (:func:`confidence`) of the tilt blurred by
-    ``tilt_blur``.
+    zero where no valley is near; not unit), and the fade: 1 in the valleys :func:`detected` on the
+    ratio blurred by ``tilt_blur`` (the tilt's blur) and 2 px more, 0 elsewhere.
 
     For ``scale`` of 1.5 or more the ratio is read at ``1 / round(scale)`` of its resolution (area
     average), where the face is the reference's size, and the fields scaled back up: they are
@@ -76,16 +82,23 @@ def valley_fields(
         wt = cv2.resize(weight.astype(np.float32, copy=False), size, interpolation=cv2.INTER_AREA)
     noise = 1.4826 * spread(blur(small, FINE_SCALE), wt)
     ax, ay = crease_axis(small)
+    # detected on the ratio blurred as the tilt will be, and 2 px more across the crease
+    found = detected(small, wt, ax, ay, float(np.hypot(tilt_blur, 2.0)))
     sx, sy = valley_sign(small, noise, coarse)
+    none = (sx == 0) & (sy == 0)
+    fallback = none & found  # a valley too shallow for the sign's darkened regions: its own region's
+    if fallback.any():
+        gx, gy = _toward_centre(found)
+        sx[fallback], sy[fallback] = gx[fallback], gy[fallback]
+        none &= ~fallback
+        del gx, gy
     away = (ax * sx + ay * sy) < 0
     ax[away] *= -1.0
     ay[away] *= -1.0
-    none = (sx == 0) & (sy == 0)  # no valley near: no direction
-    ax[none] = 0.0
+    ax[none] = 0.0  # no valley near: no direction
     ay[none] = 0.0
-    del sx, sy, away, none
-    # the fade reads the tilt's ratio blurred by 2 px more: blur(blur(r, t), 2) = blur(r, hypot(t, 2))
-    fade = confidence(small, wt, float(np.hypot(tilt_blur, 2.0)))
+    del sx, sy, away, none, fallback
+    fade = found.astype(np.float32)
     if f > 1:
         ax, ay, fade = (cv2.resize(a, (w, h), interpolation=cv2.INTER_LINEAR) for a in (ax, ay, fade))
     return ax, ay, fade
@@ -215,12 +228,23 @@ def oriented_blur(image: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, alo
     return out
 
 
-def confidence(ratio: np.ndarray, weight: np.ndarray, sigma: float = 2.0) -> np.ndarray:
-    """How clearly each pixel is darker than the noise: 0 below :data:`CONFIDENCE` [0] noise levels
-    of darkening, 1 above [1], linear between; the ratio blurred by ``sigma`` px, its noise level the
-    robust spread where ``weight > 0.5``."""
-    lo, hi = CONFIDENCE
-    r = smooth_blur(ratio, sigma)
-    noise = 1.4826 * spread(r, weight)
-    z = (1.0 - r) / np.float32(max(noise, 1e-5))
-    return np.clip((z - np.float32(lo)) / np.float32(hi - lo), 0.0, 1.0)
+def detected(ratio: np.ndarray, weight: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, sigma: float) -> np.ndarray:
+    """Where the valleys are, (H, W) bool: the ratio blurred ``sigma`` across the crease (the axis
+    ``(axis_x, axis_y)``, :func:`crease_axis`) and :data:`DETECT_ALONG` along it, its noise level the
+    robust spread where ``weight > 0.5``; the connected regions darker than :data:`DETECTION` [0]
+    noise levels holding a pixel darker than [1], grown by :data:`DETECT_GROW` pixels inside
+    ``weight > 0``."""
+    lo, hi = DETECTION
+    r = oriented_blur(ratio, axis_x, axis_y, DETECT_ALONG, sigma)
+    noise = np.float32(max(1.4826 * spread(r, weight), 1e-5))
+    np.subtract(np.float32(1.0), r, out=r)
+    r /= noise  # how many noise levels darker
+    n, lab = cv2.connectedComponents((r > lo).view(np.uint8), connectivity=8)
+    keep = np.zeros(n, bool)
+    keep[np.unique(lab[r > hi])] = True
+    keep[0] = False
+    found = keep[lab]
+    if DETECT_GROW > 0:
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * DETECT_GROW + 1, 2 * DETECT_GROW + 1))
+        found = cv2.dilate(found.view(np.uint8), k).view(bool) & (weight > 0)
+    return found

@@ -104,6 +104,12 @@ def _add_extraction_args(g) -> None:
         "by default a chromaticity test against the skin's colour leaves it out of both photos",
     )
     g.add_argument(
+        "--refine",
+        action="store_true",
+        help="(robust) refine the landmark warp by optical flow on the photos' chromaticity, which "
+        "follows the skin's texture (freckles, stubble) and not its creases",
+    )
+    g.add_argument(
         "--smoothing",
         type=float,
         default=None,
@@ -143,6 +149,7 @@ def options_from_args(args):
         flatten=args.flatten,
         specular=False if args.no_specular else None,
         skin=False if args.no_skin_test else None,
+        refine=args.refine,
         smoothing=args.smoothing,
         feather=args.feather,
         sign=args.sign,
