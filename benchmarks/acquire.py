@@ -115,7 +115,9 @@ def main() -> None:
     print(f"4000x3000 JPEG pair, {a.repeats} runs, medians")
     print(f"  I/O floor (decode 2 JPEGs + encode/write 1 PNG): {f:.3f} s")
     print(f"  end to end (wrinkles acquire in-process):       {e:.3f} s   (target <= 2.0 s)")
-    print(f"  ratio end-to-end / floor:                        {e / f:.2f}x   (target <= 3x)")
+    own = statistics.median(x / y for x, y in zip(e2e, floor, strict=True))
+    print(f"  ratio end-to-end / floor:                        {e / f:.2f}x   (target <= 3x; issue 10: 2.5x)")
+    print(f"  median of each run's own ratio:                  {own:.2f}x   (the floor and the run back to back)")
     print(
         f"  peak memory of a fresh process:                  {mem['peak_rss_mb']:.0f} MB "
         f"({mem['rss_after_imports_mb']:.0f} MB after imports)   (target < 1500 MB)"

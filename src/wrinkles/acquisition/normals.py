@@ -116,26 +116,30 @@ def normals_from_axis(
 
     def block(r0: int, r1: int) -> None:
         o = out[r0:r1]
-        o[..., :2] = 0.0
-        o[..., 2] = 1.0
         ux, uy = axis_x[r0:r1], axis_y[r0:r1]
         norm = np.sqrt(ux * ux + uy * uy)
-        sel = norm >= 1e-12  # no direction: flat
-        if fade is not None:
-            sel &= fade[r0:r1] > 0
-        if mask is not None:
-            sel &= mask[r0:r1] > 0
-        if not sel.any():
-            return
-        c = rt[r0:r1][sel] * (nz_map[r0:r1][sel] if nz_map is not None else nz_val)
+        c = rt[r0:r1] * (nz_map[r0:r1] if nz_map is not None else nz_val)
         np.clip(c, 0.0, 1.0, out=c)
-        tilt = np.arccos(c)
+        keep = None  # how much of the tilt is kept: fade times mask
         if fade is not None:
-            tilt *= fade[r0:r1][sel]
+            keep = fade[r0:r1].copy()
         if mask is not None:
-            tilt *= mask[r0:r1][sel]
-        k = np.sin(tilt) / norm[sel]
-        o[sel] = np.stack([ux[sel] * k, uy[sel] * k, np.cos(tilt)], axis=-1)
+            keep = mask[r0:r1].copy() if keep is None else np.multiply(keep, mask[r0:r1], out=keep)
+        none = norm < 1e-12  # no direction: flat
+        if keep is not None:
+            none |= keep <= 0.0
+        c[none] = 1.0
+        sin = np.sqrt(np.maximum(1.0 - c * c, 0.0))  # the whole tilt: no trigonometry
+        if keep is not None:
+            part = (keep < 1.0) & ~none  # a faded tilt: through the angle
+            if part.any():
+                tilt = np.arccos(c[part]) * keep[part]
+                sin[part], c[part] = np.sin(tilt), np.cos(tilt)
+        norm[none] = 1.0
+        k = sin / norm
+        o[..., 0] = ux * k
+        o[..., 1] = uy * k
+        o[..., 2] = c
 
     for_row_blocks(rt.shape[0], block)
     return out

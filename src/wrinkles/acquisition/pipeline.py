@@ -27,6 +27,7 @@ from . import valleys
 from .normals import SIGNS, normals_from_axis, normals_from_ratio
 from .ratio import (
     SPECULAR_SIGMA,
+    TRIM_BLUR,
     chroma_feature,
     linear_rgb,
     luminance,
@@ -499,19 +500,26 @@ def clean_ratio(
         r_tilt = _blur(ratio, opts.blur)
         return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), float(med), region_medians)
     k = scale
-    flat = ratio
+    # the valley fields are read where the face is the reference's size (area average)
+    f = max(1, round(scale))
+    size = (max(1, ratio.shape[1] // f), max(1, ratio.shape[0] // f))
+    mid = cv2.resize(ratio, size, interpolation=cv2.INTER_AREA) if f > 1 else ratio
+    mid_w = cv2.resize(mask.astype(np.float32), size, interpolation=cv2.INTER_AREA) if f > 1 else mask
     if opts.flatten > 0:
         # the valleys are read on the ratio flattened as ever (its flat skin a touch above 1, a
         # margin that keeps the darkened regions to the valleys); the tilt on the one flattened by
         # the trimmed level, which no crease pulls down, however weak
-        level, trimmed = shading_levels(ratio, mask, opts.flatten * k, trim=FLATTEN_TRIM, trim_scale=k)
+        level, trimmed = shading_levels(
+            mid, mid_w, opts.flatten * k / f, trim=FLATTEN_TRIM, trim_blur=TRIM_BLUR * k / f
+        )
         assert trimmed is not None
-        flat = ratio / np.maximum(level, np.float32(1e-3))
+        mid = mid / np.maximum(level, np.float32(1e-3))
         del level
-        ratio /= np.maximum(trimmed, np.float32(1e-3))
+        shape = (ratio.shape[1], ratio.shape[0])
+        ratio /= np.maximum(cv2.resize(trimmed, shape, interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
         del trimmed
-    ax, ay, fade = valleys.valley_fields(flat, mask, opts.direction_blur, scale, opts.blur)
-    del flat
+    ax, ay, fade = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape)
+    del mid, mid_w
     if valleys.ALONG_BLUR > opts.blur:
         r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR * k, opts.blur * k)
     else:

@@ -218,42 +218,37 @@ def shading_levels(
     sigma: float,
     crease_margin: float = 0.02,
     trim: float | None = None,
-    trim_scale: float = 1.0,
+    trim_blur: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """:func:`shading_lowpass`'s level and, with ``trim``, a second one that leaves out every pixel
-    whose ratio (blurred by :data:`TRIM_BLUR` pixels times ``trim_scale``) is more than ``trim``
+    whose ratio (blurred by ``trim_blur`` pixels, default :data:`TRIM_BLUR`) is more than ``trim``
     noise levels from the first pass's level, either way: the weakest creases as well, which the
     block-averaged ``crease_margin`` cannot see. That level's flat skin sits at 1 without bias;
-    ``crease_margin``'s sits a touch above. The trimming is done at ``1 / round(trim_scale)`` of
-    the resolution. Both levels ``(H, W)`` float32 (the second None without ``trim``).
+    ``crease_margin``'s sits a touch above. Both ``(H, W)`` float32 (the second None without ``trim``).
     """
     h, w = ratio.shape
     factor = max(1, int(sigma / 4))
     sh, sw = max(1, h // factor), max(1, w // factor)
     wt = weight.astype(np.float32, copy=False)
-    small_w = cv2.resize(wt, (sw, sh), interpolation=cv2.INTER_AREA)
-    small_rw = cv2.resize(ratio * wt, (sw, sh), interpolation=cv2.INTER_AREA)
-    small_r = np.where(small_w > 1e-3, small_rw / np.maximum(small_w, 1e-3), 1.0).astype(np.float32)
     s = sigma / factor
-    first = _normalised_blur(small_r, small_w, s)
+
+    def level_of(keep: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        small_k = cv2.resize(keep, (sw, sh), interpolation=cv2.INTER_AREA)
+        small_rk = cv2.resize(ratio * keep, (sw, sh), interpolation=cv2.INTER_AREA)
+        small_r = np.where(small_k > 1e-3, small_rk / np.maximum(small_k, 1e-3), 1.0).astype(np.float32)
+        return _normalised_blur(small_r, small_k, s), small_r, small_k
+
+    first, small_r, small_w = level_of(wt)
     keep = (small_w * (small_r > first * np.float32(1.0 - crease_margin))).astype(np.float32)
     level = cv2.resize(_normalised_blur(small_r, keep, s), (w, h), interpolation=cv2.INTER_LINEAR)
     if trim is None:
         return level, None
-    f = max(1, round(trim_scale))
-    mid_size = (max(1, w // f), max(1, h // f))
-    mid_r = cv2.resize(ratio, mid_size, interpolation=cv2.INTER_AREA) if f > 1 else ratio
-    mid_w = cv2.resize(wt, mid_size, interpolation=cv2.INTER_AREA) if f > 1 else wt
-    dev = blur(mid_r, TRIM_BLUR * trim_scale / f) / np.maximum(
-        cv2.resize(first, mid_size, interpolation=cv2.INTER_LINEAR), np.float32(1e-3)
-    )
-    noise = max(1.4826 * spread(dev, mid_w), 1e-5)
-    kept = (mid_w * (np.abs(dev - np.float32(1.0)) < np.float32(trim * noise))).astype(np.float32)
+    dev = blur(ratio, TRIM_BLUR if trim_blur is None else trim_blur)
+    dev /= np.maximum(cv2.resize(first, (w, h), interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
+    noise = max(1.4826 * spread(dev, wt), 1e-5)
+    kept = (wt * (np.abs(dev - np.float32(1.0)) < np.float32(trim * noise))).astype(np.float32)
     del dev
-    small_k = cv2.resize(kept, (sw, sh), interpolation=cv2.INTER_AREA)
-    small_rk = cv2.resize(mid_r * kept, (sw, sh), interpolation=cv2.INTER_AREA)
-    small_rt = np.where(small_k > 1e-3, small_rk / np.maximum(small_k, 1e-3), 1.0).astype(np.float32)
-    trimmed = _normalised_blur(small_rt, small_k, s)
+    trimmed = level_of(kept)[0]
     return level, cv2.resize(trimmed, (w, h), interpolation=cv2.INTER_LINEAR)
 
 

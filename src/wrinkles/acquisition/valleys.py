@@ -62,29 +62,26 @@ def scale_of(face_span: float) -> float:
 
 
 def valley_fields(
-    ratio: np.ndarray, weight: np.ndarray, coarse: float, scale: float = 1.0, tilt_blur: float = 1.5
+    ratio: np.ndarray,
+    weight: np.ndarray,
+    coarse: float,
+    tilt_blur: float = 1.5,
+    shape: tuple[int, int] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """What the robust method reads from the ratio besides the tilt: the direction each normal leans
     for a valley, across the crease (:func:`crease_axis`) toward its centre line (:func:`valley_sign`;
     zero where no valley is near; not unit), and the fade: 1 in the valleys :func:`detected` on the
     ratio blurred by ``tilt_blur`` (the tilt's blur) and 2 px more, 0 elsewhere.
 
-    For ``scale`` of 1.5 or more the ratio is read at ``1 / round(scale)`` of its resolution (area
-    average), where the face is the reference's size, and the fields scaled back up: they are
-    smooth at the scale of a crease's width.
+    ``ratio`` and ``weight`` are at the reference face's resolution (a big photo's ratio reduced by
+    the acquisition first: the fields are smooth at the scale of a crease's width); with ``shape``
+    the fields are scaled up to it.
     """
-    h, w = ratio.shape
-    f = max(1, round(scale))
-    small, wt = ratio, weight
-    if f > 1:
-        size = (max(1, w // f), max(1, h // f))
-        small = cv2.resize(ratio, size, interpolation=cv2.INTER_AREA)
-        wt = cv2.resize(weight.astype(np.float32, copy=False), size, interpolation=cv2.INTER_AREA)
-    noise = 1.4826 * spread(blur(small, FINE_SCALE), wt)
-    ax, ay = crease_axis(small)
+    noise = 1.4826 * spread(blur(ratio, FINE_SCALE), weight)
+    ax, ay = crease_axis(ratio)
     # detected on the ratio blurred as the tilt will be, and 2 px more across the crease
-    found = detected(small, wt, ax, ay, float(np.hypot(tilt_blur, 2.0)))
-    sx, sy = valley_sign(small, noise, coarse)
+    found = detected(ratio, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)))
+    sx, sy = valley_sign(ratio, noise, coarse)
     none = (sx == 0) & (sy == 0)
     fallback = none & found  # a valley too shallow for the sign's darkened regions: its own region's
     if fallback.any():
@@ -99,8 +96,9 @@ def valley_fields(
     ay[none] = 0.0
     del sx, sy, away, none, fallback
     fade = found.astype(np.float32)
-    if f > 1:
-        ax, ay, fade = (cv2.resize(a, (w, h), interpolation=cv2.INTER_LINEAR) for a in (ax, ay, fade))
+    if shape is not None and shape != ratio.shape:
+        size = (shape[1], shape[0])
+        ax, ay, fade = (cv2.resize(a, size, interpolation=cv2.INTER_LINEAR) for a in (ax, ay, fade))
     return ax, ay, fade
 
 
