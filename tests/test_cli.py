@@ -195,3 +195,10 @@ def test_usage_errors_are_one_line(files, capsys):
     assert main(["acquire", str(files / "n.png")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "required" in err
+
+
+def test_refine_on_the_command_line_is_recorded_and_keeps_the_map_good(files, pair):
+    assert main([*base_args(files, "refined.png"), "--refine", "--intermediates", str(files / "ref")]) == 0
+    rep = json.loads((files / "ref" / "report.json").read_text())
+    assert rep["parameters"]["refine"] is True
+    assert crease_error(pair, read_normal_map(files / "refined.png"), border=12) < 12

@@ -144,7 +144,7 @@ class AcquisitionOptions:
     method : "robust" or "literal"
         ``literal`` is section 3.1 as written (one blur, the azimuth from the same ratio);
         ``robust`` adds specular removal, shading flattening, a skin test, the azimuth of a valley
-        (across the crease, toward its centre line) and a fade of the tilt by the noise level (see
+        (across the crease, toward its centre line) and valleys detected whole against the noise (see
         the README).
     blur : float
         Gaussian sigma in pixels applied to the ratio before the tilt is read from it.
@@ -268,7 +268,7 @@ class CleanRatio:
     median: float  # the median over the mask before normalisation
     region_medians: dict[str, float]
     # robust only: the direction each normal leans toward (toward the valley's centre line, not
-    # unit) and the fade of the tilt by how clearly the pixel is darker than the noise
+    # unit) and the fade: 1 inside the valleys detected against the noise, 0 outside
     azimuth: tuple[np.ndarray, np.ndarray] | None = None
     fade: np.ndarray | None = None
 
@@ -481,7 +481,7 @@ def clean_ratio(
     scale: float = 1.0,
 ) -> CleanRatio:
     """Normalise the raw ratio (Eq. 1) and clean it: medians, flattening, blurs, noise level; for
-    ``robust`` also the valleys' azimuth and the fade by the noise level (:mod:`.valleys`).
+    ``robust`` also the valleys' azimuth and where they are (:mod:`.valleys`).
 
     ``opts`` must be resolved (:meth:`AcquisitionOptions.resolved`); ``ratio`` is consumed.
     ``scale`` (robust): the face's size over the reference's (:func:`.valleys.scale_of`); every blur
