@@ -103,3 +103,54 @@ def test_the_depth_sweep_rises_with_the_true_tilt(realistic):
         assert np.all(np.diff(ratios) > 0), ratios
     assert all(0.75 <= r <= 1.25 for r in ratios[1:]), ratios
     assert ratios[0] > 0.55, ratios  # shallow creases: kept whole, no longer faded
+
+
+def _half(pair):
+    """The pair at half its size (area average), its landmarks and true normals with it."""
+    import cv2
+
+    from wrinkles.conventions import normalize
+
+    h, w = pair.neutral.shape[:2]
+    size = (w // 2, h // 2)
+    shrink = [cv2.resize(x, size, interpolation=cv2.INTER_AREA) for x in (pair.neutral, pair.expression)]
+    truth = normalize(cv2.resize(pair.true_normals, size, interpolation=cv2.INTER_AREA))
+    return (*shrink, (pair.landmarks_neutral + 0.5) / 2 - 0.5, (pair.landmarks_expression + 0.5) / 2 - 0.5), truth
+
+
+def _error_on(normals, truth, border):
+    from wrinkles.synthetic.evaluate import angular_error_deg
+
+    tilt = np.degrees(np.arccos(np.clip(truth[..., 2], -1, 1)))
+    m = tilt > 3.0
+    m[:border], m[-border:], m[:, :border], m[:, -border:] = False, False, False, False
+    return float(angular_error_deg(normals, truth)[m].mean())
+
+
+def test_a_face_at_half_the_size_reads_like_the_full_one(monkeypatch):
+    """Blurs tied to the face's size: a pair shrunk to half (its landmarks spanning about 200 px,
+    under two thirds of the reference) is read with every blur scaled to it, and scores about as
+    the full pair does (each profile family, two seeds, clean and realistic); with the reference's
+    pixels it scores worse (measured: 8.61 against 8.65 full and 9.24 with the reference's)."""
+    from wrinkles import acquire
+    from wrinkles.acquisition import valleys
+    from wrinkles.acquisition.masks import face_span
+
+    assert valleys.scale_of(1024.0) == 2.0 and valleys.scale_of(400.0) == 1.0
+    assert valleys.scale_of(256.0) == pytest.approx(0.5) and valleys.scale_of(10.0) == valleys.MIN_SCALE
+    from wrinkles.synthetic.suite import PROFILE_FAMILIES
+
+    full, tied, fixed = [], [], []
+    cases = [(f, s, r) for f in PROFILE_FAMILIES for s in TUNING_SEEDS[:2] for r in (False, True)]
+    for family, seed, realistic in cases:
+        pair = render_pair(family_config(family, seed, realistic))
+        full.append(_error_on(_acquire(pair), pair.true_normals, 16))
+        args, truth = _half(pair)
+        assert valleys.scale_of(face_span(args[2])) < valleys.SMALL_FACE
+        tied.append(_error_on(acquire(*args).normals, truth, 8))
+        with monkeypatch.context() as m:
+            m.setattr(valleys, "SMALL_FACE", 0.0)
+            m.setattr(valleys, "MIN_SCALE", 1.0)
+            fixed.append(_error_on(acquire(*args).normals, truth, 8))
+    assert np.mean(tied) <= np.mean(full) + 0.5, (full, tied)
+    assert np.mean(tied) < np.mean(fixed) - 0.3, (tied, fixed)

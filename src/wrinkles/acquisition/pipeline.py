@@ -501,10 +501,13 @@ def clean_ratio(
         return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), float(med), region_medians)
     k = scale
     # the valley fields are read where the face is the reference's size (area average)
-    f = max(1, round(scale))
-    size = (max(1, ratio.shape[1] // f), max(1, ratio.shape[0] // f))
-    mid = cv2.resize(ratio, size, interpolation=cv2.INTER_AREA) if f > 1 else ratio
-    mid_w = cv2.resize(mask.astype(np.float32), size, interpolation=cv2.INTER_AREA) if f > 1 else mask
+    # (a face smaller than the reference: its ratio scaled up to the reference's size)
+    f = float(max(1, round(scale))) if scale >= 1.0 else scale
+    h, w = ratio.shape
+    size = (max(1, w // round(f)), max(1, h // round(f))) if f >= 1.0 else (round(w / f), round(h / f))
+    how = cv2.INTER_AREA if f > 1.0 else cv2.INTER_LINEAR
+    mid = cv2.resize(ratio, size, interpolation=how) if f != 1.0 else ratio
+    mid_w = cv2.resize(mask.astype(np.float32), size, interpolation=how) if f != 1.0 else mask
     if opts.flatten > 0:
         # the valleys are read on the ratio flattened as ever (its flat skin a touch above 1, a
         # margin that keeps the darkened regions to the valleys); the tilt on the one flattened by

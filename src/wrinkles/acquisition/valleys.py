@@ -48,6 +48,8 @@ TIGHT_SET = 3  # a coarse band holding this many fine bands is a tight set of cr
 HOLE_MIN_PX = 20  # a hole of a fine band smaller than this (pixels) is noise, not a split floor
 FINE_BAND_FRACTION = 0.03  # fine bands smaller than this fraction of their coarse band are noise
 DARK_THRESHOLD = 1.0  # darkened region: the ratio below 1 - this many noise levels
+SMALL_FACE = 2.0 / 3.0  # faces from this fraction of the reference up to it keep the reference's pixels
+MIN_SCALE = 0.25  # a face smaller than a quarter of the reference is read as that quarter
 DETECTION = (1.0, 3.0)  # a valley: darker than this many noise levels, reaching the second somewhere
 DETECT_ALONG = 8.0  # sigma along the crease of the smoothing the valleys are detected on
 DETECT_GROW = 3  # pixels the detected valleys are grown by
@@ -55,10 +57,15 @@ FACE_REFERENCE = 512.0  # the parameters are pixels of a face this big (landmark
 
 
 def scale_of(face_span: float) -> float:
-    """How much bigger than :data:`FACE_REFERENCE` a face is (at least 1): the factor every blur of
-    the acquisition is multiplied by, so a 4000 px photo of a face reads like a 1350 px one. (Faces
-    smaller than the reference keep the reference's pixels.)"""
-    return max(1.0, float(face_span) / FACE_REFERENCE)
+    """How much bigger than :data:`FACE_REFERENCE` a face is: the factor every blur of the
+    acquisition is multiplied by, so a 4000 px photo of a face reads like a 1350 px one, and a
+    small crop like it too. Faces from :data:`SMALL_FACE` of the reference up to it keep the
+    reference's pixels (1: the suite's patches and the FRL faces are there, where the defaults were
+    chosen); smaller ones scale down, to at least :data:`MIN_SCALE`."""
+    s = float(face_span) / FACE_REFERENCE
+    if s >= 1.0:
+        return s
+    return 1.0 if s >= SMALL_FACE else max(MIN_SCALE, s)
 
 
 def valley_fields(
@@ -98,7 +105,8 @@ def valley_fields(
     fade = found.astype(np.float32)
     if shape is not None and shape != ratio.shape:
         size = (shape[1], shape[0])
-        ax, ay, fade = (cv2.resize(a, size, interpolation=cv2.INTER_LINEAR) for a in (ax, ay, fade))
+        how = cv2.INTER_AREA if shape[0] < ratio.shape[0] else cv2.INTER_LINEAR
+        ax, ay, fade = (cv2.resize(a, size, interpolation=how) for a in (ax, ay, fade))
     return ax, ay, fade
 
 
