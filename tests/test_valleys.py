@@ -111,3 +111,24 @@ def test_a_whole_valley_keeps_the_fine_scale_a_split_one_the_coarse():
     fine[79:82, 60:140] = True
     fine[79:82, 60:64] = False  # a hole smaller than HOLE_MIN_PX is noise
     assert valleys.fine_valleys(fine, coarse)[76, 100]
+
+
+def test_detection_over_the_masks_box_is_detection_over_the_whole_image_inside_it(monkeypatch):
+    """The detection's oriented smoothing runs over the box around the mask and 48 px more (much
+    faster where the mask is a small part of the photo); inside the mask it finds what it finds
+    over the whole image."""
+    rng = np.random.default_rng(7)
+    r, _ = ratio_of(
+        [crease(60.0, angle=10.0, slope=15.0), crease(150.0, angle=-5.0, width=3.0, slope=25.0)], shape=(220, 400)
+    )
+    r = (r + 0.002 * rng.standard_normal(r.shape)).astype(np.float32)
+    weight = np.zeros_like(r)
+    weight[40:180, 150:300] = 1.0
+    ax, ay = valleys.crease_axis(r)
+    boxed = valleys.detected(r, weight, ax, ay, 2.5)
+    monkeypatch.setattr(valleys, "DETECT_MARGIN", 10**6)  # the box: the whole image
+    whole = valleys.detected(r, weight, ax, ay, 2.5)
+    inside = weight > 0
+    assert np.array_equal(boxed[inside], whole[inside])
+    assert boxed[inside].mean() > 0.05  # the creases are found there
+    assert not boxed[~inside].any()  # and nothing outside the mask

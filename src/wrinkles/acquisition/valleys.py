@@ -53,6 +53,7 @@ MIN_SCALE = 0.25  # a face smaller than a quarter of the reference is read as th
 DETECTION = (1.0, 3.0)  # a valley: darker than this many noise levels, reaching the second somewhere
 DETECT_ALONG = 8.0  # sigma along the crease of the smoothing the valleys are detected on
 DETECT_GROW = 3  # pixels the detected valleys are grown by
+DETECT_MARGIN = 48  # pixels around the mask over which the detection's smoothing runs
 FACE_REFERENCE = 512.0  # the parameters are pixels of a face this big (landmark span, masks.face_span)
 
 
@@ -234,14 +235,30 @@ def oriented_blur(image: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, alo
     return out
 
 
+def _box(inside: np.ndarray, margin: int) -> tuple[slice, slice]:
+    """The rows and columns around the true pixels of ``inside``, and ``margin`` more (all of it
+    when there are none)."""
+    rows, cols = np.nonzero(inside.any(axis=1))[0], np.nonzero(inside.any(axis=0))[0]
+    if rows.size == 0:
+        return slice(None), slice(None)
+    h, w = inside.shape
+    return (
+        slice(max(0, int(rows[0]) - margin), min(h, int(rows[-1]) + 1 + margin)),
+        slice(max(0, int(cols[0]) - margin), min(w, int(cols[-1]) + 1 + margin)),
+    )
+
+
 def detected(ratio: np.ndarray, weight: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, sigma: float) -> np.ndarray:
     """Where the valleys are, (H, W) bool: the ratio blurred ``sigma`` across the crease (the axis
     ``(axis_x, axis_y)``, :func:`crease_axis`) and :data:`DETECT_ALONG` along it, its noise level the
     robust spread where ``weight > 0.5``; the connected regions darker than :data:`DETECTION` [0]
     noise levels holding a pixel darker than [1], grown by :data:`DETECT_GROW` pixels inside
-    ``weight > 0``."""
+    ``weight > 0``. The smoothing runs over the box around ``weight > 0`` and
+    :data:`DETECT_MARGIN` pixels more (the rest of the photo does not count as darker)."""
     lo, hi = DETECTION
-    r = oriented_blur(ratio, axis_x, axis_y, DETECT_ALONG, sigma)
+    box = _box(weight > 0, DETECT_MARGIN)
+    r = np.ones_like(ratio)  # outside the box around the mask: not darker
+    r[box] = oriented_blur(np.ascontiguousarray(ratio[box]), axis_x[box], axis_y[box], DETECT_ALONG, sigma)
     noise = np.float32(max(1.4826 * spread(r, weight), 1e-5))
     np.subtract(np.float32(1.0), r, out=r)
     r /= noise  # how many noise levels darker
