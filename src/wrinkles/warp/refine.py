@@ -6,9 +6,9 @@ colour of pores) and not with its creases. After the landmark warp, the optical 
 neutral photo's chromaticity to the warped expression's measures what the landmarks missed; smoothed
 over a few pixels and capped, it is composed into the map.
 
-The feature the flow follows is the caller's (:func:`wrinkles.acquisition.ratio.texture_chroma`:
-the part of the colour that is neither the skin's mean colour nor the flash's white, over the
-diffuse luminance, which neither shading nor a specular highlight changes).
+The feature the flow follows is the caller's (:func:`wrinkles.acquisition.ratio.chroma_feature`:
+the log-chromaticity of the code values, projected on the neutral photo's main axis of colour
+variation, which shading leaves alone).
 
 Convention: a map ``(map_x, map_y)`` gives, for each neutral pixel, where to sample the expression
 photo (``cv2.remap``'s convention), float32 ``(H, W)``.
