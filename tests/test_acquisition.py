@@ -167,3 +167,26 @@ def test_linear_photos_match_the_srgb_path(clean_pairs):
     wrong = acquire(p.neutral, p.expression, p.landmarks_neutral, p.landmarks_expression, linear=True).normals
     sel = p.crease_pixels()
     assert wrong[..., 2][sel].mean() > a[..., 2][sel].mean()
+
+
+def test_reducing_and_enlarging_keep_the_pixel_centres():
+    """A photo reduced ``g`` times and scaled back (:func:`pipeline._reduce`, :func:`pipeline._enlarge`)
+    gives a linear ramp back exactly (away from the last pixels), whatever the size's remainder; a
+    point map between reduced photos agrees with the photos' own (``_Reduced``)."""
+    from wrinkles.acquisition import pipeline
+    from wrinkles.warp import fit_tps
+
+    h, w = 61, 83  # not multiples of 3
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    ramp = 0.5 * xx + 0.25 * yy
+    small = pipeline._reduce(ramp, 3)
+    assert small.shape == (21, 28)
+    assert small[4, 5] == pytest.approx(0.5 * (3 * 5 + 1) + 0.25 * (3 * 4 + 1))  # the block's centre
+    back = pipeline._enlarge(small, 3, (h, w))
+    assert back.shape == (h, w)
+    assert np.abs(back[2:-4, 2:-4] - ramp[2:-4, 2:-4]).max() < 1e-4
+    rng = np.random.default_rng(3)
+    src = rng.uniform(0, 300, (12, 2))
+    tps = fit_tps(src, src * 1.01 + rng.normal(0, 2, src.shape))
+    q = rng.uniform(0, 90, (5, 2))
+    assert np.allclose(pipeline._Reduced(tps, 3)(q) * 3 + 1, tps(q * 3 + 1))

@@ -11,6 +11,7 @@ import os
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
+from functools import partial
 
 import cv2
 import numpy as np
@@ -24,6 +25,7 @@ from ..warp.refine import refine_map
 from ..warp.tps import ThinPlateSpline, check_landmark_pair, drop_coincident
 from . import masks as _masks
 from . import valleys
+from .blocks import for_row_blocks
 from .normals import SIGNS, normals_from_axis, normals_from_ratio
 from .ratio import (
     SPECULAR_SIGMA,
@@ -49,6 +51,9 @@ DEFAULT_DIRECTION_BLUR = 3.5  # the coarse scale at which each valley is one ban
 DEFAULT_FLATTEN = 32.0
 FLATTEN_TRIM = 3.0  # the trimmed shading level keeps pixels within this many noise levels of the first
 DETECTED_SMOOTHING = 0.1  # lowest leave-one-out residual on real pairs (benchmarks/real_pairs.py)
+# a face this many times the reference's size or more is read on its photos reduced by an integer
+# factor (at least 2 of their pixels per reference pixel left), then the normals scaled back up
+WORK_REDUCTION = 2.0
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -72,22 +77,39 @@ class AcquisitionResult:
     """
 
     normals: np.ndarray
-    ratio: np.ndarray
-    mask: np.ndarray
+    _ratio: np.ndarray = field(repr=False)
+    _mask: np.ndarray = field(repr=False)
     report: dict = field(default_factory=dict)
     warp: ThinPlateSpline | None = None
     landmarks_neutral: np.ndarray | None = None  # (N, 2) as given or detected, before any pair was dropped
     landmarks_expression: np.ndarray | None = None  # (N, 2) likewise, on the expression photo
     _expression: np.ndarray | None = field(default=None, repr=False)
-    _maps: tuple | None = field(default=None, repr=False)
+    _maps: tuple | Callable | None = field(default=None, repr=False)
     _warped: np.ndarray | None = field(default=None, repr=False)
+    _factor: int = field(default=1, repr=False)  # ratio and mask are the reduced photos' (work_factor)
+
+    @property
+    def ratio(self) -> np.ndarray:
+        """The clean ratio at the neutral's size (scaled up on first use when it was read reduced)."""
+        if self._factor > 1:
+            self._ratio = _enlarge(self._ratio, self._factor, self.normals.shape[:2])
+            self._mask = _enlarge(self._mask, self._factor, self.normals.shape[:2])
+            self._factor = 1
+        return self._ratio
+
+    @property
+    def mask(self) -> np.ndarray:
+        """The soft mask at the neutral's size (scaled up on first use, as :attr:`ratio`)."""
+        self.ratio  # noqa: B018 (scales both up)
+        return self._mask
 
     @property
     def warped(self) -> np.ndarray:
         """The expression photo registered onto the neutral (computed on first use)."""
         if self._warped is None:
             assert self._expression is not None and self._maps is not None
-            self._warped = warp_image(self._expression, *self._maps)
+            maps = self._maps() if callable(self._maps) else self._maps
+            self._warped = warp_image(self._expression, *maps)
             self._expression = self._maps = None
         return self._warped
 
@@ -371,11 +393,88 @@ def register(
     expression_shape: tuple[int, ...],
     smoothing: float,
     grid_step: int | None = None,
+    factor: int = 1,
 ) -> Registration:
-    """Thin-plate warp from the neutral's landmarks to the expression's, as a dense map of ``shape``."""
+    """Thin-plate warp from the neutral's landmarks to the expression's, as a dense map of ``shape``.
+
+    ``factor``: the photos are read reduced by this integer factor (:func:`reduced_inputs`); the
+    landmarks stay in the photos' own pixels, the map (and ``shape``, ``expression_shape``) is the
+    reduced photos'."""
     tps = fit_tps(points_neutral, points_expression, smoothing=smoothing)
-    map_x, map_y = dense_map(tps, shape, grid_step)
+    map_x, map_y = dense_map(tps if factor == 1 else _Reduced(tps, factor), shape, grid_step)
     return Registration(tps, map_x, map_y, inside(map_x, map_y, (expression_shape[0], expression_shape[1])))
+
+
+class _Reduced:
+    """A point map between photos reduced by ``factor``: reduced pixel ``i`` is the photo's pixels
+    ``factor * i`` to ``factor * i + factor - 1``, its centre ``factor * i + (factor - 1) / 2``."""
+
+    def __init__(self, tps: ThinPlateSpline, factor: int) -> None:
+        self.tps, self.factor, self.control = tps, factor, tps.control
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        g, c = float(self.factor), (self.factor - 1) / 2.0
+        return (self.tps(np.asarray(points, dtype=np.float64) * g + c) - c) / g
+
+
+def work_factor(face_span: float, opts: AcquisitionOptions) -> int:
+    """The integer factor the photos are reduced by before the robust method reads them: 1 up to
+    :data:`WORK_REDUCTION` times the reference face (:data:`.valleys.FACE_REFERENCE`), then the
+    largest that leaves that many of their pixels to each reference pixel. The robust method's
+    finest blur is a reference pixel wide (:data:`.valleys.AXIS_GRADIENT_BLUR`; the tilt's is
+    :data:`DEFAULT_BLUR`), so it spans at least two reduced pixels: a 4000 px photo's map is read at
+    a ninth of the cost. ``literal`` always reads the photos' own pixels."""
+    if opts.literal:
+        return 1
+    return max(1, int(valleys.scale_of(face_span) / WORK_REDUCTION))
+
+
+def _reduce(image: np.ndarray, g: int, how: int = cv2.INTER_AREA) -> np.ndarray:
+    """``image`` averaged over ``g x g`` blocks, its last rows and columns repeated to a multiple of ``g``."""
+    h, w = image.shape[:2]
+    ph, pw = -h % g, -w % g
+    if ph or pw:
+        image = cv2.copyMakeBorder(np.ascontiguousarray(image), 0, ph, 0, pw, cv2.BORDER_REPLICATE)
+    return cv2.resize(np.ascontiguousarray(image), ((w + pw) // g, (h + ph) // g), interpolation=how)
+
+
+def _enlarge(image: np.ndarray, g: int, shape: tuple[int, int]) -> np.ndarray:
+    """The inverse of :func:`_reduce`: ``image`` scaled up ``g`` times (bilinear), cropped to ``shape``."""
+    h, w = image.shape[:2]
+    up = cv2.resize(np.ascontiguousarray(image), (w * g, h * g), interpolation=cv2.INTER_LINEAR)
+    return up if up.shape[:2] == tuple(shape) else np.ascontiguousarray(up[: shape[0], : shape[1]])
+
+
+def reduced_inputs(inputs: Inputs, g: int) -> Inputs:
+    """``inputs`` with both photos, the mask and the ``nz`` map reduced ``g`` times (:func:`_reduce`)
+    and the landmarks in the reduced photos' pixels."""
+    c = (g - 1) / 2.0
+    return replace(
+        inputs,
+        neutral=_reduce(inputs.neutral, g),
+        expression=_reduce(inputs.expression, g),
+        points_neutral=(inputs.points_neutral - c) / g,
+        points_expression=(inputs.points_expression - c) / g,
+        user_mask=None if inputs.user_mask is None else _reduce(inputs.user_mask, g),
+        nz=inputs.nz if isinstance(inputs.nz, float) else _reduce(inputs.nz, g),
+    )
+
+
+def enlarge_normals(normals: np.ndarray, g: int, shape: tuple[int, int]) -> np.ndarray:
+    """Normals computed on photos reduced ``g`` times, at the photos' ``shape``: scaled up
+    (:func:`_enlarge`), z again from x and y, so that every normal is unit."""
+    out = _enlarge(normals, g, shape)
+
+    def block(r0: int, r1: int) -> None:
+        o = out[r0:r1]
+        x, y = o[..., 0], o[..., 1]
+        z = np.float32(1.0) - x * x
+        z -= y * y
+        np.maximum(z, 0.0, out=z)
+        o[..., 2] = np.sqrt(z, out=z)
+
+    for_row_blocks(shape[0], block)
+    return out
 
 
 def detail_mask(
@@ -555,6 +654,7 @@ def build_report(
     specular_removed: bool,
     seconds: dict[str, float],
     scale: float = 1.0,
+    work_factor: int = 1,
 ) -> dict:
     """The ``report.json`` of an acquisition: sizes, landmark residuals, parameters, ratio, times."""
     shape, img_e, loo = inputs.neutral.shape, inputs.expression.shape, reg.tps.loo_residuals
@@ -579,6 +679,7 @@ def build_report(
             "nz": nz if isinstance(nz, float) else "map",
             "mask": mask_kind,
             "scale": 1.0 if opts.literal else round(scale, 4),
+            "work_factor": work_factor,
             "skin_test": inputs.skin_tested(opts),
             "regions": inputs.regions,
             "landmarks": "detected (mediapipe-478)" if inputs.detected else "given",
@@ -593,6 +694,37 @@ def build_report(
         },
         "seconds": seconds,
     }
+
+
+def _ratio_stages(
+    inputs: Inputs,
+    reg: Registration,
+    m: np.ndarray,
+    zones: dict[str, np.ndarray] | None,
+    opts: AcquisitionOptions,
+    scale: float,
+    clock: _Clock,
+    say: Callable[[str], None],
+) -> tuple[CleanRatio, np.ndarray | None]:
+    """The stages "luminance", "warp" and "ratio" of :func:`acquire`: the clean ratio, and the skin
+    colour the specular split used (None: not split)."""
+    split = opts.specular and inputs.neutral.ndim == 3 == inputs.expression.ndim
+    say("luminance, less the specular" if split else "luminance")
+    scales = (scale, valleys.scale_of(_masks.face_span(inputs.points_expression)))
+    y_n, y_e, colour = luminances(inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear, scales)
+    clock.lap("luminance")
+
+    say("warping the expression photo")
+    y_e = warp_image(y_e, reg.map_x, reg.map_y)
+    clock.lap("warp")
+
+    say("ratio image")
+    raw = ratio_image(y_e, y_n, reg.valid)
+    del y_e, y_n
+    ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale)
+    del raw
+    clock.lap("ratio")
+    return ratio, colour
 
 
 def acquire(
@@ -633,14 +765,19 @@ def acquire(
     assert opts.smoothing is not None
     clock.lap("read")
 
+    full, g = inputs, work_factor(_masks.face_span(inputs.points_neutral), opts)
+    if g > 1:
+        say(f"reducing the photos {g} times (the face is {g * WORK_REDUCTION:g} times the reference or more)")
+        inputs = reduced_inputs(inputs, g)
+        clock.lap("reduce")
+
     shape = inputs.neutral.shape[:2]
     say(f"registering ({len(inputs.points_neutral)} landmarks, thin-plate spline)")
-    reg = register(
-        inputs.points_neutral, inputs.points_expression, shape, inputs.expression.shape, opts.smoothing, opts.grid_step
-    )
+    step = opts.grid_step if opts.grid_step is None or g == 1 else max(2, round(opts.grid_step / g))
+    reg = register(full.points_neutral, full.points_expression, shape, inputs.expression.shape, opts.smoothing, step, g)
     clock.lap("register")
 
-    m, zones = detail_mask(inputs, reg.valid, opts.feather)
+    m, zones = detail_mask(inputs, reg.valid, None if opts.feather is None else opts.feather / g)
     if inputs.skin_tested(opts):
         say("skin test")
         m *= skin_test(inputs, reg, m, opts.linear)
@@ -651,27 +788,16 @@ def acquire(
         say("refining the registration (optical flow on chromaticity)")
         reg, m = refine_registration(inputs, reg, m, scale)
 
-    split = opts.specular and inputs.neutral.ndim == 3 == inputs.expression.ndim
-    say("luminance, less the specular" if split else "luminance")
-    scales = (scale, valleys.scale_of(_masks.face_span(inputs.points_expression)))
-    y_n, y_e, colour = luminances(inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear, scales)
-    clock.lap("luminance")
-
-    say("warping the expression photo")
-    y_e = warp_image(y_e, reg.map_x, reg.map_y)
-    clock.lap("warp")
-
-    say("ratio image")
-    raw = ratio_image(y_e, y_n, reg.valid)
-    del y_e, y_n
-    ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale)
-    del raw
-    clock.lap("ratio")
+    ratio, colour = _ratio_stages(inputs, reg, m, zones, opts, scale, clock, say)
 
     say("normals")
     normals = ratio_to_normals(ratio, m, inputs.nz, opts)
+    if g > 1:
+        say(f"scaling the normals up {g} times")
+        normals = enlarge_normals(normals, g, full.neutral.shape[:2])
     clock.lap("normals")
 
-    report = build_report(inputs, opts, reg, m, ratio, colour is not None, clock.total(), scale)
-    lm = (inputs.raw_neutral, inputs.raw_expression)
-    return AcquisitionResult(normals, ratio.tilt, m, report, reg.tps, *lm, inputs.expression, (reg.map_x, reg.map_y))
+    report = build_report(full, opts, reg, m, ratio, colour is not None, clock.total(), scale * g, g)
+    lm = (full.raw_neutral, full.raw_expression)
+    maps = (reg.map_x, reg.map_y) if g == 1 else partial(dense_map, reg.tps, full.neutral.shape[:2], opts.grid_step)
+    return AcquisitionResult(normals, ratio.tilt, m, report, reg.tps, *lm, full.expression, maps, None, g)
