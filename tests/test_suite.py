@@ -172,7 +172,7 @@ def _enlarged(pair, k):
 
 @pytest.mark.parametrize("realistic", [False, True])
 def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(monkeypatch, realistic):
-    """A face 5 times the suite's (over twice the reference) is read on its photos reduced 2 times
+    """A face 5 times the suite's (4 times the reference) is read on its photos reduced 4 times
     (``work_factor``) and its normals scaled back up: it scores no more than half a degree worse than
     the same method on the photos' own pixels (it scores better), and its normals are unit."""
     from wrinkles import acquire
@@ -181,12 +181,13 @@ def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(monkeypatc
     pair = render_pair(family_config("mixed", 100, realistic))
     args, truth = _enlarged(pair, 5)
     reduced = acquire(*args)
-    assert reduced.report["parameters"]["work_factor"] == 2
+    assert reduced.report["parameters"]["work_factor"] == 4
     assert reduced.normals.shape == truth.shape and reduced.ratio.shape == reduced.mask.shape == truth.shape[:2]
     assert np.abs(np.linalg.norm(reduced.normals, axis=-1) - 1.0).max() < 1e-4
     monkeypatch.setattr(pipeline, "WORK_REDUCTION", 1e9)
     own = acquire(*args)
     assert own.report["parameters"]["work_factor"] == 1
     e_reduced, e_own = _error_on(reduced.normals, truth, 80), _error_on(own.normals, truth, 80)
-    assert e_reduced < e_own + 0.5, (e_reduced, e_own)  # measured: 4.56 against 5.07 clean, 7.20 against 7.38
+    assert e_reduced < e_own + 0.5, (e_reduced, e_own)
+    # measured: 4.54 against 5.07 clean, 6.95 against 7.38 realistic
     assert e_own < 14.0  # and the reading itself is sound at that size

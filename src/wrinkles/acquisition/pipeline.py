@@ -52,8 +52,10 @@ DEFAULT_FLATTEN = 32.0
 FLATTEN_TRIM = 3.0  # the trimmed shading level keeps pixels within this many noise levels of the first
 DETECTED_SMOOTHING = 0.1  # lowest leave-one-out residual on real pairs (benchmarks/real_pairs.py)
 # a face this many times the reference's size or more is read on its photos reduced by an integer
-# factor (at least 2 of their pixels per reference pixel left), then the normals scaled back up
-WORK_REDUCTION = 2.0
+# factor (at least this many of their pixels to a reference pixel), then the normals scaled back up;
+# on suite pairs enlarged 3, 4 and 6 times, 1 scored as the photos' own pixels or better (within
+# 0.4 degree either way, the README)
+WORK_REDUCTION = 1.0
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -418,12 +420,12 @@ class _Reduced:
 
 
 def work_factor(face_span: float, opts: AcquisitionOptions) -> int:
-    """The integer factor the photos are reduced by before the robust method reads them: 1 up to
-    :data:`WORK_REDUCTION` times the reference face (:data:`.valleys.FACE_REFERENCE`), then the
-    largest that leaves that many of their pixels to each reference pixel. The robust method's
-    finest blur is a reference pixel wide (:data:`.valleys.AXIS_GRADIENT_BLUR`; the tilt's is
-    :data:`DEFAULT_BLUR`), so it spans at least two reduced pixels: a 4000 px photo's map is read at
-    a ninth of the cost. ``literal`` always reads the photos' own pixels."""
+    """The integer factor the photos are reduced by before the robust method reads them: the
+    largest that leaves :data:`WORK_REDUCTION` of their pixels to a pixel of the reference face
+    (:data:`.valleys.FACE_REFERENCE`; 1 for faces under twice its size). Every blur of the robust
+    method is at least a reference pixel wide (the finest, :data:`.valleys.AXIS_GRADIENT_BLUR`), and
+    the valley fields are read at the reference's size anyway, so a 4000 px photo's map is read at
+    a fortieth of the cost. ``literal`` always reads the photos' own pixels."""
     if opts.literal:
         return 1
     return max(1, int(valleys.scale_of(face_span) / WORK_REDUCTION))
