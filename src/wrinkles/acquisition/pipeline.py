@@ -51,10 +51,9 @@ DEFAULT_DIRECTION_BLUR = 3.5  # the coarse scale at which each valley is one ban
 DEFAULT_FLATTEN = 32.0
 FLATTEN_TRIM = 3.0  # the trimmed shading level keeps pixels within this many noise levels of the first
 DETECTED_SMOOTHING = 0.1  # lowest leave-one-out residual on real pairs (benchmarks/real_pairs.py)
-# a face this many times the reference's size or more is read on its photos reduced by an integer
-# factor (at least this many of their pixels to a reference pixel), then the normals scaled back up;
-# on suite pairs enlarged 3, 4 and 6 times, 1 scored as the photos' own pixels or better (within
-# 0.4 degree either way, the README)
+# a big face is read on its photos reduced by an integer factor, about this many of their pixels to
+# a reference pixel (work_factor), then the normals scaled back up; on suite pairs enlarged 3, 4 and
+# 6 times, 1 scored as the photos' own pixels or better (within 0.4 degree either way, the README)
 WORK_REDUCTION = 1.0
 
 ImageLike = "np.ndarray | str | os.PathLike"
@@ -420,15 +419,17 @@ class _Reduced:
 
 
 def work_factor(face_span: float, opts: AcquisitionOptions) -> int:
-    """The integer factor the photos are reduced by before the robust method reads them: the
-    largest that leaves :data:`WORK_REDUCTION` of their pixels to a pixel of the reference face
-    (:data:`.valleys.FACE_REFERENCE`; 1 for faces under twice its size). Every blur of the robust
-    method is at least a reference pixel wide (the finest, :data:`.valleys.AXIS_GRADIENT_BLUR`), and
-    the valley fields are read at the reference's size anyway, so a 4000 px photo's map is read at
-    a fortieth of the cost. ``literal`` always reads the photos' own pixels."""
+    """The integer factor the photos are reduced by before the robust method reads them: the face's
+    size over the reference's (:func:`.valleys.scale_of`) divided by :data:`WORK_REDUCTION` and
+    rounded, 1 for faces under one and a half times the reference. The reduced face is then within
+    two thirds and one and a half times the reference, where the defaults were chosen. Every blur
+    of the robust method is at least a reference pixel wide (the finest,
+    :data:`.valleys.AXIS_GRADIENT_BLUR`), and its valley fields were read at the reference's size
+    anyway: a 4000 px photo's map is read at a fortieth of the cost. ``literal`` always reads the
+    photos' own pixels."""
     if opts.literal:
         return 1
-    return max(1, int(valleys.scale_of(face_span) / WORK_REDUCTION))
+    return max(1, round(valleys.scale_of(face_span) / WORK_REDUCTION))
 
 
 def _reduce(image: np.ndarray, g: int, how: int = cv2.INTER_AREA) -> np.ndarray:
