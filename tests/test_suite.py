@@ -184,6 +184,13 @@ def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(monkeypatc
     assert reduced.report["parameters"]["work_factor"] == 4
     assert reduced.normals.shape == truth.shape and reduced.ratio.shape == reduced.mask.shape == truth.shape[:2]
     assert np.abs(np.linalg.norm(reduced.normals, axis=-1) - 1.0).max() < 1e-4
+    # the registered photo at full size, from the reduced map scaled up: as the photo's own warp
+    from wrinkles.warp import dense_map, warp_image
+
+    direct = warp_image(args[1], *dense_map(reduced.warp, truth.shape[:2]))
+    inner = np.s_[80:-80, 80:-80]
+    assert reduced.warped.shape == args[1].shape
+    assert np.abs(reduced.warped[inner].astype(float) - direct[inner]).mean() < 0.5
     monkeypatch.setattr(pipeline, "WORK_REDUCTION", 1e9)
     own = acquire(*args)
     assert own.report["parameters"]["work_factor"] == 1

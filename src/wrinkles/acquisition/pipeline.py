@@ -463,6 +463,13 @@ def reduced_inputs(inputs: Inputs, g: int) -> Inputs:
     )
 
 
+def enlarge_map(reg: Registration, g: int, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """The map between photos reduced ``g`` times (refined or not) at the photos' ``shape``, in
+    their pixels (:func:`_enlarge`)."""
+    c = np.float32((g - 1) / 2.0)
+    return tuple(_enlarge(m * np.float32(g) + c, g, shape) for m in (reg.map_x, reg.map_y))  # type: ignore[return-value]
+
+
 def enlarge_normals(normals: np.ndarray, g: int, shape: tuple[int, int]) -> np.ndarray:
     """Normals computed on photos reduced ``g`` times, at the photos' ``shape``: scaled up
     (:func:`_enlarge`), z again from x and y, so that every normal is unit."""
@@ -770,7 +777,7 @@ def acquire(
 
     full, g = inputs, work_factor(_masks.face_span(inputs.points_neutral), opts)
     if g > 1:
-        say(f"reducing the photos {g} times (the face is {g * WORK_REDUCTION:g} times the reference or more)")
+        say(f"reading the photos reduced {g} times (the face is {g} times the reference's size)")
         inputs = reduced_inputs(inputs, g)
         clock.lap("reduce")
 
@@ -802,5 +809,5 @@ def acquire(
 
     report = build_report(full, opts, reg, m, ratio, colour is not None, clock.total(), scale * g, g)
     lm = (full.raw_neutral, full.raw_expression)
-    maps = (reg.map_x, reg.map_y) if g == 1 else partial(dense_map, reg.tps, full.neutral.shape[:2], opts.grid_step)
+    maps = (reg.map_x, reg.map_y) if g == 1 else partial(enlarge_map, reg, g, full.neutral.shape[:2])
     return AcquisitionResult(normals, ratio.tilt, m, report, reg.tps, *lm, full.expression, maps, None, g)
