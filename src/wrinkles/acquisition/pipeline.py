@@ -425,20 +425,22 @@ def work_factor(face_span: float, opts: AcquisitionOptions) -> int:
     two thirds and one and a half times the reference, where the defaults were chosen. Every blur
     of the robust method is at least a reference pixel wide (the finest,
     :data:`.valleys.AXIS_GRADIENT_BLUR`), and its valley fields were read at the reference's size
-    anyway: a 4000 px photo's map is read at a fortieth of the cost. ``literal`` always reads the
-    photos' own pixels."""
+    anyway: the benchmark's 4000x3000 pair (a face 6 times the reference) is read on a 36th of its
+    pixels. ``literal`` always reads the photos' own pixels. (:func:`clean_ratio` and
+    :func:`wrinkles.warp.refine.refine_map` still reduce a big face themselves when called alone;
+    :func:`acquire` hands them the reduced one.)"""
     if opts.literal:
         return 1
     return max(1, round(valleys.scale_of(face_span) / WORK_REDUCTION))
 
 
-def _reduce(image: np.ndarray, g: int, how: int = cv2.INTER_AREA) -> np.ndarray:
+def _reduce(image: np.ndarray, g: int) -> np.ndarray:
     """``image`` averaged over ``g x g`` blocks, its last rows and columns repeated to a multiple of ``g``."""
     h, w = image.shape[:2]
     ph, pw = -h % g, -w % g
     if ph or pw:
         image = cv2.copyMakeBorder(np.ascontiguousarray(image), 0, ph, 0, pw, cv2.BORDER_REPLICATE)
-    return cv2.resize(np.ascontiguousarray(image), ((w + pw) // g, (h + ph) // g), interpolation=how)
+    return cv2.resize(np.ascontiguousarray(image), ((w + pw) // g, (h + ph) // g), interpolation=cv2.INTER_AREA)
 
 
 def _enlarge(image: np.ndarray, g: int, shape: tuple[int, int]) -> np.ndarray:

@@ -23,7 +23,6 @@ import numpy as np
 
 FLOW_SMOOTHING = 4.0  # sigma (working pixels) of the flow's smoothing, weighted by the mask
 MAX_SHIFT = 6.0  # working pixels: a larger correction is capped at this length
-WORK_SPAN = 512.0  # the flow runs where the face is this big (the scale factor's rounding)
 
 
 def to_bytes(neutral: np.ndarray, warped: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
