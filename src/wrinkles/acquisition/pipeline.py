@@ -55,6 +55,12 @@ DETECTED_SMOOTHING = 0.1  # lowest leave-one-out residual on real pairs (benchma
 # a reference pixel (work_factor), then the normals scaled back up; on suite pairs enlarged 3, 4 and
 # 6 times, 1 scored as the photos' own pixels or better (within 0.4 degree either way, the README)
 WORK_REDUCTION = 1.0
+# inside the detected valleys the specular is estimated at this finer blur (pixels of a reference
+# face; fine_specular): the highlight a crease's walls lose is a few pixels wide, and at
+# SPECULAR_SIGMA it stays in the ratio as tilt (realistic sweep 1.19 of the truth at 20 degrees);
+# tuning seeds, five-profile realistic mean 8.88 to 8.38, clean unchanged (unclamped: 2 px 8.53,
+# 4 px 8.52, 6 px 8.59)
+SPECULAR_FINE_SIGMA = 4.0
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -561,6 +567,33 @@ def luminances(
     return luminance(neutral, linear), luminance(expression, linear), None
 
 
+def fine_specular(
+    inputs: Inputs,
+    reg: Registration,
+    colour: np.ndarray,
+    linear: bool,
+    raw: np.ndarray,
+    scales: tuple[float, float],
+    blur: float,
+) -> np.ndarray:
+    """The factor that takes the specular of a valley's walls off the ratio ``raw`` (Eq. 1 on the
+    luminances less the specular at :data:`.ratio.SPECULAR_SIGMA`): the ratio of the luminances
+    less the specular estimated at :data:`SPECULAR_FINE_SIGMA` (times each photo's ``scales``),
+    over ``raw``, blurred by ``blur`` (the tilt's blur), and at least 1: a crease's walls, turned from
+    the flash, only lose the highlight that the skin around them keeps, so the finer estimate only
+    ever brightens the ratio there (what would darken it is the estimate's noise). That estimate is
+    noisier (JPEG keeps colour at half resolution), so :func:`_ratio_stages` applies it inside the
+    detected valleys only; on flat skin the coarse estimate stands. (H, W) float32, 1 where the warp
+    left the photo."""
+    f_n = remove_specular(inputs.neutral, colour, linear, SPECULAR_FINE_SIGMA * scales[0])
+    f_e = remove_specular(inputs.expression, colour, linear, SPECULAR_FINE_SIGMA * scales[1])
+    fine = ratio_image(warp_image(f_e, reg.map_x, reg.map_y), f_n, reg.valid)
+    del f_n, f_e
+    fine /= np.maximum(raw, np.float32(1e-3))
+    fine = _blur(fine, blur)
+    return np.maximum(fine, np.float32(1.0), out=fine)
+
+
 def normalize_by_regions(
     ratio: np.ndarray, zones: dict[str, np.ndarray], valid: np.ndarray
 ) -> tuple[np.ndarray, dict[str, float]]:
@@ -733,8 +766,18 @@ def _ratio_stages(
     say("ratio image")
     raw = ratio_image(y_e, y_n, reg.valid)
     del y_e, y_n
+    fine = None
+    if colour is not None and SPECULAR_FINE_SIGMA > 0:
+        assert opts.blur is not None
+        fine = fine_specular(inputs, reg, colour, opts.linear, raw, scales, opts.blur * scale)
     ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale)
     del raw
+    if fine is not None and ratio.fade is not None:  # in the valleys: the finer specular's ratio
+        fine -= np.float32(1.0)
+        fine *= ratio.fade
+        fine += np.float32(1.0)
+        ratio.tilt *= fine
+    del fine
     clock.lap("ratio")
     return ratio, colour
 
