@@ -58,8 +58,8 @@ WORK_REDUCTION = 1.0
 # inside the detected valleys the specular is estimated at this finer blur (pixels of a reference
 # face; fine_specular): the highlight a crease's walls lose is a few pixels wide, and at
 # SPECULAR_SIGMA it stays in the ratio as tilt (realistic sweep 1.19 of the truth at 20 degrees);
-# tuning seeds, five-profile realistic mean 8.88 to 8.38, clean unchanged (unclamped: 2 px 8.53,
-# 4 px 8.52, 6 px 8.59)
+# tuning seeds, five-profile realistic mean 8.88 to 8.38, clean families unchanged, the clean 5 degree
+# sweep 0.65 to 0.60 (unclamped, realistic: 2 px 8.53, 4 px 8.52, 6 px 8.59)
 SPECULAR_FINE_SIGMA = 4.0
 
 ImageLike = "np.ndarray | str | os.PathLike"
@@ -185,7 +185,8 @@ class AcquisitionOptions:
         than wrinkles (exposure gradients, a flash off the lens axis, head motion); 0 turns it off.
     specular : bool
         (robust, default on) take the white specular reflection off both photos before the ratio,
-        by a per-pixel dichromatic split against the skin's median colour.
+        by a per-pixel dichromatic split against the skin's median colour (inside the detected
+        valleys at a finer scale too: :func:`fine_specular`).
     skin : bool
         (robust, default on) leave out what is not skin in either registered photo (hair, eyes,
         lips, background, clothing), by a chromaticity test against the skin's median colour
