@@ -45,6 +45,7 @@ ROWS = [
     ("robust, smoothing along 4 px", {}, {"ALONG_BLUR": 4.0}),
     ("robust, no valley detection", {}, {"DETECTION": (-1e9, -1e9)}),
     ("robust, detection not grown", {}, {"DETECT_GROW": 0}),
+    ("robust, broad darkening kept", {}, {"BROAD_RADIUS": 0}),
 ]
 
 

@@ -88,6 +88,10 @@ def main() -> None:
     run("blur 2 px", smoothing=0.1, blur=2.0)
     run("no specular removal", smoothing=0.1, specular=False)
     run("no shading flattening", smoothing=0.1, flatten=0)
+    broad = valleys.BROAD_RADIUS
+    valleys.BROAD_RADIUS = 0
+    run("broad darkening kept (BROAD_RADIUS 0)", per_pair=True, smoothing=0.1)
+    valleys.BROAD_RADIUS = broad
     detection = valleys.DETECTION
     valleys.DETECTION = (-1e9, -1e9)
     run("no valley detection (all kept)", smoothing=0.1)

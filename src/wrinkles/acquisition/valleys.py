@@ -23,6 +23,11 @@ with nothing taken off, so the measured tilt stays proportional to the true one 
 creases; outside, the normal is flat. (The tilt itself can also be read from the ratio smoothed
 along the crease, :data:`ALONG_BLUR`; measured on the suite, that is off by default.)
 
+Broad darkening: a darkened region wider than any crease (``2 * BROAD_RADIUS``) is shading or hair
+that moved, not a valley. Before the fields are read, :func:`broad_level` gives the ratio's upper
+envelope there, which the acquisition divides out: the darkening reads flat, the creases on it as
+deep as they are against the skin between them.
+
 All functions are arrays in, arrays out; images ``(H, W)`` float32; vectors in the normal frame
 (x right, y up), as :func:`wrinkles.acquisition.normals.gradient` gives them.
 """
@@ -54,6 +59,12 @@ DETECTION = (1.0, 3.0)  # a valley: darker than this many noise levels, reaching
 DETECT_ALONG = 8.0  # sigma along the crease of the smoothing the valleys are detected on
 DETECT_GROW = 3  # pixels the detected valleys are grown by
 DETECT_MARGIN = 48  # pixels around the mask over which the detection's smoothing runs
+# A darkened region wider than twice this (pixels: a disc this big fits in it) is broad shading or
+# hair, not a valley: there the ratio is read against its upper envelope (broad_level). 24 px: the
+# suite's widest valleys (a Gaussian of 8 px sigma) are dark over about 40 px; the false bands of the
+# FRL crow's-feet zones are 50 to 100 px wide. 0: off.
+BROAD_RADIUS = 24
+ENVELOPE_BLUR = 2.0  # sigma of the ratio whose upper envelope is taken there
 FACE_REFERENCE = 512.0  # the parameters are pixels of a face this big (landmark span, masks.face_span)
 
 
@@ -248,13 +259,59 @@ def _box(inside: np.ndarray, margin: int) -> tuple[slice, slice]:
     )
 
 
-def detected(ratio: np.ndarray, weight: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, sigma: float) -> np.ndarray:
+def broad_level(ratio: np.ndarray, weight: np.ndarray, tilt_blur: float = 1.5) -> np.ndarray | None:
+    """The ratio's own level over its broad darkening, (H, W) float32, 1 elsewhere; None where there
+    is none.
+
+    Broad darkening: the parts of the regions :func:`detected` (not grown) wider than
+    ``2 * BROAD_RADIUS`` (:func:`_broad_regions`): a shading change broader than any crease (the
+    cheek rising in a smile), or hair moving between the shots. There the level is the ratio's upper
+    envelope: its closing (blurred by :data:`ENVELOPE_BLUR`) by a disc of ``BROAD_RADIUS / 2``, at most
+    1, smoothed. The closing fills what is narrower than the disc, the creases, and keeps the level of
+    the skin between them: dividing by it leaves those creases as deep as they are, and the
+    darkening itself reads flat. A tight set of creases is as wide a region, but its envelope is the
+    flat skin of the ridges between them, so it is left as it is. ``ratio``, ``weight`` as
+    :func:`valley_fields` takes them."""
+    if BROAD_RADIUS <= 0:
+        return None
+    ax, ay = crease_axis(ratio)
+    found = detected(ratio, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)), grow=False)
+    del ax, ay
+    box = _box(weight > 0, DETECT_MARGIN)
+    broad = np.zeros(ratio.shape, np.float32)
+    broad[box] = _broad_regions(np.ascontiguousarray(found[box]))
+    if not broad.any():
+        return None
+    # the upper envelope: the brightest level within BROAD_RADIUS / 2, where the skin between creases is
+    env = cv2.morphologyEx(blur(ratio, ENVELOPE_BLUR), cv2.MORPH_CLOSE, _disc(BROAD_RADIUS // 2))
+    env = blur(np.minimum(env, np.float32(1.0)), BROAD_RADIUS / 4.0)
+    soft = blur(broad, DETECT_GROW + 1.0)  # the region's edge, softened by a few pixels
+    level = env - np.float32(1.0)
+    level *= soft
+    level += np.float32(1.0)
+    return np.maximum(level, np.float32(1e-3), out=level)
+
+
+def _disc(radius: int) -> np.ndarray:
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+
+
+def _broad_regions(found: np.ndarray) -> np.ndarray:
+    """The parts of the regions ``found`` (bool) wider than ``2 * BROAD_RADIUS``: what an opening by a
+    disc of that radius keeps."""
+    return cv2.morphologyEx(found.view(np.uint8), cv2.MORPH_OPEN, _disc(BROAD_RADIUS)).view(bool)
+
+
+def detected(
+    ratio: np.ndarray, weight: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, sigma: float, grow: bool = True
+) -> np.ndarray:
     """Where the valleys are, (H, W) bool: the ratio blurred ``sigma`` across the crease (the axis
     ``(axis_x, axis_y)``, :func:`crease_axis`) and :data:`DETECT_ALONG` along it, its noise level the
     robust spread where ``weight > 0.5``; the connected regions darker than :data:`DETECTION` [0]
     noise levels holding a pixel darker than [1], grown by :data:`DETECT_GROW` pixels inside
     ``weight > 0``. The smoothing runs over the box around ``weight > 0`` and
-    :data:`DETECT_MARGIN` pixels more (the rest of the photo does not count as darker)."""
+    :data:`DETECT_MARGIN` pixels more (the rest of the photo does not count as darker); ``grow``
+    False: not grown."""
     lo, hi = DETECTION
     box = _box(weight > 0, DETECT_MARGIN)
     r = np.ones_like(ratio)  # outside the box around the mask: not darker
@@ -267,7 +324,6 @@ def detected(ratio: np.ndarray, weight: np.ndarray, axis_x: np.ndarray, axis_y: 
     keep[np.unique(lab[r > hi])] = True
     keep[0] = False
     found = keep[lab]
-    if DETECT_GROW > 0:
-        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * DETECT_GROW + 1, 2 * DETECT_GROW + 1))
-        found = cv2.dilate(found.view(np.uint8), k).view(bool) & (weight > 0)
+    if grow and DETECT_GROW > 0:
+        found = cv2.dilate(found.view(np.uint8), _disc(DETECT_GROW)).view(bool) & (weight > 0)
     return found
