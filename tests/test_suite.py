@@ -219,3 +219,46 @@ def test_the_specular_a_crease_loses_is_taken_off_inside_the_valleys(monkeypatch
     assert abs(fine[0] - 1.0) < abs(coarse[0] - 1.0) - 0.05, (fine[0], coarse[0])
     assert 0.85 <= fine[0] <= 1.15, fine[0]
     assert np.degrees(np.arccos(np.clip((fine[1] * coarse[1]).sum(-1), -1, 1))).mean() < 0.05
+
+
+def _darkened_disc(pair, centre, radius, factor):
+    """The pair's expression photo, ``factor`` darker (linear light) over a disc with a 10 px soft edge."""
+    from wrinkles.conventions import linear_to_srgb, srgb_to_linear
+
+    h, w = pair.expression.shape[:2]
+    yy, xx = np.mgrid[0:h, 0:w]
+    t = np.clip((radius - np.hypot(xx - centre[0], yy - centre[1])) / 10.0, 0.0, 1.0)
+    t = t * t * (3.0 - 2.0 * t)
+    lin = srgb_to_linear(pair.expression.astype(np.float32) / 255.0) * (1.0 - (1.0 - factor) * t)[..., None]
+    return (linear_to_srgb(np.clip(lin, 0.0, 1.0)) * 255.0 + 0.5).astype(np.uint8)
+
+
+def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt(monkeypatch):
+    """A shading change broader than any crease (the expression 7 % darker over a disc 120 px
+    across, as a cheek rising in a smile or hair moving between the shots) is not a valley: read
+    against the ratio's upper envelope there (``valleys.BROAD_RADIUS``), its flat skin reads as
+    without it (measured 0.20 degree both; 10.1 with the envelope off), and the creases on it keep
+    most of their tilt (0.82 of the truth; 0.95 without the disc, 1.26 with the envelope off)."""
+    from dataclasses import replace
+
+    from wrinkles.acquisition import valleys
+
+    pair = render_pair(family_config("mixed", 100, False))
+    centre, radius = (256.0, 192.0), 60.0
+    dark = replace(pair, expression=_darkened_disc(pair, centre, radius, 0.93))
+    h, w = pair.tilt_deg.shape
+    yy, xx = np.mgrid[0:h, 0:w]
+    core = np.hypot(xx - centre[0], yy - centre[1]) < radius - 15.0
+    flat, creases = core & (pair.tilt_deg < 0.5), core & pair.crease_pixels(3.0, 0)
+    assert creases.sum() > 300  # the disc holds creases
+
+    def read(p):
+        tilt = np.degrees(np.arccos(np.clip(_acquire(p)[..., 2], -1, 1)))
+        return tilt[flat].mean(), tilt[creases].mean() / pair.tilt_deg[creases].mean()
+
+    plain, envelope = read(pair), read(dark)
+    monkeypatch.setattr(valleys, "BROAD_RADIUS", 0)
+    kept = read(dark)
+    assert envelope[0] < plain[0] + 0.5, (envelope, plain)
+    assert kept[0] > 5.0, kept  # without it, the darkening reads as tilt: the check can fail
+    assert 0.7 <= envelope[1] <= 1.1, envelope

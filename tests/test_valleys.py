@@ -132,3 +132,21 @@ def test_detection_over_the_masks_box_is_detection_over_the_whole_image_inside_i
     assert np.array_equal(boxed[inside], whole[inside])
     assert boxed[inside].mean() > 0.05  # the creases are found there
     assert not boxed[~inside].any()  # and nothing outside the mask
+
+
+def test_a_tight_set_is_as_wide_as_broad_darkening_but_its_envelope_leaves_it_alone():
+    """Nine creases 10 px apart make one darkened region 90 px wide, as broad as a shading change;
+    its upper envelope is the flat skin of the ridges between them, so :func:`valleys.broad_level`
+    leaves the ratio as it is there (within 0.003), while a broad darkening is its own level."""
+    rng = np.random.default_rng(3)
+    r, _ = ratio_of([crease(40.0 + 10.0 * k, width=3.0, profile="v", slope=20.0) for k in range(9)], shape=(200, 240))
+    noisy = (r + 0.002 * rng.standard_normal(r.shape)).astype(np.float32)
+    weight = np.ones_like(noisy)
+    level = valleys.broad_level(noisy, weight)
+    assert level is None or np.abs(level - 1.0).max() < 0.003
+    yy, xx = np.mgrid[0:200, 0:240]
+    disc = np.hypot(xx - 120.0, yy - 100.0) < 60.0
+    shaded = (np.where(disc, 0.95, 1.0) + 0.002 * rng.standard_normal(r.shape)).astype(np.float32)
+    level = valleys.broad_level(shaded, weight)
+    assert level is not None
+    assert abs(float(np.median(level[np.hypot(xx - 120.0, yy - 100.0) < 30.0])) - 0.95) < 0.005
