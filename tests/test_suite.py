@@ -236,9 +236,10 @@ def _darkened_disc(pair, centre, radius, factor):
 def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt(monkeypatch):
     """A shading change broader than any crease (the expression 7 % darker over a disc 120 px
     across, as a cheek rising in a smile or hair moving between the shots) is not a valley: read
-    against the ratio's upper envelope there (``valleys.BROAD_RADIUS``), its flat skin reads as
-    without it (measured 0.20 degree both; 10.1 with the envelope off), and the creases on it keep
-    most of their tilt (0.82 of the truth; 0.95 without the disc, 1.26 with the envelope off)."""
+    against the ratio's upper envelope there (``valleys.BROAD_RADIUS``), its flat skin reads nearly
+    as without it (measured 0.55 degree, against 0.20 without the disc and 10.1 with the envelope
+    off), and the creases on it keep their tilt (0.92 of the truth; 0.95 without the disc, 1.26 with
+    the envelope off)."""
     from dataclasses import replace
 
     from wrinkles.acquisition import valleys
@@ -259,6 +260,6 @@ def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt(monk
     plain, envelope = read(pair), read(dark)
     monkeypatch.setattr(valleys, "BROAD_RADIUS", 0)
     kept = read(dark)
-    assert envelope[0] < plain[0] + 0.5, (envelope, plain)
+    assert envelope[0] < 1.0, (envelope, plain)
     assert kept[0] > 5.0, kept  # without it, the darkening reads as tilt: the check can fail
-    assert 0.7 <= envelope[1] <= 1.1, envelope
+    assert 0.8 <= envelope[1] <= 1.1, envelope

@@ -142,11 +142,17 @@ def test_a_tight_set_is_as_wide_as_broad_darkening_but_its_envelope_leaves_it_al
     r, _ = ratio_of([crease(40.0 + 10.0 * k, width=3.0, profile="v", slope=20.0) for k in range(9)], shape=(200, 240))
     noisy = (r + 0.002 * rng.standard_normal(r.shape)).astype(np.float32)
     weight = np.ones_like(noisy)
-    level = valleys.broad_level(noisy, weight)
+
+    def level_of(ratio):
+        ax, ay = valleys.crease_axis(ratio)
+        return valleys.broad_level(ratio, valleys.detected(ratio, weight, ax, ay, 2.5, grow=False))
+
+    assert valleys._broad_regions(valleys.detected(noisy, weight, *valleys.crease_axis(noisy), 2.5, grow=False)).any()
+    level = level_of(noisy)
     assert level is None or np.abs(level - 1.0).max() < 0.003
     yy, xx = np.mgrid[0:200, 0:240]
     disc = np.hypot(xx - 120.0, yy - 100.0) < 60.0
     shaded = (np.where(disc, 0.95, 1.0) + 0.002 * rng.standard_normal(r.shape)).astype(np.float32)
-    level = valleys.broad_level(shaded, weight)
+    level = level_of(shaded)
     assert level is not None
     assert abs(float(np.median(level[np.hypot(xx - 120.0, yy - 100.0) < 30.0])) - 0.95) < 0.005

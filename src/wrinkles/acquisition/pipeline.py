@@ -666,12 +666,10 @@ def clean_ratio(
         shape = (ratio.shape[1], ratio.shape[0])
         ratio /= np.maximum(cv2.resize(trimmed, shape, interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
         del trimmed
-    broad = valleys.broad_level(mid, mid_w, opts.blur)
-    if broad is not None:  # broad shading or hair, read relative to its own level
-        mid = mid / broad
-        ratio /= cv2.resize(broad, (ratio.shape[1], ratio.shape[0]), interpolation=cv2.INTER_LINEAR)
+    ax, ay, fade, broad = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape)
+    if broad is not None:  # broad shading or hair: the tilt too against its envelope
+        ratio /= broad
         del broad
-    ax, ay, fade = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape)
     del mid, mid_w
     if valleys.ALONG_BLUR > opts.blur:
         r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR * k, opts.blur * k)

@@ -24,9 +24,9 @@ creases; outside, the normal is flat. (The tilt itself can also be read from the
 along the crease, :data:`ALONG_BLUR`; measured on the suite, that is off by default.)
 
 Broad darkening: a darkened region wider than any crease (``2 * BROAD_RADIUS``) is shading or hair
-that moved, not a valley. Before the fields are read, :func:`broad_level` gives the ratio's upper
-envelope there, which the acquisition divides out: the darkening reads flat, the creases on it as
-deep as they are against the skin between them.
+that moved, not a valley. :func:`broad_level` gives the ratio's upper envelope there; the fields are
+read again against it, and the acquisition divides the tilt's ratio by it: the darkening reads
+flat, the creases on it as deep as they are against the skin between them.
 
 All functions are arrays in, arrays out; images ``(H, W)`` float32; vectors in the normal frame
 (x right, y up), as :func:`wrinkles.acquisition.normals.gradient` gives them.
@@ -88,20 +88,29 @@ def valley_fields(
     coarse: float,
     tilt_blur: float = 1.5,
     shape: tuple[int, int] | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """What the robust method reads from the ratio besides the tilt: the direction each normal leans
     for a valley, across the crease (:func:`crease_axis`) toward its centre line (:func:`valley_sign`;
-    zero where no valley is near; not unit), and the fade: 1 in the valleys :func:`detected` on the
-    ratio blurred by ``tilt_blur`` (the tilt's blur) and 2 px more, 0 elsewhere.
+    zero where no valley is near; not unit), the fade: 1 in the valleys :func:`detected` on the
+    ratio blurred by ``tilt_blur`` (the tilt's blur) and 2 px more, 0 elsewhere; and the level of
+    its broad darkening (:func:`broad_level`; None where there is none), which the fields are read
+    against and the tilt's ratio must be divided by.
 
     ``ratio`` and ``weight`` are at the reference face's resolution (a big photo's ratio reduced by
     the acquisition first: the fields are smooth at the scale of a crease's width); with ``shape``
     the fields are scaled up to it.
     """
-    noise = 1.4826 * spread(blur(ratio, FINE_SCALE), weight)
     ax, ay = crease_axis(ratio)
     # detected on the ratio blurred as the tilt will be, and 2 px more across the crease
-    found = detected(ratio, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)))
+    sigma = float(np.hypot(tilt_blur, 2.0))
+    found = detected(ratio, weight, ax, ay, sigma, grow=False)
+    level = broad_level(ratio, found)
+    if level is not None:  # read again against the envelope of the broad darkening
+        ratio = ratio / level
+        ax, ay = crease_axis(ratio)
+        found = detected(ratio, weight, ax, ay, sigma, grow=False)
+    found = _grown(found, weight)
+    noise = 1.4826 * spread(blur(ratio, FINE_SCALE), weight)
     sx, sy = valley_sign(ratio, noise, coarse)
     none = (sx == 0) & (sy == 0)
     fallback = none & found  # a valley too shallow for the sign's darkened regions: its own region's
@@ -121,7 +130,9 @@ def valley_fields(
         size = (shape[1], shape[0])
         how = cv2.INTER_AREA if shape[0] < ratio.shape[0] else cv2.INTER_LINEAR
         ax, ay, fade = (cv2.resize(a, size, interpolation=how) for a in (ax, ay, fade))
-    return ax, ay, fade
+        if level is not None:
+            level = cv2.resize(level, size, interpolation=cv2.INTER_LINEAR)
+    return ax, ay, fade, level
 
 
 def crease_axis(ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -261,37 +272,34 @@ def _box(inside: np.ndarray, margin: int) -> tuple[slice, slice]:
     )
 
 
-def broad_level(ratio: np.ndarray, weight: np.ndarray, tilt_blur: float = 1.5) -> np.ndarray | None:
+def broad_level(ratio: np.ndarray, found: np.ndarray) -> np.ndarray | None:
     """The ratio's own level over its broad darkening, (H, W) float32, 1 elsewhere; None where there
     is none.
 
-    Broad darkening: the parts of the regions :func:`detected` (not grown) wider than
+    Broad darkening: the parts of the regions ``found`` (:func:`detected`, not grown) wider than
     ``2 * BROAD_RADIUS`` (:func:`_broad_regions`): a shading change broader than any crease (the
     cheek rising in a smile), or hair moving between the shots. There the level is the ratio's upper
-    envelope: its closing (blurred by :data:`ENVELOPE_BLUR`) by a disc of ``BROAD_RADIUS / 2``, at most
-    1, smoothed. The closing fills what is narrower than the disc, the creases, and keeps the level of
-    the skin between them: dividing by it leaves those creases as deep as they are, and the
+    envelope: its closing (blurred by :data:`ENVELOPE_BLUR`) by a square ``BROAD_RADIUS`` wide, at
+    most 1, smoothed. The closing fills what is narrower than the square, the creases, and keeps the
+    level of the skin between them: dividing by it leaves those creases as deep as they are, and the
     darkening itself reads flat. A tight set of creases is as wide a region, but its envelope is the
-    flat skin of the ridges between them, so it is left as it is. ``ratio``, ``weight`` as
-    :func:`valley_fields` takes them."""
+    flat skin of the ridges between them, so it is left as it is."""
     if BROAD_RADIUS <= 0:
         return None
-    ax, ay = crease_axis(ratio)
-    found = detected(ratio, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)), grow=False)
-    del ax, ay
-    box = _box(weight > 0, DETECT_MARGIN)
-    broad = np.zeros(ratio.shape, np.float32)
-    broad[box] = _broad_regions(np.ascontiguousarray(found[box]))
+    broad = _broad_regions(found)
     if not broad.any():
         return None
-    # the upper envelope: the brightest level within BROAD_RADIUS / 2, where the skin between creases is
-    env = cv2.morphologyEx(blur(ratio, ENVELOPE_BLUR), cv2.MORPH_CLOSE, _disc(BROAD_RADIUS // 2))
+    box = _box(broad, 2 * BROAD_RADIUS)
+    square = cv2.getStructuringElement(cv2.MORPH_RECT, (BROAD_RADIUS + 1, BROAD_RADIUS + 1))
+    env = cv2.morphologyEx(blur(np.ascontiguousarray(ratio[box]), ENVELOPE_BLUR), cv2.MORPH_CLOSE, square)
     env = blur(np.minimum(env, np.float32(1.0)), BROAD_RADIUS / 4.0)
-    soft = blur(broad, DETECT_GROW + 1.0)  # the region's edge, softened by a few pixels
-    level = env - np.float32(1.0)
-    level *= soft
-    level += np.float32(1.0)
-    return np.maximum(level, np.float32(1e-3), out=level)
+    soft = blur(broad[box].astype(np.float32), DETECT_GROW + 1.0)  # the region's edge, softened
+    env -= np.float32(1.0)
+    env *= soft
+    env += np.float32(1.0)
+    level = np.ones(ratio.shape, np.float32)
+    level[box] = np.maximum(env, np.float32(1e-3))
+    return level
 
 
 def _disc(radius: int) -> np.ndarray:
@@ -300,8 +308,19 @@ def _disc(radius: int) -> np.ndarray:
 
 def _broad_regions(found: np.ndarray) -> np.ndarray:
     """The parts of the regions ``found`` (bool) wider than ``2 * BROAD_RADIUS``: what an opening by a
-    disc of that radius keeps."""
-    return cv2.morphologyEx(found.view(np.uint8), cv2.MORPH_OPEN, _disc(BROAD_RADIUS)).view(bool)
+    disc of that radius keeps (by distance transforms: those within the radius of a pixel that is
+    farther than it from the regions' edge)."""
+    inside = cv2.distanceTransform(found.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) > BROAD_RADIUS
+    if not inside.any():
+        return inside
+    return cv2.distanceTransform((~inside).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) <= BROAD_RADIUS
+
+
+def _grown(found: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    """``found`` grown by :data:`DETECT_GROW` pixels inside ``weight > 0``."""
+    if DETECT_GROW <= 0:
+        return found
+    return cv2.dilate(found.view(np.uint8), _disc(DETECT_GROW)).view(bool) & (weight > 0)
 
 
 def detected(
@@ -326,6 +345,4 @@ def detected(
     keep[np.unique(lab[r > hi])] = True
     keep[0] = False
     found = keep[lab]
-    if grow and DETECT_GROW > 0:
-        found = cv2.dilate(found.view(np.uint8), _disc(DETECT_GROW)).view(bool) & (weight > 0)
-    return found
+    return _grown(found, weight) if grow else found
