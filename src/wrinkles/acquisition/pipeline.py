@@ -626,7 +626,8 @@ def clean_ratio(
     scale: float = 1.0,
 ) -> CleanRatio:
     """Normalise the raw ratio (Eq. 1) and clean it: medians, flattening, blurs, noise level; for
-    ``robust`` also the valleys' azimuth and where they are (:mod:`.valleys`).
+    ``robust`` also the valleys' azimuth and where they are (:mod:`.valleys`), the ratio divided by
+    the envelope of its broad darkening where there is some (:func:`.valleys.broad_level`).
 
     ``opts`` must be resolved (:meth:`AcquisitionOptions.resolved`); ``ratio`` is consumed.
     ``scale`` (robust): the face's size over the reference's (:func:`.valleys.scale_of`); every blur
