@@ -24,8 +24,8 @@ creases; outside, the normal is flat. (The tilt itself can also be read from the
 along the crease, :data:`ALONG_BLUR`; measured on the suite, that is off by default.)
 
 Broad darkening: a darkened region wider than any crease (``2 * BROAD_RADIUS``) is shading or hair
-that moved, not a valley. :func:`broad_level` gives the ratio's upper envelope there; the fields are
-read again against it, and the acquisition divides the tilt's ratio by it: the darkening reads
+that moved, not a valley. :func:`broad_level` gives the ratio's upper envelope there; the valleys
+are detected again against it, and the acquisition divides the tilt's ratio by it: the darkening reads
 flat, the creases on it as deep as they are against the skin between them.
 
 All functions are arrays in, arrays out; images ``(H, W)`` float32; vectors in the normal frame
@@ -102,13 +102,14 @@ def valley_fields(
     """
     ax, ay = crease_axis(ratio)
     # detected on the ratio blurred as the tilt will be, and 2 px more across the crease
-    sigma = float(np.hypot(tilt_blur, 2.0))
-    found = detected(ratio, weight, ax, ay, sigma, grow=False)
+    smooth, smooth_noise = smoothed_along(ratio, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)))
+    found = _hysteresis(smooth, smooth_noise)
     level = broad_level(ratio, found)
-    if level is not None:  # read again against the envelope of the broad darkening
-        ratio = ratio / level
-        ax, ay = crease_axis(ratio)
-        found = detected(ratio, weight, ax, ay, sigma, grow=False)
+    if level is not None:  # read again against the envelope of the broad darkening (smooth, so the
+        ratio = ratio / level  # smoothing along the creases commutes with it, and the axis stays)
+        smooth /= level
+        found = _hysteresis(smooth, smooth_noise)
+    del smooth
     found = _grown(found, weight)
     noise = 1.4826 * spread(blur(ratio, FINE_SCALE), weight)
     sx, sy = valley_sign(ratio, noise, coarse)
@@ -323,26 +324,38 @@ def _grown(found: np.ndarray, weight: np.ndarray) -> np.ndarray:
     return cv2.dilate(found.view(np.uint8), _disc(DETECT_GROW)).view(bool) & (weight > 0)
 
 
+def smoothed_along(
+    ratio: np.ndarray, weight: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, sigma: float
+) -> tuple[np.ndarray, np.float32]:
+    """The ratio blurred ``sigma`` across the crease (the axis ``(axis_x, axis_y)``,
+    :func:`crease_axis`) and :data:`DETECT_ALONG` along it, over the box around ``weight > 0`` and
+    :data:`DETECT_MARGIN` pixels more (1 beyond: the rest of the photo does not count as darker), and
+    its noise level, the robust spread where ``weight > 0.5``."""
+    box = _box(weight > 0, DETECT_MARGIN)
+    r = np.ones_like(ratio)
+    r[box] = oriented_blur(np.ascontiguousarray(ratio[box]), axis_x[box], axis_y[box], DETECT_ALONG, sigma)
+    return r, np.float32(max(1.4826 * spread(r, weight), 1e-5))
+
+
+def _hysteresis(smooth: np.ndarray, noise: np.float32) -> np.ndarray:
+    """The connected regions of ``smooth`` (:func:`smoothed_along`) darker than :data:`DETECTION`
+    [0] noise levels that hold a pixel darker than [1]."""
+    lo, hi = DETECTION
+    z = np.float32(1.0) - smooth
+    z /= noise  # how many noise levels darker
+    n, lab = cv2.connectedComponents((z > lo).view(np.uint8), connectivity=8)
+    keep = np.zeros(n, bool)
+    keep[np.unique(lab[z > hi])] = True
+    keep[0] = False
+    return keep[lab]
+
+
 def detected(
     ratio: np.ndarray, weight: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, sigma: float, grow: bool = True
 ) -> np.ndarray:
-    """Where the valleys are, (H, W) bool: the ratio blurred ``sigma`` across the crease (the axis
-    ``(axis_x, axis_y)``, :func:`crease_axis`) and :data:`DETECT_ALONG` along it, its noise level the
-    robust spread where ``weight > 0.5``; the connected regions darker than :data:`DETECTION` [0]
-    noise levels holding a pixel darker than [1], grown by :data:`DETECT_GROW` pixels inside
-    ``weight > 0``. The smoothing runs over the box around ``weight > 0`` and
-    :data:`DETECT_MARGIN` pixels more (the rest of the photo does not count as darker); ``grow``
-    False: not grown."""
-    lo, hi = DETECTION
-    box = _box(weight > 0, DETECT_MARGIN)
-    r = np.ones_like(ratio)  # outside the box around the mask: not darker
-    r[box] = oriented_blur(np.ascontiguousarray(ratio[box]), axis_x[box], axis_y[box], DETECT_ALONG, sigma)
-    noise = np.float32(max(1.4826 * spread(r, weight), 1e-5))
-    np.subtract(np.float32(1.0), r, out=r)
-    r /= noise  # how many noise levels darker
-    n, lab = cv2.connectedComponents((r > lo).view(np.uint8), connectivity=8)
-    keep = np.zeros(n, bool)
-    keep[np.unique(lab[r > hi])] = True
-    keep[0] = False
-    found = keep[lab]
+    """Where the valleys are, (H, W) bool: on the ratio :func:`smoothed_along` the creases, the
+    connected regions darker than :data:`DETECTION` [0] noise levels holding a pixel darker than [1]
+    (:func:`_hysteresis`), grown by :data:`DETECT_GROW` pixels inside ``weight > 0`` (``grow``
+    False: not grown)."""
+    found = _hysteresis(*smoothed_along(ratio, weight, axis_x, axis_y, sigma))
     return _grown(found, weight) if grow else found
