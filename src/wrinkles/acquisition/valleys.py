@@ -310,11 +310,15 @@ def _disc(radius: int) -> np.ndarray:
 def _broad_regions(found: np.ndarray) -> np.ndarray:
     """The parts of the regions ``found`` (bool) wider than ``2 * BROAD_RADIUS``: what an opening by a
     disc of that radius keeps (by distance transforms: those within the radius of a pixel that is
-    farther than it from the regions' edge)."""
-    inside = cv2.distanceTransform(found.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) > BROAD_RADIUS
+    farther than it from the regions' edge), taken at half resolution (the regions are that broad)."""
+    h, w = found.shape
+    half = cv2.resize(found.view(np.uint8), (max(1, w // 2), max(1, h // 2)), interpolation=cv2.INTER_NEAREST)
+    r = BROAD_RADIUS / 2.0
+    inside = cv2.distanceTransform(half, cv2.DIST_L2, cv2.DIST_MASK_PRECISE) > r
     if not inside.any():
-        return inside
-    return cv2.distanceTransform((~inside).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) <= BROAD_RADIUS
+        return np.zeros_like(found)
+    near = cv2.distanceTransform((~inside).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) <= r
+    return cv2.resize(near.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).view(bool) & found
 
 
 def _grown(found: np.ndarray, weight: np.ndarray) -> np.ndarray:
