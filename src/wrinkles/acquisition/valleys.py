@@ -65,7 +65,7 @@ DETECT_MARGIN = 48  # pixels around the mask over which the detection's smoothin
 # FRL crow's-feet zones are 50 to 100 px wide. 0: off.
 BROAD_RADIUS = 24
 # sigma of the ratio whose upper envelope is taken there; at 2 px the ridges of a tight set of V creases
-# 10 px apart blur down, and the envelope took 0.015 of the set's 0.020 darkening (1 px: 0.0014)
+# 10 px apart blur down, and the envelope took 0.015 of the set's 0.020 darkening (1 px: at most 0.002)
 ENVELOPE_BLUR = 1.0
 FACE_REFERENCE = 512.0  # the parameters are pixels of a face this big (landmark span, masks.face_span)
 
