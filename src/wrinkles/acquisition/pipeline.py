@@ -772,7 +772,7 @@ def _ratio_stages(
     raw = ratio_image(y_e, y_n, reg.valid)
     del y_e, y_n
     fine = None
-    if colour is not None and SPECULAR_FINE_SIGMA > 0:
+    if colour is not None and SPECULAR_FINE_SIGMA > 0 and not opts.literal:  # (literal has no valleys)
         assert opts.blur is not None
         fine = fine_specular(inputs, reg, colour, opts.linear, raw, scales, opts.blur * scale)
     ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale)
