@@ -21,7 +21,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from wrinkles import acquire
-from wrinkles.acquisition import valleys
+from wrinkles.acquisition import pipeline, valleys
 from wrinkles.synthetic import render_pair
 from wrinkles.synthetic.evaluate import angular_error_deg, crease_error
 from wrinkles.synthetic.suite import (
@@ -34,7 +34,8 @@ from wrinkles.synthetic.suite import (
     sweep_config,
 )
 
-# (label, acquire's keywords, constants of wrinkles.acquisition.valleys patched for the row)
+# (label, acquire's keywords, constants of wrinkles.acquisition.valleys (or, named "pipeline.X", of
+# wrinkles.acquisition.pipeline) patched for the row)
 ROWS = [
     ("robust (default)", {}, {}),
     ("literal section 3.1", {"method": "literal"}, {}),
@@ -46,20 +47,23 @@ ROWS = [
     ("robust, no valley detection", {}, {"DETECTION": (-1e9, -1e9)}),
     ("robust, detection not grown", {}, {"DETECT_GROW": 0}),
     ("robust, broad darkening kept", {}, {"BROAD_RADIUS": 0}),
+    ("robust, valleys on own specular", {}, {"pipeline.SHARED_SPECULAR_DETECTION": False}),
 ]
 
 
 @contextmanager
 def patched(constants):
-    """Set constants of :mod:`wrinkles.acquisition.valleys` for a block (an ablation)."""
-    old = {k: getattr(valleys, k) for k in constants}
-    for k, v in constants.items():
-        setattr(valleys, k, v)
+    """Set constants of :mod:`wrinkles.acquisition.valleys` (``"pipeline.X"``: of
+    :mod:`wrinkles.acquisition.pipeline`) for a block (an ablation)."""
+    where = [(pipeline, k[len("pipeline.") :]) if k.startswith("pipeline.") else (valleys, k) for k in constants]
+    old = [getattr(m, k) for m, k in where]
+    for (m, k), v in zip(where, constants.values(), strict=True):
+        setattr(m, k, v)
     try:
         yield
     finally:
-        for k, v in old.items():
-            setattr(valleys, k, v)
+        for (m, k), v in zip(where, old, strict=True):
+            setattr(m, k, v)
 
 
 def flat_error(pair, normals, border=40):

@@ -39,7 +39,7 @@ def main() -> None:
         print(f"needs {FRL}")
         sys.exit(1)
     from wrinkles import acquire
-    from wrinkles.acquisition import valleys
+    from wrinkles.acquisition import pipeline, valleys
     from wrinkles.io import read_image
     from wrinkles.landmarks import detect_landmarks, region_masks
 
@@ -92,6 +92,9 @@ def main() -> None:
     valleys.BROAD_RADIUS = 0
     run("broad darkening kept (BROAD_RADIUS 0)", per_pair=True, smoothing=0.1)
     valleys.BROAD_RADIUS = broad
+    pipeline.SHARED_SPECULAR_DETECTION = False
+    run("valleys on each photo's own specular", per_pair=True, smoothing=0.1)
+    pipeline.SHARED_SPECULAR_DETECTION = True
     detection = valleys.DETECTION
     valleys.DETECTION = (-1e9, -1e9)
     run("no valley detection (all kept)", smoothing=0.1)

@@ -95,14 +95,16 @@ def test_detail_mask_is_the_landmark_hull_inside_the_valid_warp(pair, inputs):
 
 
 def test_luminances_without_specular_are_the_rec709_luminance(pair):
-    y_n, y_e, colour = P.luminances(
+    y_n, y_e, colour, _ = P.luminances(
         pair.neutral, pair.expression, np.ones(pair.neutral.shape[:2], np.float32), False, False
     )
     assert colour is None and y_n.shape == pair.neutral.shape[:2]
     from wrinkles.acquisition import luminance
 
     assert np.array_equal(y_n, luminance(pair.neutral)) and np.array_equal(y_e, luminance(pair.expression))
-    _, _, colour = P.luminances(pair.neutral, pair.expression, np.ones(pair.neutral.shape[:2], np.float32), True, False)
+    _, _, colour, _ = P.luminances(
+        pair.neutral, pair.expression, np.ones(pair.neutral.shape[:2], np.float32), True, False
+    )
     assert colour is not None and colour.shape == (3,)
 
 
@@ -181,3 +183,40 @@ def test_the_skin_test_masks_out_hair_that_moves_over_the_skin():
     assert with_test.report["parameters"]["skin_test"] and not without.report["parameters"]["skin_test"]
     clean = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
     assert crease_error(pair, with_test.normals) == pytest.approx(crease_error(pair, clean.normals), abs=0.5)
+
+
+def test_a_shared_specular_estimate_cancels_its_noise_and_each_photo_keeps_its_own_where_they_differ():
+    """Flat skin with a broad highlight, the expression 20 % darker, each photo's specular estimate
+    off by its own smooth noise: taken off each photo, the noise stays in the ratio; shared
+    (``shared_specular_ratio``), it cancels. Where the two estimates differ by far more than their
+    noise (hair that moved: the expression's estimate 0.05 higher over a patch), each photo keeps
+    its own, so the ratio there is the per-photo one."""
+    import cv2
+
+    from wrinkles.acquisition.ratio import ratio_image, shared_specular_ratio
+
+    rng = np.random.default_rng(3)
+    h, w, e = 200, 240, np.float32(0.8)
+
+    def field(level, amplitude):  # smooth random field: level + amplitude * (unit spread)
+        a = cv2.GaussianBlur(rng.normal(size=(h, w)).astype(np.float32), (0, 0), 8.0)
+        return np.float32(level) + np.float32(amplitude) * a / a.std()
+
+    diffuse, highlight = field(0.3, 0.02), field(0.04, 0.01)
+    y_full_n, y_full_e = diffuse + highlight, e * (diffuse + highlight)
+    s_n, s_e = highlight + field(0.0, 0.004), e * (highlight + field(0.0, 0.004))
+    moved = np.zeros((h, w), bool)
+    moved[60:100, 150:200] = True
+    s_e[moved] += np.float32(0.05)
+    y_n, y_e = y_full_n - np.maximum(s_n, 0), y_full_e - np.maximum(s_e, 0)
+    raw = ratio_image(y_e, y_n)
+    weight = np.ones((h, w), np.float32)
+    shared = shared_specular_ratio(y_e, y_n, s_e, s_n, raw, weight)
+    calm = ~cv2.dilate(moved.view(np.uint8), np.ones((31, 31), np.uint8)).view(bool)
+    own_spread, shared_spread = np.std(raw[calm] / e), np.std(shared[calm] / e)
+    assert shared_spread < 0.3 * own_spread, (shared_spread, own_spread)  # measured 0.0034 against 0.0199
+    inner = np.zeros((h, w), bool)
+    inner[70:90, 160:190] = True
+    # the patch reads 0.12 darker per photo; shared, half of it would move: here at most 0.0015 does
+    assert np.abs(shared[inner] - raw[inner]).max() < 0.003
+    assert raw[inner].mean() < e - 0.1

@@ -221,6 +221,27 @@ def test_the_specular_a_crease_loses_is_taken_off_inside_the_valleys(monkeypatch
     assert np.degrees(np.arccos(np.clip((fine[1] * coarse[1]).sum(-1), -1, 1))).mean() < 0.05
 
 
+def test_the_valleys_are_detected_on_a_specular_shared_by_both_photos(monkeypatch):
+    """Each photo's own specular estimate has its own noise, and it is half of a realistic pair's
+    noise at a crease's scale; detected on the ratio less one estimate shared by both photos
+    (``SHARED_SPECULAR_DETECTION``), the valleys take in more of the shallow creases, and flat skin
+    shows less: the realistic 5 degree sweep pair reads 0.70 of the truth against 0.48, the flat
+    pair 0.09 degree against 0.23 (seed 100)."""
+    from wrinkles.acquisition import pipeline
+
+    def read(shared):
+        monkeypatch.setattr(pipeline, "SHARED_SPECULAR_DETECTION", shared)
+        sel = sweep.crease_pixels(3.0, 16)
+        measured = np.degrees(np.arccos(np.clip(_acquire(sweep)[..., 2], -1, 1)))
+        flat_tilt = np.degrees(np.arccos(np.clip(_acquire(flat)[40:-40, 40:-40, 2], -1, 1)))
+        return measured[sel].mean() / sweep.tilt_deg[sel].mean(), flat_tilt.mean()
+
+    sweep, flat = render_pair(sweep_config(5.0, 100, True)), render_pair(family_config("flat", 100, True))
+    (shared, shared_flat), (own, own_flat) = read(True), read(False)
+    assert shared > own + 0.15, (shared, own)
+    assert shared_flat < own_flat, (shared_flat, own_flat)
+
+
 def _darkened_disc(pair, centre, radius, factor):
     """The pair's expression photo, ``factor`` darker (linear light) over a disc with a 10 px soft edge."""
     from wrinkles.conventions import linear_to_srgb, srgb_to_linear

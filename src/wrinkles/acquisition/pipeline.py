@@ -12,6 +12,7 @@ import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from functools import partial
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -37,8 +38,10 @@ from .ratio import (
     remove_specular,
     shading_levels,
     shading_lowpass,
+    shared_specular_ratio,
     skin_colour,
     smooth_blur,
+    specular_estimate,
     spread,
     weighted_median,
 )
@@ -61,6 +64,12 @@ WORK_REDUCTION = 1.0
 # tuning seeds, five-profile realistic mean 8.88 to 8.38, clean families unchanged, the clean 5 degree
 # sweep 0.65 to 0.60 (unclamped, realistic: 2 px 8.53, 4 px 8.52, 6 px 8.59)
 SPECULAR_FINE_SIGMA = 4.0
+# the valleys are detected (valleys.valley_fields) on the ratio less one specular estimate shared by
+# both photos (ratio.shared_specular_ratio), whose noise cancels on flat skin; the tilt and the sign
+# keep each photo's own. Validation seeds 200 to 207: realistic 5 degree sweep 0.56 to 0.71, flat-skin
+# false detail at most 0.76 to 0.63, five-profile mean 7.39 / 8.65 to 7.38 / 8.61, sharp quadratic
+# realistic 7.07 to 7.18
+SHARED_SPECULAR_DETECTION = True
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -546,6 +555,17 @@ def refine_registration(
     return refined, mask * refined.valid
 
 
+class Luminances(NamedTuple):
+    """What :func:`luminances` returns: the two photos' linear luminances (less each one's specular
+    estimate, clipped at 0, when split), the skin colour the split used and the two estimates as
+    they are, not clipped (None: not split)."""
+
+    neutral: np.ndarray
+    expression: np.ndarray
+    colour: np.ndarray | None = None
+    specular: tuple[np.ndarray, np.ndarray] | None = None
+
+
 def luminances(
     neutral: np.ndarray,
     expression: np.ndarray,
@@ -553,19 +573,23 @@ def luminances(
     specular: bool,
     linear: bool,
     scales: tuple[float, float] = (1.0, 1.0),
-) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+) -> Luminances:
     """Linear luminance of both photos, less the specular part when asked (and both are colour).
 
     ``scales``: each photo's face size over the reference's (:func:`.valleys.scale_of`); the
     specular estimate's blur (:data:`.ratio.SPECULAR_SIGMA`) is multiplied by it.
-    Returns the two luminances and the skin colour used for the specular split (None: not split).
     """
-    if specular and neutral.ndim == 3 and expression.ndim == 3:
-        colour = skin_colour(neutral, mask, linear)
-        sn, se = (SPECULAR_SIGMA * k for k in scales)
-        y_n, y_e = remove_specular(neutral, colour, linear, sn), remove_specular(expression, colour, linear, se)
-        return y_n, y_e, colour
-    return luminance(neutral, linear), luminance(expression, linear), None
+    y_n, y_e = luminance(neutral, linear), luminance(expression, linear)
+    if not (specular and neutral.ndim == 3 and expression.ndim == 3):
+        return Luminances(y_n, y_e)
+    colour = skin_colour(neutral, mask, linear)
+    sigmas = (SPECULAR_SIGMA * scales[0], SPECULAR_SIGMA * scales[1])
+    for y, img, sigma in ((y_n, neutral, sigmas[0]), (y_e, expression, sigmas[1])):
+        np.subtract(y, specular_estimate(img, colour, linear, sigma), out=y)
+        np.maximum(y, 0.0, out=y)
+    s_n = specular_estimate(neutral, colour, linear, sigmas[0], clip=False)
+    s_e = specular_estimate(expression, colour, linear, sigmas[1], clip=False)
+    return Luminances(y_n, y_e, colour, (s_n, s_e))
 
 
 def fine_specular(
@@ -617,6 +641,24 @@ def normalize_by_regions(
     return ratio, medians
 
 
+def _normalised(
+    ratio: np.ndarray,
+    mask: np.ndarray,
+    valid: np.ndarray,
+    zones: dict[str, np.ndarray] | None,
+    opts: AcquisitionOptions,
+) -> tuple[np.ndarray, float, dict[str, float]]:
+    """``ratio`` over its median in the mask and, for ``robust`` with zones, each zone's (in place);
+    it, the median and the zones' medians."""
+    med = weighted_median(ratio, mask) if opts.normalize else 1.0
+    if opts.normalize and med > 0:
+        ratio *= np.float32(1.0 / med)
+    region_medians: dict[str, float] = {}
+    if opts.normalize and zones and not opts.literal:
+        ratio, region_medians = normalize_by_regions(ratio, zones, valid)
+    return ratio, float(med), region_medians
+
+
 def clean_ratio(
     ratio: np.ndarray,
     mask: np.ndarray,
@@ -624,6 +666,7 @@ def clean_ratio(
     zones: dict[str, np.ndarray] | None,
     opts: AcquisitionOptions,
     scale: float = 1.0,
+    detect: np.ndarray | None = None,
 ) -> CleanRatio:
     """Normalise the raw ratio (Eq. 1) and clean it: medians, flattening, blurs, noise level; for
     ``robust`` also the valleys' azimuth and where they are (:mod:`.valleys`), the ratio divided by
@@ -631,20 +674,18 @@ def clean_ratio(
 
     ``opts`` must be resolved (:meth:`AcquisitionOptions.resolved`); ``ratio`` is consumed.
     ``scale`` (robust): the face's size over the reference's (:func:`.valleys.scale_of`); every blur
-    is multiplied by it.
+    is multiplied by it. ``detect`` (robust): the raw ratio the valleys are detected on, normalised
+    and flattened alike (:func:`.ratio.shared_specular_ratio`; None: ``ratio``); consumed too.
     """
     assert opts.blur is not None and opts.flatten is not None and opts.direction_blur is not None
-    med = weighted_median(ratio, mask) if opts.normalize else 1.0
-    if opts.normalize and med > 0:
-        ratio *= np.float32(1.0 / med)
-    region_medians: dict[str, float] = {}
-    if opts.normalize and zones and not opts.literal:
-        ratio, region_medians = normalize_by_regions(ratio, zones, valid)
+    ratio, med, region_medians = _normalised(ratio, mask, valid, zones, opts)
     if opts.literal:
         if opts.flatten > 0:
             ratio /= np.maximum(shading_lowpass(ratio, mask, opts.flatten), np.float32(1e-3))
         r_tilt = _blur(ratio, opts.blur)
-        return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), float(med), region_medians)
+        return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), med, region_medians)
+    if detect is not None:
+        detect = _normalised(detect, mask, valid, zones, opts)[0]
     k = scale
     # the valley fields are read where the face is the reference's size (area average)
     # (a face smaller than the reference: its ratio scaled up to the reference's size)
@@ -654,6 +695,7 @@ def clean_ratio(
     how = cv2.INTER_AREA if f > 1.0 else cv2.INTER_LINEAR
     mid = cv2.resize(ratio, size, interpolation=how) if f != 1.0 else ratio
     mid_w = cv2.resize(mask.astype(np.float32), size, interpolation=how) if f != 1.0 else mask
+    mid_d = None if detect is None else cv2.resize(detect, size, interpolation=how) if f != 1.0 else detect
     if opts.flatten > 0:
         # the valleys are read on the ratio flattened as ever (its flat skin a touch above 1, a
         # margin that keeps the darkened regions to the valleys); the tilt on the one flattened by
@@ -663,20 +705,23 @@ def clean_ratio(
         )
         assert trimmed is not None
         mid = mid / np.maximum(level, np.float32(1e-3))
+        if mid_d is not None:
+            mid_d = mid_d / np.maximum(shading_levels(mid_d, mid_w, opts.flatten * k / f)[0], np.float32(1e-3))
         del level
         shape = (ratio.shape[1], ratio.shape[0])
         ratio /= np.maximum(cv2.resize(trimmed, shape, interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
         del trimmed
-    ax, ay, fade, broad = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape)
+    del detect
+    ax, ay, fade, broad = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d)
     if broad is not None:  # broad shading or hair: the tilt too against its envelope
         ratio /= broad
         del broad
-    del mid, mid_w
+    del mid, mid_w, mid_d
     if valleys.ALONG_BLUR > opts.blur:
         r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR * k, opts.blur * k)
     else:
         r_tilt = smooth_blur(ratio, opts.blur * k)
-    return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), float(med), region_medians, (ax, ay), fade)
+    return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), med, region_medians, (ax, ay), fade)
 
 
 def ratio_to_normals(
@@ -761,22 +806,30 @@ def _ratio_stages(
     split = opts.specular and inputs.neutral.ndim == 3 == inputs.expression.ndim
     say("luminance, less the specular" if split else "luminance")
     scales = (scale, valleys.scale_of(_masks.face_span(inputs.points_expression)))
-    y_n, y_e, colour = luminances(inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear, scales)
+    lum = luminances(inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear, scales)
+    y_n, colour = lum.neutral, lum.colour
     clock.lap("luminance")
 
     say("warping the expression photo")
-    y_e = warp_image(y_e, reg.map_x, reg.map_y)
+    y_e = warp_image(lum.expression, reg.map_x, reg.map_y)
+    spec = lum.specular if SHARED_SPECULAR_DETECTION and not opts.literal else None
+    if spec is not None:
+        spec = (spec[0], warp_image(spec[1], reg.map_x, reg.map_y))
+    del lum
     clock.lap("warp")
 
     say("ratio image")
     raw = ratio_image(y_e, y_n, reg.valid)
-    del y_e, y_n
+    detect = None
+    if spec is not None:  # the valleys are detected on the ratio less a specular shared by both photos
+        detect = shared_specular_ratio(y_e, y_n, spec[1], spec[0], raw, m, reg.valid)
+    del y_e, y_n, spec
     fine = None
     if colour is not None and SPECULAR_FINE_SIGMA > 0 and not opts.literal:  # (literal has no valleys)
         assert opts.blur is not None
         fine = fine_specular(inputs, reg, colour, opts.linear, raw, scales, opts.blur * scale)
-    ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale)
-    del raw
+    ratio = clean_ratio(raw, m, reg.valid, zones, opts, scale, detect)
+    del raw, detect
     if fine is not None and ratio.fade is not None:  # in the valleys: the finer specular's ratio
         fine -= np.float32(1.0)
         fine *= ratio.fade

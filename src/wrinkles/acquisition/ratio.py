@@ -15,6 +15,9 @@ EPS = 1e-4  # linear luminance below this is treated as black: no ratio there
 MEDIAN_SAMPLES = 1 << 18  # medians of the ratio over the mask use at most about this many pixels
 SPECULAR_SIGMA = 16.0  # pixels (of a reference-sized face) over which the specular estimate is smoothed
 TRIM_BLUR = 2.0  # the ratio's blur when the trimmed shading level picks the pixels it keeps
+# shared_specular_ratio shares the two photos' specular estimates where they differ by about this
+# many noise levels (their difference's robust spread) or less, not where more: what moved between them
+SHARE_LIMIT = 3.0
 
 
 def luminance(image: np.ndarray, linear: bool = False) -> np.ndarray:
@@ -112,15 +115,16 @@ def chroma_feature(neutral: np.ndarray, weight: np.ndarray):
     return feature
 
 
-def remove_specular(
-    image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None
+def specular_estimate(
+    image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None, clip: bool = True
 ) -> np.ndarray:
-    """Linear luminance of a photo less its (smoothed) white specular part, (H, W) float32.
+    """The white specular part of a photo's linear luminance, smoothed, (H, W) float32; at least 0
+    with ``clip``.
 
-    The specular estimate ``Y - diffuse_luminance`` is noisy, since it comes from the colour
-    channels' small differences (and JPEG keeps colour at half resolution, in blocks of 16 px), so it
-    is blurred by ``sigma`` (default :data:`SPECULAR_SIGMA`), then clipped at 0, before it is taken
-    off. Being smooth, it is estimated at ``1 / int(sigma / 4)`` of the resolution.
+    The estimate ``Y - diffuse_luminance`` is noisy, since it comes from the colour channels' small
+    differences (and JPEG keeps colour at half resolution, in blocks of 16 px), so it is blurred by
+    ``sigma`` (default :data:`SPECULAR_SIGMA`). Being smooth, it is estimated at ``1 / int(sigma / 4)``
+    of the resolution.
     """
     img = np.asarray(image)
     h, w = img.shape[:2]
@@ -134,14 +138,58 @@ def remove_specular(
             interpolation=cv2.INTER_AREA,
         )
         spec = blur(cv2.transform(linear_rgb(small, linear), row), float(np.sqrt(sigma * sigma - f * f / 4.0)) / f)
-        np.maximum(spec, 0.0, out=spec)
-        spec = cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR)
-    else:
-        spec = np.maximum(blur(cv2.transform(linear_rgb(img, linear), row), sigma), 0.0)
-    y = luminance(img, linear)
-    np.subtract(y, spec, out=y)
+        if clip:  # (before it is scaled up)
+            np.maximum(spec, 0.0, out=spec)
+        return cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR)
+    spec = blur(cv2.transform(linear_rgb(img, linear), row), sigma)
+    return np.maximum(spec, 0.0) if clip else spec
+
+
+def remove_specular(
+    image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None
+) -> np.ndarray:
+    """Linear luminance of a photo less its :func:`specular_estimate`, at least 0, (H, W) float32."""
+    y = luminance(image, linear)
+    np.subtract(y, specular_estimate(image, colour, linear, sigma), out=y)
     np.maximum(y, 0.0, out=y)
     return y
+
+
+def shared_specular_ratio(
+    y_expression: np.ndarray,
+    y_neutral: np.ndarray,
+    spec_expression: np.ndarray,
+    spec_neutral: np.ndarray,
+    raw: np.ndarray,
+    weight: np.ndarray,
+    valid: np.ndarray | None = None,
+) -> np.ndarray:
+    """Eq. 1 on the luminances less one specular estimate shared by both photos, (H, W) float32.
+
+    ``y_*``: each photo's luminance less its own :func:`specular_estimate`; ``spec_*``: the same
+    estimates not clipped (the expression's warped to the neutral, all);
+    ``raw``: their ratio (:func:`ratio_image`). The shared estimate is the mean of the two, the
+    expression's divided by the exposure between the shots (``raw``'s median where ``weight >
+    0.5``). A skin's broad highlight moves with it, so it is one highlight seen twice; each photo's
+    estimate of it has its own noise (the colour channels' JPEG noise, blurred), and subtracted
+    from each photo that noise stays in the ratio: on the suite's realistic pairs it is half of the
+    ratio's noise at a crease's scale. Subtracted alike, it cancels on flat skin. Where the two
+    differ by more than noise (:data:`SHARE_LIMIT` times their difference's robust spread: hair
+    that moved, a highlight the expression moved), each photo keeps its own, smoothly. What it does
+    not follow either is the highlight a crease's walls lose, which the expression's estimate sees
+    only blurred.
+    """
+    e = np.float32(max(weighted_median(raw, weight), EPS))
+    d = spec_expression / e - spec_neutral  # their difference: noise, or what moved between the shots
+    limit = np.float32(SHARE_LIMIT * max(1.4826 * spread(d + np.float32(1.0), weight), 1e-6))
+    d *= np.float32(0.5) * np.exp(-0.5 * (d / limit) ** 2)  # the neutral's move toward the shared one
+    zero = np.float32(0.0)
+    num = y_expression + np.maximum(spec_expression, zero) - np.maximum(spec_expression - e * d, zero)
+    den = y_neutral + np.maximum(spec_neutral, zero) - np.maximum(spec_neutral + d, zero)
+    # (at most a pixel's worth off where the clipped estimates were clipped before being scaled up)
+    np.maximum(num, zero, out=num)
+    np.maximum(den, zero, out=den)
+    return ratio_image(num, den, valid)
 
 
 def ratio_image(warped_expression: np.ndarray, neutral: np.ndarray, valid: np.ndarray | None = None) -> np.ndarray:

@@ -88,6 +88,7 @@ def valley_fields(
     coarse: float,
     tilt_blur: float = 1.5,
     shape: tuple[int, int] | None = None,
+    detect: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """What the robust method reads from the ratio besides the tilt: the direction each normal leans
     for a valley, across the crease (:func:`crease_axis`) toward its centre line (:func:`valley_sign`;
@@ -98,13 +99,18 @@ def valley_fields(
 
     ``ratio`` and ``weight`` are at the reference face's resolution (a big photo's ratio reduced by
     the acquisition first: the fields are smooth at the scale of a crease's width); with ``shape``
-    the fields are scaled up to it.
+    the fields are scaled up to it. ``detect``: the ratio the valleys are detected on, and their
+    broad darkening's level read, if not ``ratio`` (the same, less a specular estimate shared by both
+    photos: :func:`wrinkles.acquisition.ratio.shared_specular_ratio`); the axis and the sign are
+    ``ratio``'s.
     """
+    detect = ratio if detect is None else detect
     ax, ay = crease_axis(ratio)
     # detected on the ratio blurred as the tilt will be, and 2 px more across the crease
-    smooth, smooth_noise = smoothed_along(ratio, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)))
+    smooth, smooth_noise = smoothed_along(detect, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)))
     found = _hysteresis(smooth, smooth_noise)
-    level = broad_level(ratio, found)
+    level = broad_level(detect, found)
+    del detect
     if level is not None:  # read again against the envelope of the broad darkening (smooth, so the
         ratio = ratio / level  # smoothing along the creases commutes with it, and the axis stays)
         smooth /= level
