@@ -91,8 +91,8 @@ def test_the_default_holds_on_a_held_in_case_of_each_family(realistic):
 @pytest.mark.parametrize("realistic", [False, True], ids=["clean", "realistic"])
 def test_the_depth_sweep_rises_with_the_true_tilt(realistic):
     """Measured tilt against true tilt on creases whose walls are 5 to 30 degrees steep: it rises
-    with the truth (clean), and is within 25 % of it from 10 degrees on; at 5 degrees it is about
-    half on this seed (0.52 clean, 0.48 realistic; the README gives the figures on four seeds)."""
+    with the truth (clean), and is within 25 % of it from 10 degrees on; at 5 degrees it is short
+    of it on this seed (0.55 clean, 0.70 realistic; the README gives the figures on four seeds)."""
     ratios = []
     for slope in (5.0, 10.0, 20.0, 30.0):
         pair = render_pair(sweep_config(slope, 100, realistic))
