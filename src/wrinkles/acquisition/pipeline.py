@@ -641,6 +641,13 @@ def normalize_by_regions(
     return ratio, medians
 
 
+def _field_factor(scale: float) -> float:
+    """How many of a photo's pixels make a pixel of the valley fields (:func:`clean_ratio`): they
+    are read where the face is the reference's size (area average, by an integer factor), a face
+    smaller than the reference scaled up to it (``scale``: :func:`.valleys.scale_of`)."""
+    return float(max(1, round(scale))) if scale >= 1.0 else scale
+
+
 def _normalised(
     ratio: np.ndarray,
     mask: np.ndarray,
@@ -687,9 +694,7 @@ def clean_ratio(
     if detect is not None:
         detect = _normalised(detect, mask, valid, zones, opts)[0]
     k = scale
-    # the valley fields are read where the face is the reference's size (area average)
-    # (a face smaller than the reference: its ratio scaled up to the reference's size)
-    f = float(max(1, round(scale))) if scale >= 1.0 else scale
+    f = _field_factor(scale)
     h, w = ratio.shape
     size = (max(1, w // round(f)), max(1, h // round(f))) if f >= 1.0 else (round(w / f), round(h / f))
     how = cv2.INTER_AREA if f > 1.0 else cv2.INTER_LINEAR
@@ -813,8 +818,9 @@ def _ratio_stages(
     say("warping the expression photo")
     y_e = warp_image(lum.expression, reg.map_x, reg.map_y)
     spec = lum.specular if SHARED_SPECULAR_DETECTION and not opts.literal else None
+    box = valleys.detection_box(m, _field_factor(scale))  # (where the detection reads its ratio)
     if spec is not None:
-        spec = (spec[0], warp_image(spec[1], reg.map_x, reg.map_y))
+        spec = (spec[0][box], warp_image(spec[1], reg.map_x[box], reg.map_y[box]))
     del lum
     clock.lap("warp")
 
@@ -822,7 +828,8 @@ def _ratio_stages(
     raw = ratio_image(y_e, y_n, reg.valid)
     detect = None
     if spec is not None:  # the valleys are detected on the ratio less a specular shared by both photos
-        detect = shared_specular_ratio(y_e, y_n, spec[1], spec[0], raw, m, reg.valid)
+        detect = np.ones_like(raw)
+        detect[box] = shared_specular_ratio(y_e[box], y_n[box], spec[1], spec[0], raw[box], m[box], reg.valid[box])
     del y_e, y_n, spec
     fine = None
     if colour is not None and SPECULAR_FINE_SIGMA > 0 and not opts.literal:  # (literal has no valleys)

@@ -180,16 +180,32 @@ def shared_specular_ratio(
     only blurred.
     """
     e = np.float32(max(weighted_median(raw, weight), EPS))
-    d = spec_expression / e - spec_neutral  # their difference: noise, or what moved between the shots
-    limit = np.float32(SHARE_LIMIT * max(1.4826 * spread(d + np.float32(1.0), weight), 1e-6))
-    d *= np.float32(0.5) * np.exp(-0.5 * (d / limit) ** 2)  # the neutral's move toward the shared one
-    zero = np.float32(0.0)
-    num = y_expression + np.maximum(spec_expression, zero) - np.maximum(spec_expression - e * d, zero)
-    den = y_neutral + np.maximum(spec_neutral, zero) - np.maximum(spec_neutral + d, zero)
-    # (at most a pixel's worth off where the clipped estimates were clipped before being scaled up)
-    np.maximum(num, zero, out=num)
-    np.maximum(den, zero, out=den)
-    return ratio_image(num, den, valid)
+    inv_e, zero = np.float32(1.0 / e), np.float32(0.0)
+    step = max(1, int(np.sqrt(raw.size / MEDIAN_SAMPLES)))  # their difference's spread, subsampled
+    d_sub = spec_expression[::step, ::step] * inv_e - spec_neutral[::step, ::step]
+    sel = weight[::step, ::step] > 0.5
+    limit = np.float32(SHARE_LIMIT * max(1.4826 * float(np.median(np.abs(d_sub[sel]))) if sel.any() else 0.0, 1e-6))
+    out = np.empty(raw.shape, np.float32)
+
+    def block(r0, r1):
+        s_e, s_n = spec_expression[r0:r1], spec_neutral[r0:r1]
+        d = s_e * inv_e - s_n  # their difference: noise, or what moved between the shots
+        w = np.square(d / limit)
+        np.exp(np.float32(-0.5) * w, out=w)
+        d *= np.float32(0.5) * w  # the neutral's estimate's move toward the shared one
+        # (at most a pixel's worth off where the clipped estimates were clipped before being scaled up)
+        num = y_expression[r0:r1] + np.maximum(s_e, zero) - np.maximum(s_e - e * d, zero)
+        den = y_neutral[r0:r1] + np.maximum(s_n, zero) - np.maximum(s_n + d, zero)
+        np.maximum(num, zero, out=num)
+        r = np.divide(num, np.maximum(den, EPS), dtype=np.float32)
+        bad = den < EPS
+        if valid is not None:
+            bad |= ~valid[r0:r1]
+        r[bad] = 1.0
+        out[r0:r1] = r
+
+    for_row_blocks(raw.shape[0], block)
+    return out
 
 
 def ratio_image(warped_expression: np.ndarray, neutral: np.ndarray, valid: np.ndarray | None = None) -> np.ndarray:

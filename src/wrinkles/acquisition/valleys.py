@@ -279,6 +279,13 @@ def _box(inside: np.ndarray, margin: int) -> tuple[slice, slice]:
     )
 
 
+def detection_box(weight: np.ndarray, factor: float = 1.0) -> tuple[slice, slice]:
+    """The rows and columns of an image whose ratio the valleys' detection reads (the box of
+    :func:`smoothed_along` and, beyond it, :func:`broad_level`'s), for ``weight`` at ``factor``
+    times the resolution the fields are read at: elsewhere its ratio is never read."""
+    return _box(weight > 0, math.ceil((DETECT_MARGIN + 2 * BROAD_RADIUS + 2) * factor))
+
+
 def broad_level(ratio: np.ndarray, found: np.ndarray) -> np.ndarray | None:
     """The ratio's own level over its broad darkening, (H, W) float32, 1 elsewhere; None where there
     is none.
