@@ -134,6 +134,27 @@ def test_detection_over_the_masks_box_is_detection_over_the_whole_image_inside_i
     assert not boxed[~inside].any()  # and nothing outside the mask
 
 
+def test_the_detection_reads_no_ratio_outside_its_box():
+    """``detection_box``: where the detection reads the ratio it is given (``valley_fields``'s
+    ``detect``). With the ratio outside the box set to anything, here 1 and a broad darkening 10 %
+    deep on it, the fields are the same (the acquisition computes that ratio only there)."""
+    rng = np.random.default_rng(11)
+    r, _ = ratio_of([crease(150.0, angle=10.0, slope=15.0), crease(260.0, angle=-5.0, width=3.0)], shape=(420, 640))
+    r = (r + 0.002 * rng.standard_normal(r.shape)).astype(np.float32)
+    weight = np.zeros_like(r)
+    weight[120:300, 250:420] = 1.0
+    box = valleys.detection_box(weight)
+    assert box[0].stop - box[0].start < r.shape[0] and box[1].stop - box[1].start < r.shape[1]
+    other = np.ones_like(r)
+    other[:, :100] = 0.9  # (outside the box)
+    other[box] = r[box]
+    assert not np.array_equal(other, r)
+    a, b = valleys.valley_fields(r, weight, 3.5, detect=r), valleys.valley_fields(r, weight, 3.5, detect=other)
+    for x, y in zip(a[:3], b[:3], strict=True):
+        assert np.array_equal(x, y)
+    assert a[2][weight > 0].mean() > 0.05  # the creases are found
+
+
 def test_a_tight_set_is_as_wide_as_broad_darkening_but_its_envelope_leaves_it_alone():
     """Nine creases 10 px apart make one darkened region 90 px wide, as broad as a shading change;
     its upper envelope is the flat skin of the ridges between them, so :func:`valleys.broad_level`
