@@ -67,8 +67,8 @@ SPECULAR_FINE_SIGMA = 4.0
 # the valleys are detected (valleys.valley_fields) on the ratio less one specular estimate shared by
 # both photos (ratio.shared_specular_ratio), whose noise cancels on flat skin; the tilt and the sign
 # keep each photo's own. Validation seeds 200 to 207: realistic 5 degree sweep 0.56 to 0.71, flat-skin
-# false detail at most 0.76 to 0.63, five-profile mean 7.39 / 8.65 to 7.38 / 8.61, sharp quadratic
-# realistic 7.07 to 7.18
+# false detail at most 0.76 to 0.63, five-profile mean 7.39 / 8.65 to 7.39 / 8.62, sharp quadratic
+# realistic 7.07 to 7.12 (docs/measurements.md)
 SHARED_SPECULAR_DETECTION = True
 
 ImageLike = "np.ndarray | str | os.PathLike"

@@ -21,7 +21,9 @@ region darker than the noise by :data:`DETECTION` [0] noise levels that somewher
 by :data:`DETECT_GROW` pixels to take in its walls' shallow ends. Inside, the tilt is the ratio's,
 with nothing taken off, so the measured tilt stays proportional to the true one down to shallow
 creases; outside, the normal is flat. (The tilt itself can also be read from the ratio smoothed
-along the crease, :data:`ALONG_BLUR`; measured on the suite, that is off by default.)
+along the crease, :data:`ALONG_BLUR`; measured on the suite, that is off by default.) The
+acquisition detects them on a ratio of its own (``valley_fields``'s ``detect``): the same, less a
+specular estimate shared by both photos, whose noise cancels on flat skin.
 
 Broad darkening: a darkened region wider than any crease (``2 * BROAD_RADIUS``) is shading or hair
 that moved, not a valley. :func:`broad_level` gives the ratio's upper envelope there; the valleys
