@@ -41,7 +41,7 @@ from .ratio import (
     shared_specular_ratio,
     skin_colour,
     smooth_blur,
-    specular_estimate,
+    specular_estimates,
     spread,
     weighted_median,
 )
@@ -583,13 +583,13 @@ def luminances(
     if not (specular and neutral.ndim == 3 and expression.ndim == 3):
         return Luminances(y_n, y_e)
     colour = skin_colour(neutral, mask, linear)
-    sigmas = (SPECULAR_SIGMA * scales[0], SPECULAR_SIGMA * scales[1])
-    for y, img, sigma in ((y_n, neutral, sigmas[0]), (y_e, expression, sigmas[1])):
-        np.subtract(y, specular_estimate(img, colour, linear, sigma), out=y)
+    raw = []
+    for y, img, k in ((y_n, neutral, scales[0]), (y_e, expression, scales[1])):
+        clipped, spec = specular_estimates(img, colour, linear, SPECULAR_SIGMA * k)
+        np.subtract(y, clipped, out=y)
         np.maximum(y, 0.0, out=y)
-    s_n = specular_estimate(neutral, colour, linear, sigmas[0], clip=False)
-    s_e = specular_estimate(expression, colour, linear, sigmas[1], clip=False)
-    return Luminances(y_n, y_e, colour, (s_n, s_e))
+        raw.append(spec)
+    return Luminances(y_n, y_e, colour, (raw[0], raw[1]))  # type: ignore[arg-type]
 
 
 def fine_specular(

@@ -119,13 +119,21 @@ def specular_estimate(
     image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None, clip: bool = True
 ) -> np.ndarray:
     """The white specular part of a photo's linear luminance, smoothed, (H, W) float32; at least 0
-    with ``clip``.
+    with ``clip`` (:func:`specular_estimates` gives both).
 
     The estimate ``Y - diffuse_luminance`` is noisy, since it comes from the colour channels' small
     differences (and JPEG keeps colour at half resolution, in blocks of 16 px), so it is blurred by
     ``sigma`` (default :data:`SPECULAR_SIGMA`). Being smooth, it is estimated at ``1 / int(sigma / 4)``
     of the resolution.
     """
+    clipped, raw = specular_estimates(image, colour, linear, sigma, both=not clip)
+    return clipped if clip else raw  # type: ignore[return-value]
+
+
+def specular_estimates(
+    image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None, both: bool = True
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`specular_estimate` clipped at 0 and, with ``both``, not clipped, from one estimate."""
     img = np.asarray(image)
     h, w = img.shape[:2]
     sigma = SPECULAR_SIGMA if sigma is None else sigma
@@ -138,11 +146,11 @@ def specular_estimate(
             interpolation=cv2.INTER_AREA,
         )
         spec = blur(cv2.transform(linear_rgb(small, linear), row), float(np.sqrt(sigma * sigma - f * f / 4.0)) / f)
-        if clip:  # (before it is scaled up)
-            np.maximum(spec, 0.0, out=spec)
-        return cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR)
+        raw = cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR) if both else None
+        np.maximum(spec, 0.0, out=spec)  # (clipped before it is scaled up)
+        return cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR), raw
     spec = blur(cv2.transform(linear_rgb(img, linear), row), sigma)
-    return np.maximum(spec, 0.0) if clip else spec
+    return np.maximum(spec, 0.0), (spec if both else None)
 
 
 def remove_specular(
@@ -197,15 +205,20 @@ def shared_specular_ratio(
         num = y_expression[r0:r1] + np.maximum(s_e, zero) - np.maximum(s_e - e * d, zero)
         den = y_neutral[r0:r1] + np.maximum(s_n, zero) - np.maximum(s_n + d, zero)
         np.maximum(num, zero, out=num)
-        r = np.divide(num, np.maximum(den, EPS), dtype=np.float32)
-        bad = den < EPS
-        if valid is not None:
-            bad |= ~valid[r0:r1]
-        r[bad] = 1.0
-        out[r0:r1] = r
+        out[r0:r1] = _guarded_quotient(num, den, None if valid is None else valid[r0:r1])
 
     for_row_blocks(raw.shape[0], block)
     return out
+
+
+def _guarded_quotient(num: np.ndarray, den: np.ndarray, valid: np.ndarray | None) -> np.ndarray:
+    """``num / den``, 1 where ``den`` is black (under :data:`EPS`) or not ``valid``."""
+    r = np.divide(num, np.maximum(den, EPS), dtype=np.float32)
+    bad = den < EPS
+    if valid is not None:
+        bad |= ~valid
+    r[bad] = 1.0
+    return r
 
 
 def ratio_image(warped_expression: np.ndarray, neutral: np.ndarray, valid: np.ndarray | None = None) -> np.ndarray:
@@ -213,13 +226,9 @@ def ratio_image(warped_expression: np.ndarray, neutral: np.ndarray, valid: np.nd
     out = np.empty(neutral.shape, np.float32)
 
     def block(r0, r1):
-        n = neutral[r0:r1]
-        r = np.divide(warped_expression[r0:r1], np.maximum(n, EPS), dtype=np.float32)
-        bad = n < EPS
-        if valid is not None:
-            bad |= ~valid[r0:r1]
-        r[bad] = 1.0
-        out[r0:r1] = r
+        out[r0:r1] = _guarded_quotient(
+            warped_expression[r0:r1], neutral[r0:r1], None if valid is None else valid[r0:r1]
+        )
 
     for_row_blocks(neutral.shape[0], block)
     return out
