@@ -41,9 +41,9 @@ ROWS = [
     ("literal section 3.1", {"method": "literal"}, {}),
     ("robust, no specular removal", {"specular": False}, {}),
     ("robust, no shading flattening", {"flatten": 0}, {}),
-    ("robust, blur 1.0", {"blur": 1.0}, {}),
+    ("robust, blur 1.0 across", {"blur": 1.0}, {}),
     ("robust, one scale (no coarse)", {"direction_blur": 0.0}, {}),
-    ("robust, smoothing along 4 px", {}, {"ALONG_BLUR": 4.0}),
+    ("robust, tilt blurred 1.5 px round", {"blur": 1.5}, {"ALONG_BLUR": 0.0, "ORIENTATIONS": 8}),
     ("robust, no valley detection", {}, {"DETECTION": (-1e9, -1e9)}),
     ("robust, detection not grown", {}, {"DETECT_GROW": 0}),
     ("robust, broad darkening kept", {}, {"BROAD_RADIUS": 0}),
@@ -106,21 +106,21 @@ def main() -> None:
     )
     cols = [(f, r) for f in FAMILIES for r in (False, True)]
     head = "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in cols)
-    print(f"{'method':<30}{head}{'mean5 C':>9}{'mean5 R':>9}")
+    print(f"{'method':<36}{head}{'mean5 C':>9}{'mean5 R':>9}")
     false_detail = {}
     for name, kw, constants in ROWS:
         with patched(constants):
             errs, flats = table_row(sets, flat_sets, kw)
         false_detail[name] = flats
         m = [np.mean([errs[(f, r)] for f in PROFILE_FAMILIES]) for r in (False, True)]
-        print(f"{name:<30}" + "".join(f"{errs[c]:>11.2f}" for c in cols) + f"{m[0]:>9.2f}{m[1]:>9.2f}", flush=True)
+        print(f"{name:<36}" + "".join(f"{errs[c]:>11.2f}" for c in cols) + f"{m[0]:>9.2f}{m[1]:>9.2f}", flush=True)
     print("\nflat-skin false detail (deg, mean where the truth is flat), C clean / R realistic")
     fcols = [*cols, ("flat", False), ("flat", True)]
-    print(f"{'method':<30}" + "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in fcols))
+    print(f"{'method':<36}" + "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in fcols))
     for name in (ROWS[0][0], ROWS[1][0]):
-        print(f"{name:<30}" + "".join(f"{false_detail[name][c]:>11.2f}" for c in fcols))
+        print(f"{name:<36}" + "".join(f"{false_detail[name][c]:>11.2f}" for c in fcols))
     print("\ndepth sweep: mean measured tilt / mean true tilt on crease pixels (1.00 = proportional)")
-    print(f"{'method':<30}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
+    print(f"{'method':<36}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
     for name, kw, constants in ROWS[:2]:
         cells = []
         with patched(constants):
@@ -132,7 +132,7 @@ def main() -> None:
                         sel = p.crease_pixels(3.0, 16)
                         ratios.append(tilt(run(p, **kw))[sel].mean() / p.tilt_deg[sel].mean())
                     cells.append(float(np.mean(ratios)))
-        print(f"{name:<30}" + "".join(f"{c:>11.2f}" for c in cells), flush=True)
+        print(f"{name:<36}" + "".join(f"{c:>11.2f}" for c in cells), flush=True)
 
 
 if __name__ == "__main__":

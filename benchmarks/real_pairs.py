@@ -84,8 +84,11 @@ def main() -> None:
     run("refined on chromaticity (--refine)", per_pair=True, smoothing=0.1, refine=True)
     run("no per-region median (one median)", smoothing=0.1, normalize=False)
     run("thin-plate interpolating (smoothing 0)", smoothing=0.0)
-    run("blur 1 px", smoothing=0.1, blur=1.0)
-    run("blur 2 px", smoothing=0.1, blur=2.0)
+    run("blur 1 px across", smoothing=0.1, blur=1.0)
+    along, orientations = valleys.ALONG_BLUR, valleys.ORIENTATIONS
+    valleys.ALONG_BLUR, valleys.ORIENTATIONS = 0.0, 8
+    run("tilt blurred 1.5 px round (the code before)", per_pair=True, smoothing=0.1, blur=1.5)
+    valleys.ALONG_BLUR, valleys.ORIENTATIONS = along, orientations
     run("no specular removal", smoothing=0.1, specular=False)
     run("no shading flattening", smoothing=0.1, flatten=0)
     broad = valleys.BROAD_RADIUS

@@ -32,7 +32,7 @@ def inputs(pair):
 def test_options_resolve_to_the_methods_defaults():
     robust = AcquisitionOptions().resolved(detected=False)
     assert (robust.blur, robust.direction_blur, robust.flatten, robust.specular, robust.smoothing) == (
-        P.DEFAULT_BLUR,
+        P.ROBUST_BLUR,
         P.DEFAULT_DIRECTION_BLUR,
         P.DEFAULT_FLATTEN,
         True,
@@ -40,7 +40,12 @@ def test_options_resolve_to_the_methods_defaults():
     )
     assert AcquisitionOptions().resolved(detected=True).smoothing == P.DETECTED_SMOOTHING
     literal = AcquisitionOptions(method="literal", flatten=10).resolved(detected=False)
-    assert (literal.direction_blur, literal.flatten, literal.specular) == (0.0, 0.0, False)
+    assert (literal.blur, literal.direction_blur, literal.flatten, literal.specular) == (
+        P.DEFAULT_BLUR,
+        0.0,
+        0.0,
+        False,
+    )
     assert AcquisitionOptions(blur=2.5).resolved(False).blur == 2.5
     with pytest.raises(WrinklesError, match="unknown method"):
         AcquisitionOptions(method="magic")
@@ -164,7 +169,7 @@ def test_the_skin_test_masks_out_hair_that_moves_over_the_skin():
     and the creases elsewhere are read as before."""
     from wrinkles.conventions import linear_to_srgb
     from wrinkles.synthetic import CLEAN, render_pair
-    from wrinkles.synthetic.evaluate import crease_error
+    from wrinkles.synthetic.evaluate import angular_error_deg
 
     pair = render_pair(CLEAN)
     hair = (linear_to_srgb(np.array([0.06, 0.05, 0.045])) * 255 + 0.5).astype(np.uint8)
@@ -182,7 +187,10 @@ def test_the_skin_test_masks_out_hair_that_moves_over_the_skin():
     assert with_test.mask[inner].max() < 0.05 and tilt(with_test.normals)[inner].max() < 1e-3
     assert with_test.report["parameters"]["skin_test"] and not without.report["parameters"]["skin_test"]
     clean = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
-    assert crease_error(pair, with_test.normals) == pytest.approx(crease_error(pair, clean.normals), abs=0.5)
+    elsewhere = pair.crease_pixels(3.0, 16)
+    elsewhere[:, 40 - 12 : 90 + 12] = False  # the band, and as far as the head moves
+    err = lambda n: angular_error_deg(n, pair.true_normals)[elsewhere].mean()  # noqa: E731
+    assert err(with_test.normals) == pytest.approx(err(clean.normals), abs=0.25)
 
 
 def test_a_shared_specular_estimate_cancels_its_noise_and_each_photo_keeps_its_own_where_they_differ():

@@ -49,7 +49,8 @@ from .ratio import blur as _blur
 
 METHODS = ACQUISITION_METHODS
 # Defaults chosen by measurement on the ground-truth suite (benchmarks/ground_truth.py, tuning seeds).
-DEFAULT_BLUR = 1.5
+DEFAULT_BLUR = 1.5  # literal: round; robust: across the creases, along them valleys.ALONG_BLUR
+ROBUST_BLUR = 0.75
 DEFAULT_DIRECTION_BLUR = 3.5  # the coarse scale at which each valley is one band (valleys.valley_sign)
 DEFAULT_FLATTEN = 32.0
 FLATTEN_TRIM = 3.0  # the trimmed shading level keeps pixels within this many noise levels of the first
@@ -185,7 +186,8 @@ class AcquisitionOptions:
         (across the crease, toward its centre line) and valleys detected whole against the noise (see
         the README).
     blur : float
-        Gaussian sigma in pixels applied to the ratio before the tilt is read from it.
+        Gaussian sigma in pixels applied to the ratio before the tilt is read from it (``robust``:
+        across the creases; along them :data:`.valleys.ALONG_BLUR`).
     direction_blur : float
         (robust) the coarse scale (sigma, pixels) at which each valley is one dark band, whose
         centre line the normals lean toward (see :mod:`wrinkles.acquisition.valleys`).
@@ -253,7 +255,7 @@ class AcquisitionOptions:
         lit = self.literal
         return replace(
             self,
-            blur=DEFAULT_BLUR if self.blur is None else float(self.blur),
+            blur=(DEFAULT_BLUR if lit else ROBUST_BLUR) if self.blur is None else float(self.blur),
             direction_blur=0.0
             if lit
             else (DEFAULT_DIRECTION_BLUR if self.direction_blur is None else float(self.direction_blur)),

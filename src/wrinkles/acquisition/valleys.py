@@ -20,8 +20,9 @@ found in the ratio smoothed along the creases (:func:`oriented_blur`), by hyster
 region darker than the noise by :data:`DETECTION` [0] noise levels that somewhere reaches [1], grown
 by :data:`DETECT_GROW` pixels to take in its walls' shallow ends. Inside, the tilt is the ratio's,
 with nothing taken off, so the measured tilt stays proportional to the true one down to shallow
-creases; outside, the normal is flat. (The tilt itself can also be read from the ratio smoothed
-along the crease, :data:`ALONG_BLUR`; measured on the suite, that is off by default.) The
+creases; outside, the normal is flat. The tilt is read from the ratio smoothed along the crease
+(:data:`ALONG_BLUR`) and only a little across it (the acquisition's ``blur``), which keeps a shallow
+crease's darkening where it is and still averages the noise away. The
 acquisition detects them on a ratio of its own (``valley_fields``'s ``detect``): the same, less a
 specular estimate shared by both photos, whose noise cancels on flat skin.
 
@@ -46,10 +47,13 @@ from .ratio import blur, spread
 
 AXIS_GRADIENT_BLUR = 1.0  # sigma of the ratio whose gradient feeds the structure tensor
 AXIS_SCALE = 3.0  # sigma over which the structure tensor is averaged
-# sigma of the tilt's smoothing along the crease; 0: none (4 px gained 0.1 degree on realistic pairs,
-# nothing on flat skin, and cost 5 s at 12 MP)
-ALONG_BLUR = 0.0
-ORIENTATIONS = 8  # the oriented smoothing is interpolated between this many directions
+# sigma of the tilt's smoothing along the crease (across it: the acquisition's blur, 0.75 px); 0: none.
+# Against 1.5 px round, on validation seeds 200 to 207: five-profile mean 7.39 / 8.62 to 7.03 / 8.65,
+# flat-skin false detail at most 0.63 to 0.41, the 5 degree sweep 0.64 / 0.71 to 0.65 / 0.75 (0.5 px
+# across: 6.91 / 8.73, 0.37, 0.66 / 0.77; the README, docs/measurements.md)
+ALONG_BLUR = 4.0
+ORIENTATIONS = 16  # the oriented smoothing is interpolated between this many directions (8: a crease
+# between two of them was smoothed 0.8 px across by a 4 px kernel)
 FINE_SCALE = 1.5  # sigma of the fine scale at which the darkened region is taken
 TIGHT_SET = 3  # a coarse band holding this many fine bands is a tight set of creases
 HOLE_MIN_PX = 20  # a hole of a fine band smaller than this (pixels) is noise, not a split floor

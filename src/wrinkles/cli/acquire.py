@@ -64,7 +64,10 @@ def _add_extraction_args(g) -> None:
     g.add_argument("--regions", metavar="LIST", help="all, or some of: " + ", ".join(choices.REGIONS))
     g.add_argument("--feather", type=float, metavar="PX", help="feather width of the mask border in pixels")
     g.add_argument(
-        "--blur", type=float, metavar="S", help="Gaussian sigma (pixels) on the ratio before the tilt (default 1.5)"
+        "--blur",
+        type=float,
+        metavar="S",
+        help="Gaussian sigma (pixels) on the ratio before the tilt: across the creases, 4 px along them (robust, default 0.75); round (literal, default 1.5)",
     )
     g.add_argument(
         "--nz",
