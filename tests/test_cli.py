@@ -99,6 +99,11 @@ def test_help_lists_the_options(capsys):
         "--intermediates",
     ):
         assert flag in out
+    from wrinkles.acquisition import pipeline, valleys
+
+    help_text = " ".join(out.split())  # the defaults --help states (it does not import the pipeline)
+    assert f"{valleys.ALONG_BLUR:g} px along them (robust, default {pipeline.ROBUST_BLUR:g})" in help_text
+    assert f"(literal, default {pipeline.DEFAULT_BLUR:g})" in help_text
 
 
 def test_python_dash_m_and_no_traceback_for_bad_input(files):

@@ -49,8 +49,8 @@ from .ratio import blur as _blur
 
 METHODS = ACQUISITION_METHODS
 # Defaults chosen by measurement on the ground-truth suite (benchmarks/ground_truth.py, tuning seeds).
-DEFAULT_BLUR = 1.5  # literal: round; robust: across the creases, along them valleys.ALONG_BLUR
-ROBUST_BLUR = 0.75
+DEFAULT_BLUR = 1.5  # literal's tilt blur (round)
+ROBUST_BLUR = 0.75  # robust's, across the creases (along them valleys.ALONG_BLUR); the CLI's --help says both
 DEFAULT_DIRECTION_BLUR = 3.5  # the coarse scale at which each valley is one band (valleys.valley_sign)
 DEFAULT_FLATTEN = 32.0
 FLATTEN_TRIM = 3.0  # the trimmed shading level keeps pixels within this many noise levels of the first
