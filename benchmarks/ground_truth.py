@@ -6,7 +6,9 @@ family on a curved base, clean and realistic (JPEG 4:2:0 q90, sensor noise, expo
 off axis, specular): the mean angular error in degrees on crease pixels (true tilt > 3 deg), then the
 mean over the five profile families. Then the flat-skin false detail (mean tilt measured where the
 truth is flat, every family and a patch with no crease at all), and the depth sweep: the mean tilt
-measured on crease pixels against the true one, for walls 5 to 30 degrees steep.
+measured on crease pixels against the true one, for walls 5 to 30 degrees steep. The last row is not
+the photos alone: it is given the skin's large-scale normals (its undulation and, on the curved base,
+the dome), which the ratio's tilt is read against (``acquire``'s ``base``).
 
 Tuning seeds by default; ``--held-out`` measures the held-out seeds (never used to choose a default).
 
@@ -48,7 +50,10 @@ ROWS = [
     ("robust, detection not grown", {}, {"DETECT_GROW": 0}),
     ("robust, broad darkening kept", {}, {"BROAD_RADIUS": 0}),
     ("robust, valleys on own specular", {}, {"pipeline.SHARED_SPECULAR_DETECTION": False}),
+    # not the photos alone: the skin's large-scale normals given (acquire's base, as from a scan)
+    ("robust, given the base normals", {"base": "pair"}, {}),
 ]
+SWEEP_ROWS = (0, 1, len(ROWS) - 1)  # the rows measured on the depth sweep
 
 
 @contextmanager
@@ -74,6 +79,9 @@ def flat_error(pair, normals, border=40):
 
 
 def run(pair, **kw):
+    """The normals ``acquire`` makes of a pair; ``base="pair"``: given the pair's true base normals."""
+    if kw.get("base") == "pair":
+        kw = {**kw, "base": pair.base_normals}
     return acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, **kw).normals
 
 
@@ -121,7 +129,7 @@ def main() -> None:
         print(f"{name:<36}" + "".join(f"{false_detail[name][c]:>11.2f}" for c in fcols))
     print("\ndepth sweep: mean measured tilt / mean true tilt on crease pixels (1.00 = proportional)")
     print(f"{'method':<36}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
-    for name, kw, constants in ROWS[:2]:
+    for name, kw, constants in (ROWS[i] for i in SWEEP_ROWS):
         cells = []
         with patched(constants):
             for s in SWEEP_SLOPES_DEG:

@@ -190,3 +190,29 @@ def test_reducing_and_enlarging_keep_the_pixel_centres():
     tps = fit_tps(src, src * 1.01 + rng.normal(0, 2, src.shape))
     q = rng.uniform(0, 90, (5, 2))
     assert np.allclose(pipeline._Reduced(tps, 3)(q) * 3 + 1, tps(q * 3 + 1))
+
+
+def test_the_tilt_read_against_a_sloped_base_is_exact():
+    """``ratio_on_base`` inverts ``R = n_z / n0_z`` for a wall of slope ``t`` leaning along ``l`` on a
+    surface of gradient ``b``: exact wherever the ratio has one reading (a wall darker than the
+    surface, or lighter and less steep than ``b . l``), ``acos(R)`` where ``b = 0`` or there is no lean."""
+    from wrinkles.acquisition.normals import base_gradient, ratio_on_base
+
+    rng = np.random.default_rng(0)
+    n = 4000
+    b = rng.normal(0, 0.3, (1, n, 2)).astype(np.float32)
+    t = rng.uniform(0, 0.6, (1, n)).astype(np.float32)
+    a = rng.uniform(0, 2 * np.pi, (1, n))
+    lx, ly = np.cos(a).astype(np.float32), np.sin(a).astype(np.float32)
+    g = b - t[..., None] * np.stack([lx, ly], -1)
+    r = np.sqrt(1 + (b**2).sum(-1)) / np.sqrt(1 + (g**2).sum(-1))
+    read = ratio_on_base(r, lx * 2.0, ly * 2.0, b)  # the lean need not be unit
+    t_read = np.sqrt(1 / read**2 - 1)
+    one_reading = ~((r > 1) & (t > (b[..., 0] * lx + b[..., 1] * ly)))
+    assert one_reading.mean() > 0.8
+    assert np.abs(t_read - t)[one_reading].max() < 2e-3
+    r0 = np.sqrt(1 + t**2) ** -1
+    assert np.allclose(ratio_on_base(r0, lx, ly, np.zeros_like(b)), r0, atol=1e-6)
+    assert np.allclose(ratio_on_base(r, lx * 0, ly * 0, b), np.minimum(r, 1), atol=1e-5)
+    normals = np.dstack([-b[..., 0], -b[..., 1], np.ones_like(t)]) / np.sqrt(1 + (b**2).sum(-1))[..., None]
+    assert np.allclose(base_gradient(normals), b, atol=1e-5)

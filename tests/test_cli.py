@@ -90,6 +90,7 @@ def test_help_lists_the_options(capsys):
         "--mask",
         "--blur",
         "--nz",
+        "--base-normals",
         "--sign",
         "--linear",
         "--no-normalize",
@@ -171,6 +172,55 @@ def test_bad_inputs(files, capsys, case):
 def test_mask_of_the_wrong_size(files, capsys):
     write_png(files / "m.png", np.full((10, 10), 255, np.uint8))
     _expect_error(capsys, [*base_args(files), "--mask", str(files / "m.png")], "same size", files)
+
+
+def test_base_normals_from_a_normal_map(files, pair):
+    """--base-normals takes the skin's large-scale normals as an OpenGL normal map, its report says so,
+    and a flat base gives the map made without one."""
+    from wrinkles.io import write_normal_map
+
+    write_normal_map(files / "base.png", pair.base_normals, bit_depth=16)
+    write_normal_map(
+        files / "flat.png", np.dstack([np.zeros((*pair.neutral.shape[:2], 2)), np.ones(pair.neutral.shape[:2])])
+    )
+    assert (
+        main(
+            [*base_args(files, "b.png"), "--base-normals", str(files / "base.png"), "--intermediates", str(files / "i")]
+        )
+        == 0
+    )
+    assert json.loads((files / "i" / "report.json").read_text())["parameters"]["base_normals"] is True
+    assert main([*base_args(files, "f.png"), "--base-normals", str(files / "flat.png")]) == 0
+    assert main(base_args(files, "plain.png")) == 0
+    plain, flat = read_normal_map(files / "plain.png"), read_normal_map(files / "f.png")
+    assert np.abs(plain - flat).max() < 0.01
+    assert np.abs(read_normal_map(files / "b.png") - plain).max() > 0.02  # the base is read
+
+
+@pytest.mark.parametrize(
+    "case",
+    ["wrong size", "grey", "missing", "with nz", "facing away"],
+)
+def test_bad_base_normals(files, capsys, case):
+    from wrinkles.io import write_normal_map
+
+    h, w = read_image(files / "n.png").shape[:2]
+    f = files / "base.png"
+    extra = []
+    words = {"wrong size": "same size", "grey": "not an rgb image", "missing": "no such file",
+             "with nz": "not both", "facing away": "facing away"}[case]  # fmt: skip
+    if case == "wrong size":
+        write_normal_map(f, np.dstack([np.zeros((10, 12, 2)), np.ones((10, 12))]))
+    elif case == "grey":
+        write_png(f, np.full((h, w), 128, np.uint8))
+    elif case == "with nz":
+        write_normal_map(f, np.dstack([np.zeros((h, w, 2)), np.ones((h, w))]))
+        extra = ["--nz", "0.9"]
+    elif case == "facing away":
+        n = np.zeros((h, w, 3))
+        n[..., 0], n[..., 2] = 0.8, -0.6
+        write_normal_map(f, n)
+    _expect_error(capsys, [*base_args(files), "--base-normals", str(f), *extra], words, files)
 
 
 def test_output_equal_to_an_input_leaves_it_untouched(files, capsys):

@@ -284,3 +284,34 @@ def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt(monk
     assert envelope[0] < 1.0, (envelope, plain)
     assert kept[0] > 5.0, kept  # without it, the darkening reads as tilt: the check can fail
     assert 0.8 <= envelope[1] <= 1.1, envelope
+
+
+def test_the_base_normals_are_the_skins_large_scale_shape():
+    """``base_normals``: the dome of the curved base reaches its slope at the patch's edge; the flat
+    patch's undulation stays within a few degrees; neither holds the creases."""
+    curved, flat = render_pair(family_config("curved-base", 100)), render_pair(family_config("gaussian", 100))
+    tilt = lambda n: np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))  # noqa: E731
+    edge = tilt(curved.base_normals)[:, [8, -9]]
+    assert 18.0 < np.median(edge) < 32.0
+    assert np.percentile(tilt(flat.base_normals), 99) < 10.0
+    sel = flat.crease_pixels(10.0)
+    assert np.median(tilt(flat.base_normals)[sel]) < 5.0
+
+
+@pytest.mark.parametrize("realistic", [False, True], ids=["clean", "realistic"])
+def test_given_the_base_normals_shallow_creases_read_their_true_tilt(realistic):
+    """On skin that is not flat, the ratio reads a crease's wall that faces down the slope darker
+    than it is steep and the other lighter: on the 5 degree sweep pair, whose undulation slopes 2
+    to 4 degrees, the photos alone read 0.57 of the true tilt clean (seed 100). Given the skin's
+    large-scale normals (``base``), the tilt is read against them (0.75 clean, 0.89 realistic,
+    against 0.57 and 0.73)."""
+    pair = render_pair(sweep_config(5.0, 100, realistic))
+    sel = pair.crease_pixels(3.0, 16)
+
+    def read(**kw):
+        n = _acquire(pair, **kw)
+        return np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))[sel].mean() / pair.tilt_deg[sel].mean()
+
+    plain, based = read(), read(base=pair.base_normals)
+    assert based > plain + 0.12, (based, plain)
+    assert 0.7 <= based <= 1.25, based

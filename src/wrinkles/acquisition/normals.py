@@ -143,3 +143,41 @@ def normals_from_axis(
 
     for_row_blocks(rt.shape[0], block)
     return out
+
+
+def base_gradient(base_normals: np.ndarray, min_z: float = 0.1) -> np.ndarray:
+    """The large-scale surface's height gradient ``(H, W, 2)`` (normal frame) from its unit normals
+    ``(H, W, 3)``: ``-n_xy / n_z``, with ``n_z`` held at ``min_z`` or more (a surface seen edge-on)."""
+    n = np.asarray(base_normals, dtype=np.float32)
+    z = np.maximum(n[..., 2], np.float32(min_z))
+    return np.stack([-n[..., 0] / z, -n[..., 1] / z], axis=-1).astype(np.float32)
+
+
+def ratio_on_base(ratio_tilt: np.ndarray, lean_x: np.ndarray, lean_y: np.ndarray, base: np.ndarray) -> np.ndarray:
+    """The ratio a crease would give on flat skin, from the one it gives on a sloped surface.
+
+    Under a flash on the view axis the ratio is ``n_z / n0_z``: the expression's normal over the
+    neutral's. On a surface of height gradient ``b`` (``base``, ``(H, W, 2)``: :func:`base_gradient`),
+    a crease wall of slope ``t`` leaning along the unit vector ``l`` (toward the crease's centre
+    line) has the gradient ``b - t l``, so ``R = sqrt(1 + |b|^2) / sqrt(1 + |b - t l|^2)``: the wall
+    facing down the slope reads darker than it is steep, the other lighter, and ``acos(R)`` is not
+    the crease's tilt. Solved for ``t``: ``t^2 - 2 t (b . l) - Q = 0``, with
+    ``Q = (1 + |b|^2) / R^2 - 1 - |b|^2``. Where ``Q < 0`` (a wall brighter than the surface) the
+    smaller of the two roots is taken; where there is no root, or no lean, the tilt is ``acos(R)``
+    as on flat skin (``b = 0`` gives exactly that everywhere).
+
+    Returns the ratio ``cos(atan t)`` (float32), to be read as on flat skin.
+    """
+    r = np.clip(np.asarray(ratio_tilt, dtype=np.float32), 1e-3, None)
+    bx, by = base[..., 0], base[..., 1]
+    b2 = bx * bx + by * by
+    q = (1.0 + b2) / (r * r) - 1.0 - b2
+    norm = np.sqrt(lean_x * lean_x + lean_y * lean_y)
+    lean = norm > 1e-12
+    gam = (bx * lean_x + by * lean_y) / np.where(lean, norm, np.float32(1.0))
+    disc = gam * gam + q
+    root = np.sqrt(np.maximum(disc, 0.0))
+    t = np.where(q >= 0.0, gam + root, np.maximum(gam - root, 0.0))  # (root 0 where there is none)
+    flat = np.sqrt(np.maximum(1.0 / (r * r) - 1.0, 0.0))  # no lean: read as on flat skin
+    t = np.where(lean, t, flat)
+    return (1.0 / np.sqrt(1.0 + t * t)).astype(np.float32)

@@ -27,7 +27,7 @@ from ..warp.tps import ThinPlateSpline, check_landmark_pair, drop_coincident
 from . import masks as _masks
 from . import valleys
 from .blocks import for_row_blocks
-from .normals import SIGNS, normals_from_axis, normals_from_ratio
+from .normals import SIGNS, base_gradient, normals_from_axis, normals_from_ratio, ratio_on_base
 from .ratio import (
     SPECULAR_SIGMA,
     TRIM_BLUR,
@@ -284,6 +284,7 @@ class Inputs:
     dropped: list[int] = field(default_factory=list)  # landmark pairs left out: coincident points
     raw_neutral: np.ndarray | None = None  # the neutral landmarks before any pair was dropped
     raw_expression: np.ndarray | None = None  # the expression's, likewise
+    base: np.ndarray | None = None  # (H, W, 2) the neutral skin's large-scale height gradient, if given
 
     def skin_tested(self, opts: AcquisitionOptions) -> bool:
         """Whether the skin test applies: asked for, both photos in colour, no mask of the user's."""
@@ -331,9 +332,18 @@ class _Clock:
 
 
 def read_inputs(
-    neutral, expression, landmarks_neutral, landmarks_expression, mask, regions, nz, say: Callable[[str], None]
+    neutral,
+    expression,
+    landmarks_neutral,
+    landmarks_expression,
+    mask,
+    regions,
+    nz,
+    say: Callable[[str], None],
+    base=None,
 ) -> Inputs:
-    """Read and check the photos, the landmarks (detected when both are None), the mask and ``nz``."""
+    """Read and check the photos, the landmarks (detected when both are None), the mask, ``nz`` and
+    the ``base`` normals (:func:`_load_base`)."""
     from ..landmarks.regions import parse_regions
 
     region_names = parse_regions(regions)
@@ -387,6 +397,12 @@ def read_inputs(
         nz_v: float | np.ndarray = float(nz)
     else:
         nz_v = np.clip(_load_plane(nz, "nz map", shape), 0.0, 1.0)
+    grad = None
+    if base is not None:
+        if not isinstance(nz, (int, float)) or float(nz) != 1.0:
+            raise WrinklesError("give nz or the base normals, not both (the base normals' z is the nz)")
+        grad = _load_base(base, shape)
+        nz_v = (1.0 / np.sqrt(1.0 + (grad * grad).sum(axis=2))).astype(np.float32)
     return Inputs(
         img_n,
         img_e,
@@ -402,7 +418,33 @@ def read_inputs(
         dropped,
         raw_neutral,
         raw_expression,
+        grad,
     )
+
+
+def _load_base(x, shape: tuple[int, int]) -> np.ndarray:
+    """The base normals (a normal-map path, OpenGL convention, or unit normals ``(H, W, 3)`` in the
+    normal frame) as the large-scale surface's height gradient ``(H, W, 2)``
+    (:func:`.normals.base_gradient`)."""
+    what = "base normal map"
+    if isinstance(x, (str, os.PathLike)):
+        from ..io.normalmaps import read_normal_map
+
+        n = read_normal_map(x)
+    else:
+        n = np.asarray(x, dtype=np.float32)
+        if n.ndim != 3 or n.shape[2] != 3:
+            raise WrinklesError(f"{what} must be (H, W, 3) normals, got shape {n.shape}")
+    if n.shape[:2] != tuple(shape):
+        raise WrinklesError(
+            f"{what} is {n.shape[1]}x{n.shape[0]}, the neutral photo is {shape[1]}x{shape[0]}; "
+            "they must be the same size"
+        )
+    if not np.all(np.isfinite(n)):
+        raise WrinklesError(f"{what} has NaN or infinite values")
+    if np.any(n[..., 2] <= 0.0):
+        raise WrinklesError(f"{what} has normals facing away from the camera (z <= 0)")
+    return base_gradient(n / np.linalg.norm(n, axis=2, keepdims=True))
 
 
 def register(
@@ -480,6 +522,7 @@ def reduced_inputs(inputs: Inputs, g: int) -> Inputs:
         points_expression=(inputs.points_expression - c) / g,
         user_mask=None if inputs.user_mask is None else _reduce(inputs.user_mask, g),
         nz=inputs.nz if isinstance(inputs.nz, float) else _reduce(inputs.nz, g),
+        base=None if inputs.base is None else _reduce(inputs.base, g),
     )
 
 
@@ -732,15 +775,24 @@ def clean_ratio(
 
 
 def ratio_to_normals(
-    ratio: CleanRatio, mask: np.ndarray, nz: float | np.ndarray, opts: AcquisitionOptions
+    ratio: CleanRatio,
+    mask: np.ndarray,
+    nz: float | np.ndarray,
+    opts: AcquisitionOptions,
+    base: np.ndarray | None = None,
 ) -> np.ndarray:
     """Eq. 2-3 on the clean ratio, inside the mask. For ``robust`` the tilt ratio is then replaced
-    (in place) by the normals' z (the faded, masked tilt as a ratio), so that it shows what they show."""
+    (in place) by the normals' z (the faded, masked tilt as a ratio), so that it shows what they show.
+    ``base`` (robust): the neutral skin's large-scale height gradient; the tilt is then read against
+    it (:func:`.normals.ratio_on_base`) and ``nz`` (its z) is not applied again."""
     if ratio.azimuth is None:
         return normals_from_ratio(ratio.tilt, None, nz=nz, sign=SIGNS[opts.sign], gradient_floor=1e-6, mask=mask)
     ax, ay = ratio.azimuth
     if SIGNS[opts.sign] > 0:  # bulges lean away from the centre line, valleys toward it
         ax, ay = -ax, -ay
+    if base is not None:  # (ax, ay): where each normal leans, the l of ratio_on_base
+        ratio.tilt[...] = ratio_on_base(ratio.tilt, ax, ay, base)
+        nz = 1.0
     fade = mask if ratio.fade is None else np.multiply(ratio.fade, mask, out=ratio.fade)
     n = normals_from_axis(ratio.tilt, ax, ay, nz=nz, fade=fade)
     ratio.tilt[...] = n[..., 2]
@@ -779,6 +831,7 @@ def build_report(
             **asdict(opts),
             "specular_removal": specular_removed,
             "nz": nz if isinstance(nz, float) else "map",
+            "base_normals": inputs.base is not None,
             "mask": mask_kind,
             "scale": 1.0 if opts.literal else round(scale, 4),
             "work_factor": work_factor,
@@ -858,6 +911,7 @@ def acquire(
     mask=None,
     regions=None,
     nz: float | np.ndarray | str | os.PathLike = 1.0,
+    base: np.ndarray | str | os.PathLike | None = None,
     options: AcquisitionOptions | None = None,
     progress: Callable[[str], None] | None = None,
     **knobs,
@@ -871,7 +925,10 @@ def acquire(
     ``mask``: ``(H, W)`` in [0, 1] or a grey image path, where details are kept (feathered); None:
     the wrinkle regions with detected landmarks, else the landmarks' convex hull. ``regions``:
     "all" or names of wrinkle zones (478-point landmarks), which also normalise the ratio zone by
-    zone. ``nz``: the neutral normal's z (Eq. 2), a number or a map. ``options``: the tuning knobs
+    zone. ``nz``: the neutral normal's z (Eq. 2), a number or a map. ``base``: the neutral skin's
+    large-scale normals instead, ``(H, W, 3)`` unit normals in the normal frame or an OpenGL normal
+    map: ``robust`` reads each crease's tilt against their slope (:func:`.normals.ratio_on_base`),
+    ``literal`` takes their z as ``nz``. ``options``: the tuning knobs
     (:class:`AcquisitionOptions`); ``**knobs`` override its fields (``method="literal"``).
     ``progress``: called with a short message as each stage starts.
 
@@ -882,7 +939,7 @@ def acquire(
     say = progress or (lambda msg: None)
     opts = replace(options or AcquisitionOptions(), **knobs)
     clock = _Clock()
-    inputs = read_inputs(neutral, expression, landmarks_neutral, landmarks_expression, mask, regions, nz, say)
+    inputs = read_inputs(neutral, expression, landmarks_neutral, landmarks_expression, mask, regions, nz, say, base)
     opts = opts.resolved(inputs.detected)
     assert opts.smoothing is not None
     clock.lap("read")
@@ -913,7 +970,7 @@ def acquire(
     ratio, colour = _ratio_stages(inputs, reg, m, zones, opts, scale, clock, say)
 
     say("normals")
-    normals = ratio_to_normals(ratio, m, inputs.nz, opts)
+    normals = ratio_to_normals(ratio, m, inputs.nz, opts, inputs.base)
     if g > 1:
         say(f"scaling the normals up {g} times")
         normals = enlarge_normals(normals, g, full.neutral.shape[:2])

@@ -77,6 +77,13 @@ def _add_extraction_args(g) -> None:
         help="neutral normal z, a number in (0, 1] or a grey image (default 1)",
     )
     g.add_argument(
+        "--base-normals",
+        type=Path,
+        metavar="F",
+        help="the neutral face's large-scale normals in the photo (an OpenGL normal map, the neutral's size, "
+        "e.g. rendered from a scan): robust reads each crease's tilt against their slope; literal takes their z as --nz",
+    )
+    g.add_argument(
         "--sign", choices=choices.SIGNS, default="valley", help="valleys tilt toward the darker side (default)"
     )
     g.add_argument("--linear", action="store_true", help="the photos are linear light, not sRGB")
@@ -176,6 +183,8 @@ def _check_paths(args) -> tuple[Path, Path | None]:
     inputs = [args.neutral, args.expression, args.landmarks_neutral, args.landmarks_expression, args.mask]
     if isinstance(args.nz, Path):
         inputs.append(args.nz)
+    if args.base_normals is not None:
+        inputs.append(args.base_normals)
     out = check_output_path(args.output, extensions=[".png"], inputs=inputs, what="output")
     inter = None
     if args.intermediates:
@@ -205,6 +214,7 @@ def run(args) -> int:
         mask=args.mask,
         regions=args.regions,
         nz=args.nz,
+        base=args.base_normals,
         options=options_from_args(args),
         progress=say,
     )

@@ -103,6 +103,9 @@ class SkinPair:
     creases: tuple[Crease, ...] = field(default=())
     jpeg_neutral: bytes | None = None
     jpeg_expression: bytes | None = None
+    # (H, W, 3) float32, the skin's large-scale shape (its undulation and dome, no pores) in the
+    # neutral frame: what a user with a scan of the face could give acquire as its base normals
+    base_normals: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def tilt_deg(self) -> np.ndarray:
@@ -258,6 +261,12 @@ def _camera(img: np.ndarray, cfg: SkinConfig, rng, exposure: float) -> tuple[np.
     return np.asarray(Image.open(io.BytesIO(data)).convert("RGB")), data
 
 
+def _normals_of(height: np.ndarray) -> np.ndarray:
+    """Unit normals (normal frame, y up) of a height field in pixels."""
+    gy, gx = np.gradient(np.asarray(height, dtype=np.float64))
+    return normalize(np.stack([-gx, gy, np.ones_like(gx)], axis=-1).astype(np.float32))
+
+
 def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
     """Render a neutral / expression flash pair of a skin patch with its true crease normals."""
     rng = np.random.default_rng(cfg.seed)
@@ -272,7 +281,8 @@ def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
     albedo_tex = np.clip(tone[None, None] * (1.0 + var[..., None] * np.array([1.0, 1.2, 1.3], np.float32)), 0.02, 1)
     pores = _pore_texture(cfg, rng, h, w, margin)
     undulation = 2.0 * _noise_texture(rng, h, w, [(96, 1.0)], margin)
-    skin_height = pores + undulation + _dome(cfg, h, w, margin)
+    shape = undulation + _dome(cfg, h, w, margin)  # the large-scale shape
+    skin_height = pores + shape
     spec_tex = np.clip(0.5 + _noise_texture(rng, h, w, [(48, 0.6), (12, 0.3)], margin), 0, None)
 
     def sample(tex: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
@@ -304,8 +314,8 @@ def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
     expression, je = _camera(expr_lin, cfg, rng, cfg.exposure)
 
     hc = crease_height(creases, xx, yy)
-    gy, gx = np.gradient(hc)
-    true_n = normalize(np.stack([-gx, gy, np.ones_like(gx)], axis=-1).astype(np.float32))  # y up
+    true_n = _normals_of(hc)
+    base_n = _normals_of(shape[margin : margin + h, margin : margin + w])
 
     gy_n, gx_n = cfg.landmark_grid
     lx = np.linspace(0.04 * w, 0.96 * w, gx_n)
@@ -313,4 +323,4 @@ def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
     lm = np.stack(np.meshgrid(lx, ly), axis=-1).reshape(-1, 2)
     lm = lm + rng.uniform(-0.02, 0.02, lm.shape) * np.array([w, h])
     lm_e = _motion(cfg)(lm)
-    return SkinPair(neutral, expression, lm, lm_e, true_n, cfg, tuple(creases), jn, je)
+    return SkinPair(neutral, expression, lm, lm_e, true_n, cfg, tuple(creases), jn, je, base_n)
