@@ -163,8 +163,10 @@ def ratio_on_base(ratio_tilt: np.ndarray, lean_x: np.ndarray, lean_y: np.ndarray
     facing down the slope reads darker than it is steep, the other lighter, and ``acos(R)`` is not
     the crease's tilt. Solved for ``t``: ``t^2 - 2 t (b . l) - Q = 0``, with
     ``Q = (1 + |b|^2) / R^2 - 1 - |b|^2``. Where ``Q < 0`` (a wall brighter than the surface) the
-    smaller of the two roots is taken; where there is no root, or no lean, the tilt is ``acos(R)``
-    as on flat skin (``b = 0`` gives exactly that everywhere).
+    smaller of the two roots is taken; where there is none (brighter than any slope makes it: noise)
+    ``t = b . l``, the slope of the brightest wall, or 0 if that is negative. Where there is no lean
+    (``l`` zero; elsewhere it need not be unit) the tilt is ``acos(R)`` as on flat skin; ``b = 0``
+    gives exactly that everywhere.
 
     Returns the ratio ``cos(atan t)`` (float32), to be read as on flat skin.
     """
