@@ -105,7 +105,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--held-out", action="store_true", help="the held-out seeds (final figures only)")
     ap.add_argument("--seeds", type=int, default=4, help="seeds per family (default 4)")
+    ap.add_argument("--rows", metavar="TEXT", help="only the rows whose label contains TEXT (and the default's)")
     args = ap.parse_args()
+    rows = [r for i, r in enumerate(ROWS) if i == 0 or args.rows is None or args.rows in r[0]]
     seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
     sets = {(f, r): [render_pair(family_config(f, s, r)) for s in seeds] for f in FAMILIES for r in (False, True)}
     flat_sets = {r: [render_pair(family_config("flat", s, r)) for s in seeds] for r in (False, True)}
@@ -116,7 +118,7 @@ def main() -> None:
     head = "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in cols)
     print(f"{'method':<36}{head}{'mean5 C':>9}{'mean5 R':>9}")
     false_detail = {}
-    for name, kw, constants in ROWS:
+    for name, kw, constants in rows:
         with patched(constants):
             errs, flats = table_row(sets, flat_sets, kw)
         false_detail[name] = flats
@@ -125,11 +127,11 @@ def main() -> None:
     print("\nflat-skin false detail (deg, mean where the truth is flat), C clean / R realistic")
     fcols = [*cols, ("flat", False), ("flat", True)]
     print(f"{'method':<36}" + "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in fcols))
-    for name in (ROWS[0][0], ROWS[1][0]):
+    for name in (r[0] for r in rows[:2] if r[0] in false_detail):
         print(f"{name:<36}" + "".join(f"{false_detail[name][c]:>11.2f}" for c in fcols))
     print("\ndepth sweep: mean measured tilt / mean true tilt on crease pixels (1.00 = proportional)")
     print(f"{'method':<36}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
-    for name, kw, constants in (ROWS[i] for i in SWEEP_ROWS):
+    for name, kw, constants in (ROWS[i] for i in SWEEP_ROWS if ROWS[i] in rows):
         cells = []
         with patched(constants):
             for s in SWEEP_SLOPES_DEG:

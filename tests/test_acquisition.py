@@ -195,7 +195,8 @@ def test_reducing_and_enlarging_keep_the_pixel_centres():
 def test_the_tilt_read_against_a_sloped_base_is_exact():
     """``ratio_on_base`` inverts ``R = n_z / n0_z`` for a wall of slope ``t`` leaning along ``l`` on a
     surface of gradient ``b``: exact wherever the ratio has one reading (a wall darker than the
-    surface, or lighter and less steep than ``b . l``), ``acos(R)`` where ``b = 0`` or there is no lean."""
+    surface, or lighter and less steep than ``b . l``), ``acos(R)`` where ``b = 0`` or there is no lean;
+    a lean that would need a wall steeper than ``max_slope`` is reversed."""
     from wrinkles.acquisition.normals import base_gradient, ratio_on_base
 
     rng = np.random.default_rng(0)
@@ -206,13 +207,21 @@ def test_the_tilt_read_against_a_sloped_base_is_exact():
     lx, ly = np.cos(a).astype(np.float32), np.sin(a).astype(np.float32)
     g = b - t[..., None] * np.stack([lx, ly], -1)
     r = np.sqrt(1 + (b**2).sum(-1)) / np.sqrt(1 + (g**2).sum(-1))
-    read = ratio_on_base(r, lx * 2.0, ly * 2.0, b)  # the lean need not be unit
+    read, flip = ratio_on_base(r, lx * 2.0, ly * 2.0, b, max_slope=1e9)  # the lean need not be unit
     t_read = np.sqrt(1 / read**2 - 1)
     one_reading = ~((r > 1) & (t > (b[..., 0] * lx + b[..., 1] * ly)))
     assert one_reading.mean() > 0.8
     assert np.abs(t_read - t)[one_reading].max() < 2e-3
     r0 = np.sqrt(1 + t**2) ** -1
-    assert np.allclose(ratio_on_base(r0, lx, ly, np.zeros_like(b)), r0, atol=1e-6)
-    assert np.allclose(ratio_on_base(r, lx * 0, ly * 0, b), np.minimum(r, 1), atol=1e-5)
+    assert not flip.any()
+    assert np.allclose(ratio_on_base(r0, lx, ly, np.zeros_like(b))[0], r0, atol=1e-6)
+    assert np.allclose(ratio_on_base(r, lx * 0, ly * 0, b)[0], np.minimum(r, 1), atol=1e-5)
     normals = np.dstack([-b[..., 0], -b[..., 1], np.ones_like(t)]) / np.sqrt(1 + (b**2).sum(-1))[..., None]
     assert np.allclose(base_gradient(normals), b, atol=1e-5)
+    # on a 56 degree slope, a wall leaning down it, given the lean the wrong way round: read as
+    # leaning up it, the wall would be steeper than 71 degrees, so the lean is reversed
+    steep = np.full((1, n, 2), [1.5, 0.0], np.float32)
+    g = steep - t[..., None] * np.array([-1.0, 0.0], np.float32)
+    r = np.sqrt(1 + 1.5**2) / np.sqrt(1 + (g**2).sum(-1))
+    read, flip = ratio_on_base(r, np.ones_like(t), np.zeros_like(t), steep)
+    assert flip.all() and np.abs(np.sqrt(1 / read**2 - 1) - t).max() < 2e-3

@@ -145,6 +145,10 @@ def normals_from_axis(
     return out
 
 
+# the steepest crease wall believed, as a gradient (45 degrees; the suite's walls are 5 to 35)
+MAX_WALL_SLOPE = 1.0
+
+
 def base_gradient(base_normals: np.ndarray, min_z: float = 0.1) -> np.ndarray:
     """The large-scale surface's height gradient ``(H, W, 2)`` (normal frame) from its unit normals
     ``(H, W, 3)``: ``-n_xy / n_z``, with ``n_z`` held at ``min_z`` or more (a surface seen edge-on)."""
@@ -153,7 +157,13 @@ def base_gradient(base_normals: np.ndarray, min_z: float = 0.1) -> np.ndarray:
     return np.stack([-n[..., 0] / z, -n[..., 1] / z], axis=-1).astype(np.float32)
 
 
-def ratio_on_base(ratio_tilt: np.ndarray, lean_x: np.ndarray, lean_y: np.ndarray, base: np.ndarray) -> np.ndarray:
+def ratio_on_base(
+    ratio_tilt: np.ndarray,
+    lean_x: np.ndarray,
+    lean_y: np.ndarray,
+    base: np.ndarray,
+    max_slope: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """The ratio a crease would give on flat skin, from the one it gives on a sloped surface.
 
     Under a flash on the view axis the ratio is ``n_z / n0_z``: the expression's normal over the
@@ -168,7 +178,13 @@ def ratio_on_base(ratio_tilt: np.ndarray, lean_x: np.ndarray, lean_y: np.ndarray
     (``l`` zero; elsewhere it need not be unit) the tilt is ``acos(R)`` as on flat skin; ``b = 0``
     gives exactly that everywhere.
 
-    Returns the ratio ``cos(atan t)`` (float32), to be read as on flat skin.
+    A wall darker than the surface while leaning up its slope (``b . l > 0``) must be steeper than
+    ``2 b . l``; where that reading is steeper than ``max_slope`` (a gradient; None: :data:`MAX_WALL_SLOPE`),
+    the lean is taken to be the wrong way round: the wall leans down the slope, ``t`` is the other
+    root for ``-l``, and it is flagged.
+
+    Returns the ratio ``cos(atan t)`` (float32), to be read as on flat skin, and where the lean is
+    to be reversed (bool).
     """
     r = np.clip(np.asarray(ratio_tilt, dtype=np.float32), 1e-3, None)
     bx, by = base[..., 0], base[..., 1]
@@ -180,6 +196,10 @@ def ratio_on_base(ratio_tilt: np.ndarray, lean_x: np.ndarray, lean_y: np.ndarray
     disc = gam * gam + q
     root = np.sqrt(np.maximum(disc, 0.0))
     t = np.where(q >= 0.0, gam + root, np.maximum(gam - root, 0.0))  # (root 0 where there is none)
+    # darker, yet leaning up the slope: only a wall steeper than twice the slope does that; past
+    # the steepest crease wall believed, the lean is the wrong way, and the wall leans down it
+    flip = lean & (q >= 0.0) & (t > np.float32(MAX_WALL_SLOPE if max_slope is None else max_slope))
+    t = np.where(flip, root - gam, t)
     flat = np.sqrt(np.maximum(1.0 / (r * r) - 1.0, 0.0))  # no lean: read as on flat skin
     t = np.where(lean, t, flat)
-    return (1.0 / np.sqrt(1.0 + t * t)).astype(np.float32)
+    return (1.0 / np.sqrt(1.0 + t * t)).astype(np.float32), flip

@@ -791,7 +791,9 @@ def ratio_to_normals(
     if SIGNS[opts.sign] > 0:  # bulges lean away from the centre line, valleys toward it
         ax, ay = -ax, -ay
     if base is not None:  # (ax, ay): where each normal leans, the l of ratio_on_base
-        ratio.tilt[...] = ratio_on_base(ratio.tilt, ax, ay, base)
+        ratio.tilt[...], flip = ratio_on_base(ratio.tilt, ax, ay, base)
+        if flip.any():
+            ax, ay = np.where(flip, -ax, ax), np.where(flip, -ay, ay)
         nz = 1.0
     fade = mask if ratio.fade is None else np.multiply(ratio.fade, mask, out=ratio.fade)
     n = normals_from_axis(ratio.tilt, ax, ay, nz=nz, fade=fade)
