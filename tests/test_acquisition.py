@@ -212,9 +212,10 @@ def test_the_tilt_read_against_a_sloped_base_is_exact():
     one_reading = ~((r > 1) & (t > (b[..., 0] * lx + b[..., 1] * ly)))
     assert one_reading.mean() > 0.8
     assert np.abs(t_read - t)[one_reading].max() < 2e-3
-    r0 = np.sqrt(1 + t**2) ** -1
     assert not flip.any()
-    assert np.allclose(ratio_on_base(r0, lx, ly, np.zeros_like(b))[0], r0, atol=1e-6)
+    r0 = np.sqrt(1 + (4 * t) ** 2) ** -1  # walls up to 67 degrees on flat skin: read as they are
+    flat, flip = ratio_on_base(r0, lx, ly, np.zeros_like(b))
+    assert np.allclose(flat, r0, atol=1e-6) and not flip.any()
     assert np.allclose(ratio_on_base(r, lx * 0, ly * 0, b)[0], np.minimum(r, 1), atol=1e-5)
     normals = np.dstack([-b[..., 0], -b[..., 1], np.ones_like(t)]) / np.sqrt(1 + (b**2).sum(-1))[..., None]
     assert np.allclose(base_gradient(normals), b, atol=1e-5)

@@ -179,9 +179,10 @@ def ratio_on_base(
     gives exactly that everywhere.
 
     A wall darker than the surface while leaning up its slope (``b . l > 0``) must be steeper than
-    ``2 b . l``; where that reading is steeper than ``max_slope`` (a gradient; None: :data:`MAX_WALL_SLOPE`),
-    the lean is taken to be the wrong way round: the wall leans down the slope, ``t`` is the other
-    root for ``-l``, and it is flagged.
+    ``2 b . l``; where that is steeper than ``max_slope`` (a gradient; None:
+    :data:`MAX_WALL_SLOPE`), the lean is taken to be the wrong way round: the wall leans down the
+    slope, ``t`` is the root for ``-l``, and the pixel is flagged. Where the slope is gentler
+    (flat skin, a base map's 8-bit rounding), nothing is.
 
     Returns the ratio ``cos(atan t)`` (float32), to be read as on flat skin, and where the lean is
     to be reversed (bool).
@@ -196,9 +197,10 @@ def ratio_on_base(
     disc = gam * gam + q
     root = np.sqrt(np.maximum(disc, 0.0))
     t = np.where(q >= 0.0, gam + root, np.maximum(gam - root, 0.0))  # (root 0 where there is none)
-    # darker, yet leaning up the slope: only a wall steeper than twice the slope does that; past
-    # the steepest crease wall believed, the lean is the wrong way, and the wall leans down it
-    flip = lean & (q >= 0.0) & (t > np.float32(MAX_WALL_SLOPE if max_slope is None else max_slope))
+    # darker, yet leaning up the slope: only a wall steeper than twice the slope does that; where
+    # twice the slope is steeper than any crease wall believed, the lean is the wrong way round
+    most = np.float32(MAX_WALL_SLOPE if max_slope is None else max_slope)
+    flip = lean & (q >= 0.0) & (2.0 * gam > most)
     t = np.where(flip, root - gam, t)
     flat = np.sqrt(np.maximum(1.0 / (r * r) - 1.0, 0.0))  # no lean: read as on flat skin
     t = np.where(lean, t, flat)
