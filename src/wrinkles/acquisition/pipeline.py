@@ -391,18 +391,7 @@ def read_inputs(
         )
     shape = img_n.shape[:2]
     user_mask = None if mask is None else _load_plane(mask, "mask", shape)
-    if isinstance(nz, (int, float)):
-        if not (0.0 < float(nz) <= 1.0):
-            raise WrinklesError(f"nz must be in (0, 1], got {nz}")
-        nz_v: float | np.ndarray = float(nz)
-    else:
-        nz_v = np.clip(_load_plane(nz, "nz map", shape), 0.0, 1.0)
-    grad = None
-    if base is not None:
-        if not isinstance(nz, (int, float)) or float(nz) != 1.0:
-            raise WrinklesError("give nz or the base normals, not both (the base normals' z is the nz)")
-        grad = _load_base(base, shape)
-        nz_v = (1.0 / np.sqrt(1.0 + (grad * grad).sum(axis=2))).astype(np.float32)
+    nz_v, grad = _load_nz(nz, base, shape)
     return Inputs(
         img_n,
         img_e,
@@ -420,6 +409,23 @@ def read_inputs(
         raw_expression,
         grad,
     )
+
+
+def _load_nz(nz, base, shape: tuple[int, int]) -> tuple[float | np.ndarray, np.ndarray | None]:
+    """``nz`` (a number in (0, 1] or a map) and the ``base`` normals (:func:`_load_base`) read and
+    checked: the nz, and the base's height gradient (None without one; then its z is the nz)."""
+    if isinstance(nz, (int, float)):
+        if not (0.0 < float(nz) <= 1.0):
+            raise WrinklesError(f"nz must be in (0, 1], got {nz}")
+        nz_v: float | np.ndarray = float(nz)
+    else:
+        nz_v = np.clip(_load_plane(nz, "nz map", shape), 0.0, 1.0)
+    if base is None:
+        return nz_v, None
+    if not isinstance(nz, (int, float)) or float(nz) != 1.0:
+        raise WrinklesError("give nz or the base normals, not both (the base normals' z is the nz)")
+    grad = _load_base(base, shape)
+    return (1.0 / np.sqrt(1.0 + (grad * grad).sum(axis=2))).astype(np.float32), grad
 
 
 def _load_base(x, shape: tuple[int, int]) -> np.ndarray:
