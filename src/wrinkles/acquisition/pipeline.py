@@ -162,14 +162,19 @@ def _load_plane(x, what: str, shape: tuple[int, int]) -> np.ndarray:
     arr = read_grey(x, what=what) if isinstance(x, (str, os.PathLike)) else np.asarray(x, dtype=np.float32)
     if arr.ndim == 3 and arr.shape[2] in (1, 3, 4):
         arr = arr[..., :3].mean(axis=2) if arr.shape[2] >= 3 else arr[..., 0]
-    if arr.shape != tuple(shape):
+    _check_plane(arr, what, shape, ndim=2)
+    return arr.astype(np.float32)
+
+
+def _check_plane(arr: np.ndarray, what: str, shape: tuple[int, int], ndim: int) -> None:
+    """A map given with the photos: ``ndim`` axes, the first two the neutral's size; finite."""
+    if arr.ndim != ndim or arr.shape[:2] != tuple(shape):
         raise WrinklesError(
             f"{what} is {arr.shape[1] if arr.ndim > 1 else '?'}x{arr.shape[0]}, "
             f"the neutral photo is {shape[1]}x{shape[0]}; they must be the same size"
         )
     if not np.all(np.isfinite(arr)):
         raise WrinklesError(f"{what} has NaN or infinite values")
-    return arr.astype(np.float32)
 
 
 @dataclass(frozen=True)
@@ -441,13 +446,7 @@ def _load_base(x, shape: tuple[int, int]) -> np.ndarray:
         n = np.asarray(x, dtype=np.float32)
         if n.ndim != 3 or n.shape[2] != 3:
             raise WrinklesError(f"{what} must be (H, W, 3) normals, got shape {n.shape}")
-    if n.shape[:2] != tuple(shape):
-        raise WrinklesError(
-            f"{what} is {n.shape[1]}x{n.shape[0]}, the neutral photo is {shape[1]}x{shape[0]}; "
-            "they must be the same size"
-        )
-    if not np.all(np.isfinite(n)):
-        raise WrinklesError(f"{what} has NaN or infinite values")
+    _check_plane(n, what, shape, ndim=3)
     if np.any(n[..., 2] <= 0.0):
         raise WrinklesError(f"{what} has normals facing away from the camera (z <= 0)")
     return base_gradient(n / np.linalg.norm(n, axis=2, keepdims=True))
