@@ -80,7 +80,7 @@ def flat_error(pair, normals, border=40):
 
 def run(pair, **kw):
     """The normals ``acquire`` makes of a pair; ``base="pair"``: given the pair's true base normals."""
-    if kw.get("base") == "pair":
+    if isinstance(kw.get("base"), str) and kw["base"] == "pair":
         kw = {**kw, "base": pair.base_normals}
     return acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, **kw).normals
 
