@@ -177,3 +177,24 @@ def test_a_tight_set_is_as_wide_as_broad_darkening_but_its_envelope_leaves_it_al
     level = level_of(shaded)
     assert level is not None
     assert abs(float(np.median(level[np.hypot(xx - 120.0, yy - 100.0) < 30.0])) - 0.95) < 0.005
+
+
+def test_a_narrow_faint_crease_has_its_sign_on_both_walls(monkeypatch):
+    """A sharp crease 2.5 px wide, 15 degrees, at a noise level of 0.004: the fine scale sees its
+    middle as one band, the coarse scale nothing. Its middle takes the fine band's centre line (no
+    coarse band to defer to) and its walls' outer pixels, just outside the band, lean toward it
+    (``NEAR_BAND``); with neither rule half its wall pixels had no sign."""
+    r, h = ratio_of([crease(80.0, width=2.5, profile="sharp-quadratic", slope=15.0)])
+    level = 1.0 - 0.004
+    fine, coarse = valleys.blur(r, 1.5) < level, valleys.blur(r, 3.5) < level
+    assert fine[:, 100].sum() >= 2 and not coarse.any()
+    truth = np.gradient(h, axis=0)  # the height along y down
+    walls = np.abs(truth) > math.tan(math.radians(1.0))
+    outside = walls & ~fine
+    assert outside.sum() > 100 and (walls & fine).sum() > 100
+    _, sy = valleys.valley_sign(r, 0.004, 3.5, 1.5)
+    # y up in the normal frame: toward the centre line is against the height's slope along y down
+    assert np.mean(np.sign(sy[walls]) == np.sign(truth[walls])) > 0.97
+    monkeypatch.setattr(valleys, "NEAR_BAND", 0)
+    _, sy = valleys.valley_sign(r, 0.004, 3.5, 1.5)
+    assert np.mean(np.abs(sy[outside]) > 1e-6) < 0.05

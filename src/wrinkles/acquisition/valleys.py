@@ -59,6 +59,11 @@ TIGHT_SET = 3  # a coarse band holding this many fine bands is a tight set of cr
 HOLE_MIN_PX = 20  # a hole of a fine band smaller than this (pixels) is noise, not a split floor
 FINE_BAND_FRACTION = 0.03  # fine bands smaller than this fraction of their coarse band are noise
 DARK_THRESHOLD = 1.0  # darkened region: the ratio below 1 - this many noise levels
+# pixels outside both darkened regions lean toward the nearest fine band up to this far (as far as
+# DETECT_GROW grows the detection); before, a detected one leaned toward the middle of its detected
+# region, which on a tight set of narrow creases is between them: on the validation seeds 200 to 207
+# the sharp quadratic realistic went from 7.25 to 7.14, the V realistic 8.24 to 8.16 (0: off)
+NEAR_BAND = 3
 SMALL_FACE = 2.0 / 3.0  # faces from this fraction of the reference up to it keep the reference's pixels
 MIN_SCALE = 0.25  # a face smaller than a quarter of the reference is read as that quarter
 DETECTION = (1.0, 3.0)  # a valley: darker than this many noise levels, reaching the second somewhere
@@ -219,12 +224,19 @@ def _holed(fine: np.ndarray, coarse: np.ndarray, lab_c: np.ndarray) -> np.ndarra
 def fine_valleys(fine: np.ndarray, coarse: np.ndarray) -> np.ndarray:
     """Where the fine scale gives the sign: in coarse bands that hold one fine band without holes (a
     valley the fine scale sees whole, whose centre line it places best) or :data:`TIGHT_SET` or more
-    (a tight set the coarse scale merged). Two fine bands, or one with a hole, are one valley's walls
-    split apart by its floor: the coarse scale gives their sign."""
+    (a tight set the coarse scale merged), and in fine bands outside every coarse band (a valley too
+    narrow or faint for the coarse scale, which gives no sign there). Two fine bands, or one with a
+    hole, are one valley's walls split apart by its floor: the coarse scale gives their sign.
+
+    Fine bands outside the coarse ones were left without a sign before (the acquisition then took
+    it from the middle of the detected region, which on a tight set of narrow creases is between
+    them): on the validation seeds 200 to 207 the sharp quadratic realistic went from 7.14 to 6.98,
+    the V realistic 8.16 to 8.06, the flat-floored U realistic 10.06 to 10.20 (its walls, split,
+    each taken whole)."""
     lab_c, _, per_band = _fine_bands(fine, coarse)
     use = (per_band >= TIGHT_SET) | ((per_band == 1) & ~_holed(fine, coarse, lab_c))
     use[0] = False
-    return use[lab_c]
+    return use[lab_c] | (fine & (lab_c == 0))
 
 
 def valley_sign(
@@ -233,7 +245,11 @@ def valley_sign(
     """Vectors pointing toward the nearest valley's centre line (not unit; zero on flat skin).
 
     ``noise``: the ratio's noise level (its robust spread); ``coarse``, ``fine``: the two blurs
-    (sigma, pixels) at which the darkened region is taken (``fine``: :data:`FINE_SCALE`).
+    (sigma, pixels) at which the darkened region is taken (``fine``: :data:`FINE_SCALE`). Inside the
+    regions, toward the centre line of the fine or the coarse one (:func:`fine_valleys`); within
+    :data:`NEAR_BAND` pixels outside both (a wall's shallow end; the lighter wall of a crease on
+    sloping skin or under a flash off the axis, which only the other wall darkens), toward the
+    nearest fine band: the crease the pixel is most likely part of.
     """
     fine = FINE_SCALE if fine is None else fine
     level = np.float32(1.0 - DARK_THRESHOLD * max(noise, 1e-4))
@@ -242,7 +258,14 @@ def valley_sign(
     fx, fy = _toward_centre(dark_f)
     cx, cy = _toward_centre(dark_c)
     fine_here = fine_valleys(dark_f, dark_c)
-    return np.where(fine_here, fx, cx), np.where(fine_here, fy, cy)
+    sx, sy = np.where(fine_here, fx, cx), np.where(fine_here, fy, cy)
+    del fx, fy, cx, cy, fine_here
+    if NEAR_BAND > 0 and dark_f.any():  # just outside both regions: toward the nearest fine band
+        d = cv2.distanceTransform((~dark_f).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+        gx, gy = gradient(blur(d, 1.0))
+        near = ~dark_f & ~dark_c & (d <= NEAR_BAND) & ((gx != 0) | (gy != 0))
+        sx[near], sy[near] = -gx[near], -gy[near]
+    return sx, sy
 
 
 def _oriented_kernel(theta: float, along: float, across: float) -> np.ndarray:
