@@ -127,7 +127,7 @@ def main() -> None:
     print("\nflat-skin false detail (deg, mean where the truth is flat), C clean / R realistic")
     fcols = [*cols, ("flat", False), ("flat", True)]
     print(f"{'method':<36}" + "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in fcols))
-    for name in (r[0] for r in rows[:2] if r[0] in false_detail):
+    for name in (ROWS[i][0] for i in SWEEP_ROWS if ROWS[i] in rows):  # the sweep's rows, as below
         print(f"{name:<36}" + "".join(f"{false_detail[name][c]:>11.2f}" for c in fcols))
     print("\ndepth sweep: mean measured tilt / mean true tilt on crease pixels (1.00 = proportional)")
     print(f"{'method':<36}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
