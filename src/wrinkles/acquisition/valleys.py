@@ -13,7 +13,9 @@ azimuth is split in two:
   scale, where each valley is one band. The coarse band gives the sign where it holds two fine
   bands, or one with a hole (the walls of one valley, split by its floor); the fine scale where it
   holds one without holes (it places a sharp valley's centre line best) or three or more (a tight
-  set of creases, merged at the coarse scale).
+  set of creases, merged at the coarse scale), and where no coarse band holds it. Just outside
+  both (a wall's shallow end, or the lighter wall of a crease on sloping skin), toward the nearest
+  fine band.
 
 Noise: a valley is kept or left out whole, not faded pixel by pixel (:func:`detected`). It is
 found in the ratio smoothed along the creases (:func:`oriented_blur`), by hysteresis: a connected
