@@ -16,16 +16,13 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ground_truth import tilt as tilt_deg  # (this folder: run as a script)
 from wrinkles import acquire
 from wrinkles.io import write_png
 from wrinkles.synthetic import render_pair
 from wrinkles.synthetic.suite import sweep_config
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "base-slope.png"
-
-
-def tilt_deg(normals: np.ndarray) -> np.ndarray:
-    return np.degrees(np.arccos(np.clip(normals[..., 2], -1, 1)))
 
 
 def main() -> None:
