@@ -5,6 +5,8 @@ Convention: normals ``(H, W, 3)`` float32, unit, OpenGL tangent frame (x right, 
 
 from __future__ import annotations
 
+from functools import cache
+
 import cv2
 import numpy as np
 
@@ -142,6 +144,43 @@ def normals_from_axis(
         o[..., 2] = c
 
     for_row_blocks(rt.shape[0], block)
+    return out
+
+
+POSTERIOR_Z = 12.0  # the posterior table's reach, in noise levels either side of no darkening
+
+
+@cache
+def _posterior_table() -> tuple[np.ndarray, np.ndarray]:
+    """``z`` and ``E[sqrt(X)]^2`` for ``X ~ N(z, 1)`` kept to ``X >= 0`` (a truncated Gaussian)."""
+    z = np.linspace(-POSTERIOR_Z, POSTERIOR_Z, 481)
+    x = np.linspace(0.0, POSTERIOR_Z + 8.0, 4001)
+    p = np.exp(-0.5 * (x[None, :] - z[:, None]) ** 2)
+    return z, (p @ np.sqrt(x) / p.sum(axis=1)) ** 2
+
+
+def posterior_ratio(ratio_tilt: np.ndarray, noise: float, where: np.ndarray) -> np.ndarray:
+    """The ratio whose tilt is the mean tilt a pixel can have, given its reading, where ``where``.
+
+    A valley's pixel darkens by ``d = 1 - cos(tilt)``, at least 0; the ratio reads ``1 - d`` plus
+    Gaussian noise of spread ``noise`` (the tilt ratio's, :attr:`CleanRatio.noise`). ``acos`` of the
+    reading clamped to 1 reads every pixel the noise lightens as flat. Here a darkening known only
+    to be at least 0 (a flat prior), the tilt is the mean of ``sqrt(2 d)`` over what the reading
+    leaves possible: ``d`` a Gaussian about the reading cut at 0. Read ``z = (1 - R) / noise``
+    noise levels dark, that is ``noise * g(z)`` of darkening, ``g(z) = E[sqrt(X)]^2`` for
+    ``X ~ N(z, 1)`` cut at 0 (:func:`_posterior_table`): ``z - 1 / (4 z)`` where the reading is well
+    above the noise (the reading as it is, to within a quarter of a noise level over ``z``), ``0.67``
+    (the mean of ``sqrt`` of a half-normal, squared) where it reads no darkening at all, toward 0
+    where it reads lighter. Returns a copy, changed only where ``where`` is true.
+    """
+    out = np.array(ratio_tilt, dtype=np.float32, copy=True)
+    if not where.any():
+        return out
+    sig = max(float(noise), 1e-6)
+    z = (1.0 - out[where].astype(np.float64)) / sig
+    zs, gs = _posterior_table()
+    g = np.where(z > zs[-1], z - 0.25 / np.maximum(z, 1.0), np.interp(z, zs, gs))
+    out[where] = (1.0 - sig * g).astype(np.float32)
     return out
 
 

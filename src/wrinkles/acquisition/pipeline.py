@@ -27,7 +27,7 @@ from ..warp.tps import ThinPlateSpline, check_landmark_pair, drop_coincident
 from . import masks as _masks
 from . import valleys
 from .blocks import for_row_blocks
-from .normals import SIGNS, base_gradient, normals_from_axis, normals_from_ratio, ratio_on_base
+from .normals import SIGNS, base_gradient, normals_from_axis, normals_from_ratio, posterior_ratio, ratio_on_base
 from .ratio import (
     SPECULAR_SIGMA,
     TRIM_BLUR,
@@ -71,6 +71,9 @@ SPECULAR_FINE_SIGMA = 4.0
 # false detail at most 0.76 to 0.63, five-profile mean 7.39 / 8.65 to 7.39 / 8.62, sharp quadratic
 # realistic 7.07 to 7.12 (docs/measurements.md)
 SHARED_SPECULAR_DETECTION = True
+# inside the valleys as detected, the tilt is the mean the noisy reading allows
+# (normals.posterior_ratio), not acos of the reading clamped to 1
+POSTERIOR_TILT = True
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -318,6 +321,8 @@ class CleanRatio:
     # unit) and the fade: 1 inside the valleys detected against the noise, 0 outside
     azimuth: tuple[np.ndarray, np.ndarray] | None = None
     fade: np.ndarray | None = None
+    # robust only: the valleys as detected, before they are grown into the fade (bool)
+    core: np.ndarray | None = None
 
 
 class _Clock:
@@ -767,7 +772,7 @@ def clean_ratio(
         ratio /= np.maximum(cv2.resize(trimmed, shape, interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
         del trimmed
     del detect
-    ax, ay, fade, broad = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d)
+    ax, ay, fade, broad, core = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d)
     if broad is not None:  # broad shading or hair: the tilt too against its envelope
         ratio /= broad
         del broad
@@ -776,7 +781,7 @@ def clean_ratio(
         r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR * k, opts.blur * k)
     else:
         r_tilt = smooth_blur(ratio, opts.blur * k)
-    return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), med, region_medians, (ax, ay), fade)
+    return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), med, region_medians, (ax, ay), fade, core)
 
 
 def ratio_to_normals(
@@ -795,6 +800,9 @@ def ratio_to_normals(
     ax, ay = ratio.azimuth
     if SIGNS[opts.sign] > 0:  # bulges lean away from the centre line, valleys toward it
         ax, ay = -ax, -ay
+    if ratio.core is not None and POSTERIOR_TILT:  # in the valleys: the mean tilt the reading allows
+        # (read as on flat skin; a base's slope is then read against that)
+        ratio.tilt[...] = posterior_ratio(ratio.tilt, ratio.noise, ratio.core & ((ax != 0) | (ay != 0)) & (mask > 0))
     if base is not None:  # (ax, ay): where each normal leans, the l of ratio_on_base
         ratio.tilt[...], flip = ratio_on_base(ratio.tilt, ax, ay, base)
         if flip.any():
