@@ -50,6 +50,7 @@ ROWS = [
     ("robust, detection not grown", {}, {"DETECT_GROW": 0}),
     ("robust, broad darkening kept", {}, {"BROAD_RADIUS": 0}),
     ("robust, valleys on own specular", {}, {"pipeline.SHARED_SPECULAR_DETECTION": False}),
+    ("robust, tilt clamped (no posterior)", {}, {"pipeline.POSTERIOR_TILT": False}),
     # not the photos alone: the skin's large-scale normals given (acquire's base, as from a scan)
     ("robust, given the base normals", {"base": "pair"}, {}),
 ]

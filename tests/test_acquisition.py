@@ -226,3 +226,72 @@ def test_the_tilt_read_against_a_sloped_base_is_exact():
     r = np.sqrt(1 + 1.5**2) / np.sqrt(1 + (g**2).sum(-1))
     read, flip = ratio_on_base(r, np.ones_like(t), np.zeros_like(t), steep)
     assert flip.all() and np.abs(np.sqrt(1 / read**2 - 1) - t).max() < 2e-3
+
+
+def test_the_posterior_tilt_is_the_mean_the_reading_allows():
+    """``posterior_ratio``: given a reading ``z`` noise levels dark, the darkening is a Gaussian about
+    it cut at 0, and the tilt is the mean of ``sqrt(2 d)`` over it. Checked against that mean drawn
+    by Monte Carlo; the reading as it is where it stands well above the noise; a positive tilt where
+    it reads no darkening (a clamp reads flat there); more tilt the darker the reading; nothing
+    changed outside ``where``."""
+    from wrinkles.acquisition.normals import posterior_ratio
+
+    sigma = 0.004
+    z = np.array([-6.0, -2.0, -0.5, 0.0, 0.5, 1.0, 2.0, 4.0, 20.0, 200.0])
+    r = (1.0 - sigma * z).astype(np.float32)[None]
+    out = posterior_ratio(r, sigma, np.ones_like(r, bool))[0]
+    for zi, o in zip(z, out, strict=True):
+        # the posterior of the darkening, in noise levels, under a flat prior on d >= 0: a Gaussian
+        # about the reading cut at 0, integrated here on a grid finer than the table's
+        x = np.linspace(0.0, max(zi, 0.0) + 40.0, 2_000_001)
+        p = np.exp(-0.5 * (x - zi) ** 2 + 0.5 * min(zi, 0.0) ** 2)
+        mean_tilt = np.sqrt(2 * sigma) * (np.sqrt(x) * p).sum() / p.sum()
+        assert np.sqrt(2 * (1 - o)) == pytest.approx(mean_tilt, rel=2e-3), zi
+    assert 1 - out[3] == pytest.approx(0.673 * sigma, rel=0.01)  # no darkening read: 0.67 noise levels
+    assert np.all(np.diff(out) < 0)  # darker readings, more tilt
+    assert (1 - out[-1]) / (sigma * z[-1]) == pytest.approx(1.0, abs=1e-4)  # far above the noise: as read
+    where = np.zeros_like(r, bool)
+    where[0, ::2] = True
+    part = posterior_ratio(r, sigma, where)[0]
+    assert np.array_equal(part[1::2], r[0, 1::2]) and np.allclose(part[::2], out[::2])
+
+
+def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
+    """Two 6 degree creases in realistic noise: clamped to 1, the noise's lighter readings read flat
+    inside the valleys; read as the mean the reading allows (``pipeline.POSTERIOR_TILT``), fewer of the
+    creases' pixels read flat and their tilt is nearer the truth (measured: 29 % of them flat against
+    42 %, the tilt 3.55 degrees off on average against 4.02), while the skin away from them, which the
+    detection leaves flat, stays flat but where the noise made a valley of it (2 % of it here: 0.17
+    degree of false detail against 0.11). (Their mean tilt reads higher, 1.15 of the truth against
+    0.97: the mean the reading allows is above a faint wall's own.)"""
+    from wrinkles.acquisition import pipeline
+
+    creases = (
+        Crease(centre=(256.0, 130.0), angle_deg=5.0, half_length=170.0, width=4.0, slope_deg=6.0),
+        Crease(centre=(256.0, 250.0), angle_deg=-8.0, half_length=170.0, width=3.0, slope_deg=6.0),
+    )
+    pair = render_pair(replace(REALISTIC, seed=4, creases=creases))
+    sel = pair.crease_pixels(3.0, 16)
+    import cv2
+
+    skin = (pair.tilt_deg < 0.5).astype(np.uint8)
+    far = cv2.distanceTransform(skin, cv2.DIST_L2, 3) > 12  # more than 12 px from the creases
+    far[:40], far[-40:], far[:, :40], far[:, -40:] = False, False, False, False
+
+    def read():
+        n = run(pair).normals
+        tilt = np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))
+        return (tilt[sel] < 0.3).mean(), np.abs(tilt - pair.tilt_deg)[sel].mean(), n
+
+    flat_post, off_post, n_post = read()
+    pipeline.POSTERIOR_TILT = False
+    try:
+        flat_clamp, off_clamp, n_clamp = read()
+    finally:
+        pipeline.POSTERIOR_TILT = True
+    assert flat_post < flat_clamp - 0.05, (flat_post, flat_clamp)
+    assert off_post < off_clamp - 0.2, (off_post, off_clamp)
+    moved = np.abs(n_post - n_clamp).max(-1) > 1e-6
+    tilt = lambda n: np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))  # noqa: E731
+    assert moved[sel].mean() > 0.2 and moved[far].mean() < 0.05, (moved[sel].mean(), moved[far].mean())
+    assert tilt(n_post)[far].mean() < 0.3, (tilt(n_post)[far].mean(), tilt(n_clamp)[far].mean())

@@ -154,9 +154,9 @@ POSTERIOR_Z = 12.0  # the posterior table's reach, in noise levels either side o
 def _posterior_table() -> tuple[np.ndarray, np.ndarray]:
     """``z`` and ``E[sqrt(X)]^2`` for ``X ~ N(z, 1)`` kept to ``X >= 0`` (a truncated Gaussian)."""
     z = np.linspace(-POSTERIOR_Z, POSTERIOR_Z, 481)
-    x = np.linspace(0.0, POSTERIOR_Z + 8.0, 4001)
-    p = np.exp(-0.5 * (x[None, :] - z[:, None]) ** 2)
-    return z, (p @ np.sqrt(x) / p.sum(axis=1)) ** 2
+    u = np.linspace(0.0, np.sqrt(POSTERIOR_Z + 8.0), 4001)  # x = u^2: fine near 0, where sqrt is steep
+    p = np.exp(-0.5 * (u[None, :] ** 2 - z[:, None]) ** 2 + 0.5 * np.minimum(z, 0.0)[:, None] ** 2) * u
+    return z, (p @ u / p.sum(axis=1)) ** 2
 
 
 def posterior_ratio(ratio_tilt: np.ndarray, noise: float, where: np.ndarray) -> np.ndarray:
