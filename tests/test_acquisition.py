@@ -254,16 +254,29 @@ def test_the_posterior_tilt_is_the_mean_the_reading_allows():
     where[0, ::2] = True
     part = posterior_ratio(r, sigma, where)[0]
     assert np.array_equal(part[1::2], r[0, 1::2]) and np.allclose(part[::2], out[::2])
+    # an exponential prior of mean m: the Gaussian about the reading less sigma^2 / m, cut at 0;
+    # a prior far above the noise is the flat one, and a reading far below it gives about its mean
+    deep = posterior_ratio(r, sigma, np.ones_like(r, bool), np.full_like(r, 1e3 * sigma))[0]
+    assert np.allclose(deep, out, atol=2e-3 * sigma)
+    m = 0.2 * sigma
+    faint = posterior_ratio(r, sigma, np.ones_like(r, bool), np.full_like(r, m))[0]
+    shifted = posterior_ratio((r + sigma * sigma / m).astype(np.float32), sigma, np.ones_like(r, bool))[0]
+    assert np.allclose(faint, shifted, atol=1e-6)
+    d = np.linspace(0.0, 40 * sigma, 400_001)
+    for i in (0, 3, 6):  # the posterior under that prior, integrated directly
+        p = np.exp(-0.5 * ((d - sigma * z[i]) / sigma) ** 2 - d / m + 0.5 * min(z[i] - sigma / m, 0.0) ** 2)
+        assert np.sqrt(2 * (1 - faint[i])) == pytest.approx((np.sqrt(2 * d) * p).sum() / p.sum(), rel=3e-3), i
 
 
 def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
     """Two 6 degree creases in realistic noise: clamped to 1, the noise's lighter readings read flat
     inside the valleys; read as the mean the reading allows (``pipeline.POSTERIOR_TILT``), fewer of the
     creases' pixels read flat and their tilt is nearer the truth (measured: 29 % of them flat against
-    42 %, the tilt 3.55 degrees off on average against 4.02), while the skin away from them, which the
-    detection leaves flat, stays flat but where the noise made a valley of it (2 % of it here: 0.17
-    degree of false detail against 0.11). (Their mean tilt reads higher, 1.15 of the truth against
-    0.97: the mean the reading allows is above a faint wall's own.)"""
+    42 %, the tilt 3.12 degrees off on average against 4.02), their mean tilt still in proportion
+    (0.98 of the truth against 0.97; with a flat prior instead of the valley's darkening along the
+    crease, 1.15: the mean a faint wall's reading allows is above its own), while the skin away from
+    them, which the detection leaves flat, stays flat but where the noise made a valley of it (2 % of
+    it here: 0.13 degree of false detail against 0.11)."""
     from wrinkles.acquisition import pipeline
 
     creases = (
@@ -284,14 +297,16 @@ def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
         return (tilt[sel] < 0.3).mean(), np.abs(tilt - pair.tilt_deg)[sel].mean(), n
 
     flat_post, off_post, n_post = read()
+    sel_tilt = np.degrees(np.arccos(np.clip(n_post[..., 2], -1, 1)))[sel]
+    assert abs(sel_tilt.mean() / pair.tilt_deg[sel].mean() - 1.0) < 0.1
     pipeline.POSTERIOR_TILT = False
     try:
         flat_clamp, off_clamp, n_clamp = read()
     finally:
         pipeline.POSTERIOR_TILT = True
     assert flat_post < flat_clamp - 0.05, (flat_post, flat_clamp)
-    assert off_post < off_clamp - 0.2, (off_post, off_clamp)
+    assert off_post < off_clamp - 0.5, (off_post, off_clamp)
     moved = np.abs(n_post - n_clamp).max(-1) > 1e-6
     tilt = lambda n: np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))  # noqa: E731
     assert moved[sel].mean() > 0.2 and moved[far].mean() < 0.05, (moved[sel].mean(), moved[far].mean())
-    assert tilt(n_post)[far].mean() < 0.3, (tilt(n_post)[far].mean(), tilt(n_clamp)[far].mean())
+    assert tilt(n_post)[far].mean() < 0.25, (tilt(n_post)[far].mean(), tilt(n_clamp)[far].mean())

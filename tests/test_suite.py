@@ -203,8 +203,8 @@ def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(monkeypatc
 def test_the_specular_a_crease_loses_is_taken_off_inside_the_valleys(monkeypatch):
     """Realistic pairs lose the highlight on a crease's walls, a few pixels wide, which the 16 px
     specular estimate leaves in the ratio as tilt: with the fine estimate inside the valleys
-    (``SPECULAR_FINE_SIGMA``) the 20 degree sweep pair reads nearer the truth (measured 1.17 against
-    1.24 on seed 100, inside the depth sweep's 25 %; 1.11 against 1.19 before the valleys' tilt was
+    (``SPECULAR_FINE_SIGMA``) the 20 degree sweep pair reads nearer the truth (measured 1.13 against
+    1.21 on seed 100, inside the depth sweep's 25 %; 1.11 against 1.19 before the valleys' tilt was
     read as the mean the noise allows, ``pipeline.POSTERIOR_TILT``), and a clean pair, which has no
     specular, is read as without it (within 0.05 degree)."""
     from wrinkles.acquisition import pipeline

@@ -159,25 +159,31 @@ def _posterior_table() -> tuple[np.ndarray, np.ndarray]:
     return z, (p @ u / p.sum(axis=1)) ** 2
 
 
-def posterior_ratio(ratio_tilt: np.ndarray, noise: float, where: np.ndarray) -> np.ndarray:
+def posterior_ratio(
+    ratio_tilt: np.ndarray, noise: float, where: np.ndarray, prior: np.ndarray | None = None
+) -> np.ndarray:
     """The ratio whose tilt is the mean tilt a pixel can have, given its reading, where ``where``.
 
     A valley's pixel darkens by ``d = 1 - cos(tilt)``, at least 0; the ratio reads ``1 - d`` plus
     Gaussian noise of spread ``noise`` (the tilt ratio's, :attr:`CleanRatio.noise`). ``acos`` of the
-    reading clamped to 1 reads every pixel the noise lightens as flat. Here a darkening known only
-    to be at least 0 (a flat prior), the tilt is the mean of ``sqrt(2 d)`` over what the reading
-    leaves possible: ``d`` a Gaussian about the reading cut at 0. Read ``z = (1 - R) / noise``
-    noise levels dark, that is ``noise * g(z)`` of darkening, ``g(z) = E[sqrt(X)]^2`` for
-    ``X ~ N(z, 1)`` cut at 0 (:func:`_posterior_table`): ``z - 1 / (4 z)`` where the reading is well
-    above the noise (the reading as it is, to within a quarter of a noise level over ``z``), ``0.67``
-    (the mean of ``sqrt`` of a half-normal, squared) where it reads no darkening at all, toward 0
-    where it reads lighter. Returns a copy, changed only where ``where`` is true.
+    reading clamped to 1 reads every pixel the noise lightens as flat. Here the tilt is the mean of
+    ``sqrt(2 d)`` over what the reading leaves possible. ``prior``: the darkening each pixel is
+    expected to have (an exponential prior of that mean, the most even spread a positive quantity of
+    known mean can have; the acquisition gives the valley's darkening smoothed along the crease);
+    None: only that ``d >= 0`` (a flat prior). Either way the darkening is then a Gaussian about the
+    reading less ``noise^2 / prior`` (nothing, flat), cut at 0: read ``z = (1 - R) / noise - noise /
+    prior`` noise levels dark, it is ``noise * g(z)``, ``g(z) = E[sqrt(X)]^2`` for ``X ~ N(z, 1)``
+    cut at 0 (:func:`_posterior_table`): ``z - 1 / (4 z)`` well above the noise, ``0.67`` (the mean
+    of ``sqrt`` of a half-normal, squared) at no darkening, toward 0 below, and, far below, about
+    the prior's mean. Returns a copy, changed only where ``where`` is true.
     """
     out = np.array(ratio_tilt, dtype=np.float32, copy=True)
     if not where.any():
         return out
     sig = max(float(noise), 1e-6)
     z = (1.0 - out[where].astype(np.float64)) / sig
+    if prior is not None:
+        z -= sig / np.maximum(prior[where].astype(np.float64), 1e-3 * sig)
     zs, gs = _posterior_table()
     g = np.where(z > zs[-1], z - 0.25 / np.maximum(z, 1.0), np.interp(z, zs, gs))
     out[where] = (1.0 - sig * g).astype(np.float32)

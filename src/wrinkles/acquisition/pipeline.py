@@ -72,8 +72,12 @@ SPECULAR_FINE_SIGMA = 4.0
 # realistic 7.07 to 7.12 (docs/measurements.md)
 SHARED_SPECULAR_DETECTION = True
 # inside the valleys as detected, the tilt is the mean the noisy reading allows
-# (normals.posterior_ratio), not acos of the reading clamped to 1
+# (normals.posterior_ratio), not acos of the reading clamped to 1, with the valley's darkening
+# smoothed along the crease as each pixel's expected darkening (PRIOR_ALONG; False: a flat prior).
+# Validation seeds 200 to 207, mean of five: clamped 7.01 / 8.62, flat prior 6.98 / 8.44, along 7.00 /
+# 8.34; tuning seeds 100 and 101: the clean 5 degree sweep 0.64, 0.69, 0.59 (docs/measurements.md)
 POSTERIOR_TILT = True
+PRIOR_ALONG = True
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -321,7 +325,8 @@ class CleanRatio:
     # unit) and the fade: 1 inside the valleys detected against the noise, 0 outside
     azimuth: tuple[np.ndarray, np.ndarray] | None = None
     fade: np.ndarray | None = None
-    # robust only: the valleys as detected, before they are grown into the fade (bool)
+    # robust only: in the valleys as detected, before they are grown into the fade, their darkening
+    # smoothed along the crease; 0 elsewhere (valleys.valley_fields)
     core: np.ndarray | None = None
 
 
@@ -802,7 +807,8 @@ def ratio_to_normals(
         ax, ay = -ax, -ay
     if ratio.core is not None and POSTERIOR_TILT:  # in the valleys: the mean tilt the reading allows
         # (read as on flat skin; a base's slope is then read against that)
-        ratio.tilt[...] = posterior_ratio(ratio.tilt, ratio.noise, ratio.core & ((ax != 0) | (ay != 0)) & (mask > 0))
+        where = (ratio.core > 0) & ((ax != 0) | (ay != 0)) & (mask > 0)
+        ratio.tilt[...] = posterior_ratio(ratio.tilt, ratio.noise, where, ratio.core if PRIOR_ALONG else None)
     if base is not None:  # (ax, ay): where each normal leans, the l of ratio_on_base
         ratio.tilt[...], flip = ratio_on_base(ratio.tilt, ax, ay, base)
         if flip.any():

@@ -108,8 +108,10 @@ def valley_fields(
     zero where no valley is near; not unit), the fade: 1 in the valleys :func:`detected` on the
     ratio blurred by ``tilt_blur`` (the tilt's blur) and 2 px more, 0 elsewhere; the level of
     its broad darkening (:func:`broad_level`; None where there is none), which the fields are read
-    against and the tilt's ratio must be divided by; and the valleys as detected, before they are
-    grown by :data:`DETECT_GROW` (bool), where a valley is known to be.
+    against and the tilt's ratio must be divided by; and, in the valleys as detected, before they
+    are grown by :data:`DETECT_GROW` (where a valley is known to be), the darkening of the ratio the
+    detection smoothed along the crease (0 elsewhere, and where the envelope lowered the level: the
+    expected darkening of each pixel, :func:`wrinkles.acquisition.normals.posterior_ratio`'s prior).
 
     ``ratio`` and ``weight`` are at the reference face's resolution (a big photo's ratio reduced by
     the acquisition first: the fields are smooth at the scale of a crease's width); with ``shape``
@@ -129,12 +131,12 @@ def valley_fields(
         ratio = ratio / level  # smoothing along the creases commutes with it, and the axis stays)
         smooth /= level
         found = _hysteresis(smooth, smooth_noise)
+    core = np.where(found, np.float32(1.0) - smooth, np.float32(0.0)).astype(np.float32)
     del smooth
-    core = found
     found = _grown(found, weight)
     noise = 1.4826 * spread(blur(ratio, FINE_SCALE), weight)
     if level is not None:  # not where the envelope lowered the level: shading or hair, read against it
-        core = core & (level >= np.float32(1.0 - DARK_THRESHOLD * noise))
+        core[level < np.float32(1.0 - DARK_THRESHOLD * noise)] = 0.0
     sx, sy = valley_sign(ratio, noise, coarse)
     none = (sx == 0) & (sy == 0)
     fallback = none & found  # a valley too shallow for the sign's darkened regions: its own region's
@@ -154,7 +156,7 @@ def valley_fields(
         size = (shape[1], shape[0])
         how = cv2.INTER_AREA if shape[0] < ratio.shape[0] else cv2.INTER_LINEAR
         ax, ay, fade = (cv2.resize(a, size, interpolation=how) for a in (ax, ay, fade))
-        core = cv2.resize(core.view(np.uint8), size, interpolation=cv2.INTER_NEAREST).view(bool)
+        core = cv2.resize(core, size, interpolation=cv2.INTER_NEAREST)
         if level is not None:
             level = cv2.resize(level, size, interpolation=cv2.INTER_LINEAR)
     return ax, ay, fade, level, core
