@@ -21,8 +21,10 @@ Noise: a valley is kept or left out whole, not faded pixel by pixel (:func:`dete
 found in the ratio smoothed along the creases (:func:`oriented_blur`), by hysteresis: a connected
 region darker than the noise by :data:`DETECTION` [0] noise levels that somewhere reaches [1], grown
 by :data:`DETECT_GROW` pixels to take in its walls' shallow ends. Inside, the tilt is the ratio's,
-with nothing taken off, so the measured tilt stays proportional to the true one down to shallow
-creases; outside, the normal is flat. The tilt is read from the ratio smoothed along the crease
+with nothing taken off, and where the valley was detected (not grown), the mean tilt its noisy
+reading allows, with the valley's darkening along the crease as each pixel's expected one
+(:func:`wrinkles.acquisition.normals.posterior_ratio`; ``valley_fields`` gives that darkening);
+outside, the normal is flat. The tilt is read from the ratio smoothed along the crease
 (:data:`ALONG_BLUR`) and only a little across it (the acquisition's ``blur``), which keeps a shallow
 crease's darkening where it is and still averages the noise away. The
 acquisition detects them on a ratio of its own (``valley_fields``'s ``detect``): the same, less a
