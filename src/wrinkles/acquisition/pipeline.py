@@ -327,7 +327,7 @@ class CleanRatio:
     fade: np.ndarray | None = None
     # robust only: in the valleys as detected, before they are grown into the fade, their darkening
     # smoothed along the crease; 0 elsewhere (valleys.valley_fields)
-    core: np.ndarray | None = None
+    darkening: np.ndarray | None = None
 
 
 class _Clock:
@@ -777,7 +777,7 @@ def clean_ratio(
         ratio /= np.maximum(cv2.resize(trimmed, shape, interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
         del trimmed
     del detect
-    ax, ay, fade, broad, core = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d)
+    ax, ay, fade, broad, dark = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d)
     if broad is not None:  # broad shading or hair: the tilt too against its envelope
         ratio /= broad
         del broad
@@ -786,7 +786,7 @@ def clean_ratio(
         r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR * k, opts.blur * k)
     else:
         r_tilt = smooth_blur(ratio, opts.blur * k)
-    return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), med, region_medians, (ax, ay), fade, core)
+    return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), med, region_medians, (ax, ay), fade, dark)
 
 
 def ratio_to_normals(
@@ -805,10 +805,10 @@ def ratio_to_normals(
     ax, ay = ratio.azimuth
     if SIGNS[opts.sign] > 0:  # bulges lean away from the centre line, valleys toward it
         ax, ay = -ax, -ay
-    if ratio.core is not None and POSTERIOR_TILT:  # in the valleys: the mean tilt the reading allows
+    if ratio.darkening is not None and POSTERIOR_TILT:  # in the valleys: the mean tilt the reading allows
         # (read as on flat skin; a base's slope is then read against that)
-        where = (ratio.core > 0) & ((ax != 0) | (ay != 0)) & (mask > 0)
-        ratio.tilt[...] = posterior_ratio(ratio.tilt, ratio.noise, where, ratio.core if PRIOR_ALONG else None)
+        where = (ratio.darkening > 0) & ((ax != 0) | (ay != 0)) & (mask > 0)
+        ratio.tilt[...] = posterior_ratio(ratio.tilt, ratio.noise, where, ratio.darkening if PRIOR_ALONG else None)
     if base is not None:  # (ax, ay): where each normal leans, the l of ratio_on_base
         ratio.tilt[...], flip = ratio_on_base(ratio.tilt, ax, ay, base)
         if flip.any():

@@ -133,12 +133,12 @@ def valley_fields(
         ratio = ratio / level  # smoothing along the creases commutes with it, and the axis stays)
         smooth /= level
         found = _hysteresis(smooth, smooth_noise)
-    core = np.where(found, np.float32(1.0) - smooth, np.float32(0.0)).astype(np.float32)
+    dark = np.where(found, np.float32(1.0) - smooth, np.float32(0.0)).astype(np.float32)
     del smooth
     found = _grown(found, weight)
     noise = 1.4826 * spread(blur(ratio, FINE_SCALE), weight)
     if level is not None:  # not where the envelope lowered the level: shading or hair, read against it
-        core[level < np.float32(1.0 - DARK_THRESHOLD * noise)] = 0.0
+        dark[level < np.float32(1.0 - DARK_THRESHOLD * noise)] = 0.0
     sx, sy = valley_sign(ratio, noise, coarse)
     none = (sx == 0) & (sy == 0)
     fallback = none & found  # a valley too shallow for the sign's darkened regions: its own region's
@@ -158,10 +158,10 @@ def valley_fields(
         size = (shape[1], shape[0])
         how = cv2.INTER_AREA if shape[0] < ratio.shape[0] else cv2.INTER_LINEAR
         ax, ay, fade = (cv2.resize(a, size, interpolation=how) for a in (ax, ay, fade))
-        core = cv2.resize(core, size, interpolation=cv2.INTER_NEAREST)
+        dark = cv2.resize(dark, size, interpolation=cv2.INTER_NEAREST)
         if level is not None:
             level = cv2.resize(level, size, interpolation=cv2.INTER_LINEAR)
-    return ax, ay, fade, level, core
+    return ax, ay, fade, level, dark
 
 
 def crease_axis(ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -184,10 +184,16 @@ def crease_axis(ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return vx, vy
 
 
+def _distance_and_gradient(region: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each pixel's distance to the nearest pixel outside ``region`` (bool) and the gradient of that
+    distance, blurred 1 px: the direction away from it."""
+    d = cv2.distanceTransform(region.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return (d, *gradient(blur(d, 1.0)))
+
+
 def _toward_centre(dark: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Direction away from the nearest pixel outside ``dark``: the gradient of its distance."""
-    d = cv2.distanceTransform(dark.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    return gradient(blur(d, 1.0))
+    return _distance_and_gradient(dark)[1:]
 
 
 def _fine_bands(fine: np.ndarray, coarse: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -272,8 +278,7 @@ def valley_sign(
     sx, sy = np.where(fine_here, fx, cx), np.where(fine_here, fy, cy)
     del fx, fy, cx, cy, fine_here
     if NEAR_BAND > 0 and dark_f.any():  # just outside both regions: toward the nearest fine band
-        d = cv2.distanceTransform((~dark_f).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-        gx, gy = gradient(blur(d, 1.0))
+        d, gx, gy = _distance_and_gradient(~dark_f)
         near = ~dark_f & ~dark_c & (d <= NEAR_BAND) & ((gx != 0) | (gy != 0))
         sx[near], sy[near] = -gx[near], -gy[near]
     return sx, sy
