@@ -11,14 +11,18 @@ the photos alone: it is given the skin's large-scale normals (its undulation and
 the dome), which the ratio's tilt is read against (``acquire``'s ``base``).
 
 Tuning seeds by default; ``--held-out`` measures the held-out seeds (never used to choose a default).
+``--sweep-only`` measures the depth sweep alone; ``--highlight S`` renders the realistic pairs with
+a specular highlight of ``S`` instead of the suite's (0: none), to see what the highlight a crease's
+walls lose does to the readings.
 
-    .venv/bin/python benchmarks/ground_truth.py [--held-out] [--seeds N]
+    .venv/bin/python benchmarks/ground_truth.py [--held-out] [--seeds N] [--sweep-only] [--highlight S]
 """
 
 from __future__ import annotations
 
 import argparse
 from contextlib import contextmanager
+from dataclasses import replace
 
 import numpy as np
 
@@ -51,6 +55,7 @@ ROWS = [
     ("robust, broad darkening kept", {}, {"BROAD_RADIUS": 0}),
     ("robust, valleys on own specular", {}, {"pipeline.SHARED_SPECULAR_DETECTION": False}),
     ("robust, tilt clamped (no posterior)", {}, {"pipeline.POSTERIOR_TILT": False}),
+    ("robust, bilinear registration", {}, {"pipeline.CUBIC_WARP": False}),
     # not the photos alone: the skin's large-scale normals given (acquire's base, as from a scan)
     ("robust, given the base normals", {"base": "pair"}, {}),
 ]
@@ -107,14 +112,26 @@ def main() -> None:
     ap.add_argument("--held-out", action="store_true", help="the held-out seeds (final figures only)")
     ap.add_argument("--seeds", type=int, default=4, help="seeds per family (default 4)")
     ap.add_argument("--rows", metavar="TEXT", help="only the rows whose label contains TEXT (and the default's)")
+    ap.add_argument("--sweep-only", action="store_true", help="only the depth sweep")
+    ap.add_argument("--highlight", type=float, metavar="S", help="the realistic pairs' specular (suite: 0.05)")
     args = ap.parse_args()
+    if args.highlight is not None and args.highlight < 0:
+        ap.error("--highlight must be at least 0")
     rows = [r for i, r in enumerate(ROWS) if i == 0 or args.rows is None or args.rows in r[0]]
     seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
-    sets = {(f, r): [render_pair(family_config(f, s, r)) for s in seeds] for f in FAMILIES for r in (False, True)}
-    flat_sets = {r: [render_pair(family_config("flat", s, r)) for s in seeds] for r in (False, True)}
-    print(
-        f"{'held-out' if args.held_out else 'tuning'} seeds {list(seeds)}; 512x384 pairs; mean angular error (deg) on crease pixels"
-    )
+
+    def pair(cfg, realistic: bool):
+        return render_pair(replace(cfg, specular=args.highlight) if realistic and args.highlight is not None else cfg)
+
+    which = "held-out" if args.held_out else "tuning"
+    light = "" if args.highlight is None else f"; realistic pairs with specular {args.highlight:g}"
+    if args.sweep_only:
+        print(f"{which} seeds {list(seeds[:2])}; 512x384 pairs{light}")
+        sweep(rows, seeds, pair)
+        return
+    sets = {(f, r): [pair(family_config(f, s, r), r) for s in seeds] for f in FAMILIES for r in (False, True)}
+    flat_sets = {r: [pair(family_config("flat", s, r), r) for s in seeds] for r in (False, True)}
+    print(f"{which} seeds {list(seeds)}; 512x384 pairs{light}; mean angular error (deg) on crease pixels")
     cols = [(f, r) for f in FAMILIES for r in (False, True)]
     head = "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in cols)
     print(f"{'method':<36}{head}{'mean5 C':>9}{'mean5 R':>9}")
@@ -130,6 +147,12 @@ def main() -> None:
     print(f"{'method':<36}" + "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in fcols))
     for name in (ROWS[i][0] for i in SWEEP_ROWS if ROWS[i] in rows):  # the sweep's rows, as below
         print(f"{name:<36}" + "".join(f"{false_detail[name][c]:>11.2f}" for c in fcols))
+    sweep(rows, seeds, pair)
+
+
+def sweep(rows, seeds, pair) -> None:
+    """The depth sweep's table: the sweep's rows among ``rows``, the first two of ``seeds``, pairs
+    rendered by ``pair`` (a config and whether it is realistic to a :class:`wrinkles.synthetic.SkinPair`)."""
     print("\ndepth sweep: mean measured tilt / mean true tilt on crease pixels (1.00 = proportional)")
     print(f"{'method':<36}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
     for name, kw, constants in (ROWS[i] for i in SWEEP_ROWS if ROWS[i] in rows):
@@ -139,7 +162,7 @@ def main() -> None:
                 for r in (False, True):
                     ratios = []
                     for seed in seeds[:2]:
-                        p = render_pair(sweep_config(s, seed, r))
+                        p = pair(sweep_config(s, seed, r), r)
                         sel = p.crease_pixels(3.0, 16)
                         ratios.append(tilt(run(p, **kw))[sel].mean() / p.tilt_deg[sel].mean())
                     cells.append(float(np.mean(ratios)))

@@ -310,3 +310,34 @@ def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
     tilt = lambda n: np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))  # noqa: E731
     assert moved[sel].mean() > 0.2 and moved[far].mean() < 0.05, (moved[sel].mean(), moved[far].mean())
     assert tilt(n_post)[far].mean() < 0.25, (tilt(n_post)[far].mean(), tilt(n_clamp)[far].mean())
+
+
+def test_the_bicubic_registration_leaves_less_texture_in_the_ratio():
+    """On skin with no crease that moved between the shots, the ratio's noise is the texture the
+    registration's resampling smooths in the expression and not in the neutral: with the true motion,
+    the raw ratio's spread is 0.0042 bilinear and 0.0035 bicubic (seeds 100 to 102); end to end, the
+    tilt ratio's noise the report gives falls with it (``pipeline.CUBIC_WARP``)."""
+    from wrinkles.acquisition import pipeline
+    from wrinkles.acquisition.ratio import luminance, ratio_image
+    from wrinkles.synthetic.suite import family_config
+    from wrinkles.warp import warp_image
+
+    pair = render_pair(family_config("flat", 100, False))
+    h, w = pair.neutral.shape[:2]
+    yy, xx = np.mgrid[0:h, 0:w]
+    truth = pair.true_map(np.stack([xx.ravel(), yy.ravel()], 1).astype(float)).astype(np.float32)
+    mx, my = truth[:, 0].reshape(h, w), truth[:, 1].reshape(h, w)
+    y_n, y_e = luminance(pair.neutral), luminance(pair.expression)
+
+    def spread(cubic):
+        r = ratio_image(warp_image(y_e, mx, my, cubic=cubic), y_n)[40:-40, 40:-40]
+        return 1.4826 * np.median(np.abs(r / np.median(r) - 1))
+
+    assert spread(True) < 0.9 * spread(False), (spread(True), spread(False))
+    noise_cubic = run(pair).report["ratio"]["noise"]
+    pipeline.CUBIC_WARP = False
+    try:
+        noise_linear = run(pair).report["ratio"]["noise"]
+    finally:
+        pipeline.CUBIC_WARP = True
+    assert noise_cubic < 0.95 * noise_linear, (noise_cubic, noise_linear)

@@ -78,6 +78,12 @@ SHARED_SPECULAR_DETECTION = True
 # 8.34; tuning seeds 100 and 101: the clean 5 degree sweep 0.64, 0.69, 0.59 (docs/measurements.md)
 POSTERIOR_TILT = True
 PRIOR_ALONG = True
+# robust registers the expression's luminance (and its specular estimates) bicubically, not
+# bilinearly: bilinear resampling smooths the skin's texture by how far each pixel falls between
+# two, which the neutral does not share (texture left in the ratio as noise), and a shallow crease's
+# wall with it. Validation seeds 200 to 207: the clean 5 degree sweep 0.59 to 0.62, the mean of five
+# 7.00 / 8.34 to 7.03 / 8.38 (docs/measurements.md)
+CUBIC_WARP = True
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -672,7 +678,7 @@ def fine_specular(
     left the photo."""
     f_n = remove_specular(inputs.neutral, colour, linear, SPECULAR_FINE_SIGMA * scales[0])
     f_e = remove_specular(inputs.expression, colour, linear, SPECULAR_FINE_SIGMA * scales[1])
-    fine = ratio_image(warp_image(f_e, reg.map_x, reg.map_y), f_n, reg.valid)
+    fine = ratio_image(warp_image(f_e, reg.map_x, reg.map_y, cubic=CUBIC_WARP), f_n, reg.valid)
     del f_n, f_e
     fine /= np.maximum(raw, np.float32(1e-3))
     fine = _blur(fine, blur)
@@ -892,11 +898,11 @@ def _ratio_stages(
     clock.lap("luminance")
 
     say("warping the expression photo")
-    y_e = warp_image(lum.expression, reg.map_x, reg.map_y)
+    y_e = warp_image(lum.expression, reg.map_x, reg.map_y, cubic=CUBIC_WARP and not opts.literal)
     spec = lum.specular if SHARED_SPECULAR_DETECTION and not opts.literal else None
     box = valleys.detection_box(m, _field_factor(scale))  # (where the detection reads its ratio)
     if spec is not None:
-        spec = (spec[0][box], warp_image(spec[1], reg.map_x[box], reg.map_y[box]))
+        spec = (spec[0][box], warp_image(spec[1], reg.map_x[box], reg.map_y[box], cubic=CUBIC_WARP))
     del lum
     clock.lap("warp")
 

@@ -62,7 +62,15 @@ def inside(map_x: np.ndarray, map_y: np.ndarray, shape: tuple[int, int]) -> np.n
     return (map_x >= 0) & (map_x <= w - 1) & (map_y >= 0) & (map_y <= h - 1)
 
 
-def warp_image(image: np.ndarray, map_x: np.ndarray, map_y: np.ndarray, fill: float = 0.0) -> np.ndarray:
-    """Sample ``image`` at ``(map_x, map_y)`` (bilinear, output -> input map); ``fill`` outside."""
+def warp_image(
+    image: np.ndarray, map_x: np.ndarray, map_y: np.ndarray, fill: float = 0.0, cubic: bool = False
+) -> np.ndarray:
+    """Sample ``image`` at ``(map_x, map_y)`` (output -> input map); ``fill`` outside. Bilinear, or
+    with ``cubic`` bicubic, which smooths what lies between the pixels less (a pore, a crease's
+    wall) and may overshoot next to a sharp edge: a float image is then kept at 0 or more."""
     img = np.ascontiguousarray(image)
-    return cv2.remap(img, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=fill)
+    how = cv2.INTER_CUBIC if cubic else cv2.INTER_LINEAR
+    out = cv2.remap(img, map_x, map_y, how, borderMode=cv2.BORDER_CONSTANT, borderValue=fill)
+    if cubic and out.dtype.kind == "f":
+        np.maximum(out, 0.0, out=out)
+    return out
