@@ -62,9 +62,10 @@ def test_identity_warp_leaves_the_image_unchanged():
     assert np.abs(warp_image(img, mx, my) - img).max() < 1e-5
 
 
-def test_bicubic_warp_keeps_a_fine_texture_and_stays_at_zero_or_more():
+def test_bicubic_warp_keeps_a_fine_texture_and_leaves_signed_values_alone():
     # a texture at the pores' scale moved half a pixel each way: bilinear averages four neighbours
-    # (its contrast falls by a sixth), bicubic keeps it; next to a sharp edge it would overshoot below 0
+    # (its contrast falls by a sixth), bicubic keeps it; next to a sharp edge it overshoots below 0,
+    # which the acquisition clips (a luminance), and a signed image keeps
     tex = cv2.GaussianBlur(np.random.default_rng(1).random((80, 100)).astype(np.float32), (0, 0), 0.8)
     yy, xx = np.mgrid[0:80, 0:100].astype(np.float32)
     inner = (slice(4, -4), slice(4, -4))
@@ -73,9 +74,11 @@ def test_bicubic_warp_keeps_a_fine_texture_and_stays_at_zero_or_more():
     assert lin < 0.9 * tex[inner].std() and abs(cub / tex[inner].std() - 1) < 0.03
     edge = np.zeros((20, 20), np.float32)
     edge[:, 10:] = 1.0
-    assert cv2.remap(edge, xx[:20, :20] + 0.5, yy[:20, :20], cv2.INTER_CUBIC).min() < -0.05  # (what is kept off)
     out = warp_image(edge, xx[:20, :20] + 0.5, yy[:20, :20], cubic=True)
-    assert out.min() >= 0.0 and out[:, 12:18].min() > 0.99
+    assert out.min() < -0.05 and out[:, 12:18].min() > 0.99
+    assert (
+        np.abs(warp_image(edge - 0.5, xx[:20, :20] + 0.5, yy[:20, :20], cubic=True) - (out - 0.5))[:, 2:16].max() < 1e-6
+    )
 
 
 @pytest.mark.slow

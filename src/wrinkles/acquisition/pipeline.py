@@ -678,7 +678,8 @@ def fine_specular(
     left the photo."""
     f_n = remove_specular(inputs.neutral, colour, linear, SPECULAR_FINE_SIGMA * scales[0])
     f_e = remove_specular(inputs.expression, colour, linear, SPECULAR_FINE_SIGMA * scales[1])
-    fine = ratio_image(warp_image(f_e, reg.map_x, reg.map_y, cubic=CUBIC_WARP), f_n, reg.valid)
+    f_e = warp_image(f_e, reg.map_x, reg.map_y, cubic=CUBIC_WARP)
+    fine = ratio_image(np.maximum(f_e, np.float32(0.0), out=f_e), f_n, reg.valid)
     del f_n, f_e
     fine /= np.maximum(raw, np.float32(1e-3))
     fine = _blur(fine, blur)
@@ -899,6 +900,7 @@ def _ratio_stages(
 
     say("warping the expression photo")
     y_e = warp_image(lum.expression, reg.map_x, reg.map_y, cubic=CUBIC_WARP and not opts.literal)
+    np.maximum(y_e, np.float32(0.0), out=y_e)  # (bicubic overshoots beside a dark edge)
     spec = lum.specular if SHARED_SPECULAR_DETECTION and not opts.literal else None
     box = valleys.detection_box(m, _field_factor(scale))  # (where the detection reads its ratio)
     if spec is not None:

@@ -67,10 +67,7 @@ def warp_image(
 ) -> np.ndarray:
     """Sample ``image`` at ``(map_x, map_y)`` (output -> input map); ``fill`` outside. Bilinear, or
     with ``cubic`` bicubic, which smooths what lies between the pixels less (a pore, a crease's
-    wall) and may overshoot next to a sharp edge: a float image is then kept at 0 or more."""
+    wall) and may overshoot next to a sharp edge (below 0 beside black: clip what must be positive)."""
     img = np.ascontiguousarray(image)
     how = cv2.INTER_CUBIC if cubic else cv2.INTER_LINEAR
-    out = cv2.remap(img, map_x, map_y, how, borderMode=cv2.BORDER_CONSTANT, borderValue=fill)
-    if cubic and out.dtype.kind == "f":
-        np.maximum(out, 0.0, out=out)
-    return out
+    return cv2.remap(img, map_x, map_y, how, borderMode=cv2.BORDER_CONSTANT, borderValue=fill)
