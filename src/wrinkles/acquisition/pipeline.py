@@ -658,6 +658,13 @@ def luminances(
     return Luminances(y_n, y_e, colour, (raw[0], raw[1]))  # type: ignore[arg-type]
 
 
+def _warped_luminance(y: np.ndarray, reg: Registration, cubic: bool) -> np.ndarray:
+    """A luminance registered onto the neutral (:func:`.warp.warp_image`); bicubic (``cubic``) kept
+    at 0 or more, since it overshoots beside a dark edge."""
+    out = warp_image(y, reg.map_x, reg.map_y, cubic=cubic)
+    return np.maximum(out, np.float32(0.0), out=out) if cubic else out
+
+
 def fine_specular(
     inputs: Inputs,
     reg: Registration,
@@ -678,8 +685,7 @@ def fine_specular(
     left the photo."""
     f_n = remove_specular(inputs.neutral, colour, linear, SPECULAR_FINE_SIGMA * scales[0])
     f_e = remove_specular(inputs.expression, colour, linear, SPECULAR_FINE_SIGMA * scales[1])
-    f_e = warp_image(f_e, reg.map_x, reg.map_y, cubic=CUBIC_WARP)
-    fine = ratio_image(np.maximum(f_e, np.float32(0.0), out=f_e), f_n, reg.valid)
+    fine = ratio_image(_warped_luminance(f_e, reg, CUBIC_WARP), f_n, reg.valid)
     del f_n, f_e
     fine /= np.maximum(raw, np.float32(1e-3))
     fine = _blur(fine, blur)
@@ -899,8 +905,7 @@ def _ratio_stages(
     clock.lap("luminance")
 
     say("warping the expression photo")
-    y_e = warp_image(lum.expression, reg.map_x, reg.map_y, cubic=CUBIC_WARP and not opts.literal)
-    np.maximum(y_e, np.float32(0.0), out=y_e)  # (bicubic overshoots beside a dark edge)
+    y_e = _warped_luminance(lum.expression, reg, CUBIC_WARP and not opts.literal)
     spec = lum.specular if SHARED_SPECULAR_DETECTION and not opts.literal else None
     box = valleys.detection_box(m, _field_factor(scale))  # (where the detection reads its ratio)
     if spec is not None:
