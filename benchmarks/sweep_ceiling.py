@@ -46,29 +46,29 @@ def main() -> None:
     if not 0 < args.slope < 60:
         ap.error("--slope must be between 0 and 60 degrees")
 
-    truth: dict = {}
     seen: dict[str, np.ndarray] = {}
     posterior, fields = pipeline.posterior_ratio, valleys.valley_fields
-
-    def oracle_posterior(rt, noise, where, prior=None):
-        d = truth["d"]
-        if truth["found"]:
-            where = where | (d > ORACLE_FLOOR)
-        return posterior(rt, noise, where, np.maximum(d, np.float32(1e-5)))
 
     def keep_axis(*a, **k):
         out = fields(*a, **k)
         seen["ax"], seen["ay"] = out[0], out[1]
         return out
 
-    def found_everywhere(*a, **k):
-        """The valleys where the truth is dark: faded in, and leaning somewhere (the sweep reads
-        the tilt alone, not where it leans)."""
-        ax, ay, fade, level, dark = fields(*a, **k)
-        true = truth["d"] > ORACLE_FLOOR
-        lost = true & (ax == 0) & (ay == 0)
-        ax[lost] = 1.0
-        return ax, ay, np.maximum(fade, true.astype(np.float32)), level, dark
+    def oracles(d: np.ndarray, prior: bool, found: bool) -> dict:
+        """The functions patched for one pair of true darkening ``d``: :func:`patched`'s keys."""
+        true = d > ORACLE_FLOOR
+
+        def oracle_posterior(rt, noise, where, _prior=None):
+            return posterior(rt, noise, where | true if found else where, np.maximum(d, np.float32(1e-5)))
+
+        def found_everywhere(*a, **k):  # faded in, and leaning somewhere (the sweep reads the tilt alone)
+            ax, ay, fade, level, dark = fields(*a, **k)
+            ax[true & (ax == 0) & (ay == 0)] = 1.0
+            return ax, ay, np.maximum(fade, true.astype(np.float32)), level, dark
+
+        return {"valley_fields": found_everywhere if found else keep_axis} | (
+            {"pipeline.posterior_ratio": oracle_posterior} if prior else {}
+        )
 
     off = {"pipeline.SPECULAR_FINE_SIGMA": 0.0}
     rows = [  # (label, constants patched, the true darkening as the prior, the valleys found where the truth is)
@@ -84,28 +84,21 @@ def main() -> None:
     print(f"{kind} {args.slope:g} degree sweep, seeds {seeds}: mean measured tilt / mean true tilt on crease pixels")
     print(f"{'':<56}" + "".join(f"{s:>8}" for s in seeds) + f"{'mean':>8}")
     blurred = []
-    for name, constants, oracle, found in rows:
+    for name, constants, prior, found in rows:
         ratios = []
-        with patched(constants):
-            for p in pairs:
-                truth["d"] = (1.0 - np.cos(np.radians(p.tilt_deg))).astype(np.float32)
-                truth["found"] = found
-                pipeline.posterior_ratio = oracle_posterior if oracle else posterior
-                valleys.valley_fields = found_everywhere if found else keep_axis
-                try:
-                    n = run(p)
-                finally:
-                    pipeline.posterior_ratio, valleys.valley_fields = posterior, fields
-                sel = p.crease_pixels(3.0, 16)
-                ratios.append(float(tilt(n)[sel].mean() / p.tilt_deg[sel].mean()))
-                if len(blurred) < len(pairs):  # (first row: the default's crease axis)
-                    c = np.cos(np.radians(p.tilt_deg)).astype(np.float32)
-                    k = valleys.scale_of(masks.face_span(p.landmarks_neutral))  # as the acquisition's blurs
-                    b = valleys.oriented_blur(
-                        c, seen["ax"], seen["ay"], valleys.ALONG_BLUR * k, pipeline.ROBUST_BLUR * k
-                    )
-                    t = np.degrees(np.arccos(np.clip(b, 0.0, 1.0)))
-                    blurred.append(float(t[sel].mean() / p.tilt_deg[sel].mean()))
+        for p in pairs:
+            d = (1.0 - np.cos(np.radians(p.tilt_deg))).astype(np.float32)
+            with patched(constants | oracles(d, prior, found)):
+                n = run(p)
+            sel = p.crease_pixels(3.0, 16)
+            ratios.append(float(tilt(n)[sel].mean() / p.tilt_deg[sel].mean()))
+            if len(blurred) < len(pairs):  # (first row: the default's crease axis)
+                k = valleys.scale_of(masks.face_span(p.landmarks_neutral))  # as the acquisition's blurs
+                b = valleys.oriented_blur(
+                    1.0 - d, seen["ax"], seen["ay"], valleys.ALONG_BLUR * k, pipeline.ROBUST_BLUR * k
+                )
+                t = np.degrees(np.arccos(np.clip(b, 0.0, 1.0)))
+                blurred.append(float(t[sel].mean() / p.tilt_deg[sel].mean()))
         print(f"{name:<56}" + "".join(f"{r:>8.3f}" for r in ratios) + f"{np.mean(ratios):>8.3f}", flush=True)
     print(f"{'true tilt through the tilt blur (no photos)':<56}" + "".join(f"{r:>8.3f}" for r in blurred)
           + f"{np.mean(blurred):>8.3f}")  # fmt: skip
