@@ -80,6 +80,32 @@ def test_oriented_blur_averages_noise_along_the_crease_not_across():
     assert profile_along.min() == pytest.approx(valleys.blur(r, 1.0)[60:100, 100].min(), abs=2e-3)
 
 
+@pytest.mark.parametrize("angle", [0.0, 20.0, 45.0, 100.0])
+def test_the_detections_smoothing_on_every_other_pixel_is_the_smoothing(angle):
+    """``reduced_oriented_blur`` (the detection's smoothing, on every other pixel): a crease's
+    cross-section and the noise left on flat skin are the full smoothing's, and its centre line stays
+    where it is, on either parity of pixel."""
+    rng = np.random.default_rng(5)
+    for y in (80.0, 81.0):
+        r, _ = ratio_of([crease(y, angle=angle, width=2.5, profile="sharp-quadratic", slope=15.0)], shape=(160, 200))
+        noisy = (r + 0.003 * rng.standard_normal(r.shape)).astype(np.float32)
+        ax, ay = valleys.crease_axis(r)
+        full = valleys.oriented_blur(noisy, ax, ay, 8.0, 2.14)
+        half = valleys.reduced_oriented_blur(noisy, ax, ay, 8.0, 2.14, 2)
+        inner = (slice(30, 130), slice(40, 160))
+        depth = 1.0 - full[inner].min()
+        assert np.abs(half - full)[inner].max() < 0.15 * depth + 3 * 0.003 / 5
+        # the darkest line where the full smoothing has it, to a tenth of a pixel, along the column x = 100
+        col_f, col_h = 1.0 - full[60:100, 100], 1.0 - half[60:100, 100]
+        rows = np.arange(60, 100)
+        assert (col_h * rows).sum() / col_h.sum() == pytest.approx((col_f * rows).sum() / col_f.sum(), abs=0.1)
+    flat = valleys.reduced_oriented_blur(noisy[:40], ax[:40], ay[:40], 8.0, 2.14, 2)[5:35, 20:180]
+    assert flat.std() == pytest.approx(
+        valleys.oriented_blur(noisy[:40], ax[:40], ay[:40], 8.0, 2.14)[5:35, 20:180].std(), rel=0.15
+    )
+    assert np.array_equal(valleys.reduced_oriented_blur(noisy, ax, ay, 8.0, 2.14, 1), full)
+
+
 def test_detection_keeps_a_clear_and_a_shallow_crease_whole_and_leaves_noise_out():
     """Hysteresis on the ratio smoothed along the creases: a deep crease and one whose darkening is
     about the per-pixel noise are both kept along their length, and noise alone is not."""

@@ -72,6 +72,12 @@ SMALL_FACE = 2.0 / 3.0  # faces from this fraction of the reference up to it kee
 MIN_SCALE = 0.25  # a face smaller than a quarter of the reference is read as that quarter
 DETECTION = (1.0, 3.0)  # a valley: darker than this many noise levels, reaching the second somewhere
 DETECT_ALONG = 8.0  # sigma along the crease of the smoothing the valleys are detected on
+# that smoothing runs on every DETECT_REDUCE-th pixel of the fields, after a round blur of
+# DETECT_PRE_BLUR px (part of the whole, so the smoothing stays DETECT_ALONG along and as wide across):
+# its blur across, 2 px or more, keeps nothing finer. The 12 MP benchmark's ratio stage 0.42 s to
+# 0.27 s; on the suite's seed sets and the real pairs every figure within 0.02 (docs/measurements.md)
+DETECT_REDUCE = 2
+DETECT_PRE_BLUR = 1.5
 DETECT_GROW = 3  # pixels the detected valleys are grown by
 DETECT_MARGIN = 48  # pixels around the mask over which the detection's smoothing runs
 # A darkened region wider than twice this (pixels: a disc this big fits in it) is broad shading or
@@ -393,10 +399,32 @@ def smoothed_along(
     :func:`crease_axis`) and :data:`DETECT_ALONG` along it, over the box around ``weight > 0`` and
     :data:`DETECT_MARGIN` pixels more (1 beyond: the rest of the photo does not count as darker), and
     its noise level, the robust spread where ``weight > 0.5``."""
-    box = _box(weight > 0, DETECT_MARGIN)
+    rows, cols = _box(weight > 0, DETECT_MARGIN)
+    g = max(1, int(DETECT_REDUCE))
+    # (the box starts on a pixel the reduced grid keeps, so that where it starts does not move the grid)
+    box = (slice((rows.start or 0) // g * g, rows.stop), slice((cols.start or 0) // g * g, cols.stop))
     r = np.ones_like(ratio)
-    r[box] = oriented_blur(np.ascontiguousarray(ratio[box]), axis_x[box], axis_y[box], DETECT_ALONG, sigma)
+    r[box] = reduced_oriented_blur(np.ascontiguousarray(ratio[box]), axis_x[box], axis_y[box], DETECT_ALONG, sigma, g)
     return r, np.float32(max(1.4826 * spread(r, weight), 1e-5))
+
+
+def reduced_oriented_blur(
+    image: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, along: float, across: float, g: int
+) -> np.ndarray:
+    """:func:`oriented_blur` computed on every ``g``-th pixel: the image blurred round by
+    :data:`DETECT_PRE_BLUR` (at most ``across``), every ``g``-th pixel kept, the rest of the smoothing
+    there (the variances add up to ``along`` and ``across``), and the result read back at every
+    pixel bicubically. For smoothings at least 2 px wide, which keep nothing finer; ``g`` 1: as is."""
+    if g <= 1:
+        return oriented_blur(image, axis_x, axis_y, along, across)
+    pre = min(DETECT_PRE_BLUR, across)
+    small = np.ascontiguousarray(blur(image, pre)[::g, ::g])
+    rest = (math.sqrt(max(s * s - pre * pre, 0.0)) / g for s in (along, across))
+    a, c = next(rest), max(next(rest), 0.25)
+    small = oriented_blur(small, np.ascontiguousarray(axis_x[::g, ::g]), np.ascontiguousarray(axis_y[::g, ::g]), a, c)
+    h, w = image.shape
+    mx, my = np.meshgrid(np.arange(w, dtype=np.float32) / g, np.arange(h, dtype=np.float32) / g)
+    return cv2.remap(small, mx, my, cv2.INTER_CUBIC, borderMode=cv2.BORDER_REPLICATE)
 
 
 def _hysteresis(smooth: np.ndarray, noise: np.float32) -> np.ndarray:
