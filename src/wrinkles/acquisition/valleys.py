@@ -398,7 +398,8 @@ def smoothed_along(
     """The ratio blurred ``sigma`` across the crease (the axis ``(axis_x, axis_y)``,
     :func:`crease_axis`) and :data:`DETECT_ALONG` along it, over the box around ``weight > 0`` and
     :data:`DETECT_MARGIN` pixels more (1 beyond: the rest of the photo does not count as darker), and
-    its noise level, the robust spread where ``weight > 0.5``."""
+    its noise level, the robust spread where ``weight > 0.5``. Computed on every
+    :data:`DETECT_REDUCE`-th pixel (:func:`reduced_oriented_blur`)."""
     rows, cols = _box(weight > 0, DETECT_MARGIN)
     g = max(1, int(DETECT_REDUCE))
     # (the box starts on a pixel the reduced grid keeps, so that where it starts does not move the grid)
@@ -419,8 +420,8 @@ def reduced_oriented_blur(
         return oriented_blur(image, axis_x, axis_y, along, across)
     pre = min(DETECT_PRE_BLUR, across)
     small = np.ascontiguousarray(blur(image, pre)[::g, ::g])
-    rest = (math.sqrt(max(s * s - pre * pre, 0.0)) / g for s in (along, across))
-    a, c = next(rest), max(next(rest), 0.25)
+    a = math.sqrt(max(along * along - pre * pre, 0.0)) / g  # the rest of the smoothing, in reduced pixels
+    c = max(math.sqrt(max(across * across - pre * pre, 0.0)) / g, 0.25)
     small = oriented_blur(small, np.ascontiguousarray(axis_x[::g, ::g]), np.ascontiguousarray(axis_y[::g, ::g]), a, c)
     h, w = image.shape
     mx, my = np.meshgrid(np.arange(w, dtype=np.float32) / g, np.arange(h, dtype=np.float32) / g)
