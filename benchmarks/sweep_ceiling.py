@@ -13,8 +13,16 @@ gives the default something it cannot know, to see what is left when it has it:
 - ``both``: the two at once, the posterior applied on every pixel so found;
 - ``fine specular off``: ``pipeline.SPECULAR_FINE_SIGMA = 0`` (the clean pairs have no highlight, so
   the fine specular's factor, kept at 1 or more, only brightens the valleys by its noise);
+- ``the true crease axis``: the structure tensor of the true normals (:data:`TRUE_AXIS_SCALE`) in place
+  of the ratio's (:func:`wrinkles.acquisition.valleys.crease_axis`), for the detection's smoothing,
+  the sign and the tilt's blur;
 - ``true tilt through the tilt's blur``: ``acos`` of the true ``cos(tilt)`` blurred as the ratio is
   (:func:`wrinkles.acquisition.valleys.oriented_blur`, the default's crease axis), no photo at all.
+
+Then the default on the same pairs rendered without what makes a shallow crease hard to read: the
+head motion between the shots (the photos on the same pixels, so that their 8-bit rounding and
+texture cancel in the ratio instead of leaving the registration's resampling noise), the skin's
+undulation (whose slope lightens one wall of a shallow crease), or both.
 
     .venv/bin/python benchmarks/sweep_ceiling.py [--slope DEG] [--seeds 100,101] [--realistic]
 """
@@ -22,6 +30,7 @@ gives the default something it cannot know, to see what is left when it has it:
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 import numpy as np
 
@@ -31,6 +40,30 @@ from wrinkles.synthetic import render_pair
 from wrinkles.synthetic.suite import sweep_config
 
 ORACLE_FLOOR = 1e-4  # true darkening above this: a crease pixel for the oracle's posterior
+TRUE_AXIS_SCALE = 2.0  # sigma (px) of the true normals' structure tensor for the true crease axis
+STILL = {"rotation_deg": 0.0, "scale": 1.0, "shift": (0.0, 0.0), "wobble": 0.0}  # no head motion
+
+
+def true_axis(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors across the true creases: the leading eigenvector of the true normals' ``(n_x, n_y)``
+    structure tensor over :data:`TRUE_AXIS_SCALE` (the x axis where the skin is flat)."""
+    nx, ny = normals[..., 0], normals[..., 1]
+    b = valleys.blur
+    jxx, jxy, jyy = b(nx * nx, TRUE_AXIS_SCALE), b(nx * ny, TRUE_AXIS_SCALE), b(ny * ny, TRUE_AXIS_SCALE)
+    d = jxx - jyy
+    vx, vy = d + np.sqrt(d * d + 4.0 * jxy * jxy), 2.0 * jxy
+    norm = np.sqrt(vx * vx + vy * vy)
+    none = norm < 1e-12
+    norm[none] = 1.0
+    vx, vy = vx / norm, vy / norm
+    vx[none], vy[none] = 1.0, 0.0
+    return vx.astype(np.float32), vy.astype(np.float32)
+
+
+def ratio_of(p, normals) -> float:
+    """Mean measured tilt over mean true tilt on the sweep's crease pixels."""
+    sel = p.crease_pixels(3.0, 16)
+    return float(tilt(normals)[sel].mean() / p.tilt_deg[sel].mean())
 
 
 def main() -> None:
@@ -47,15 +80,16 @@ def main() -> None:
         ap.error("--slope must be between 0 and 60 degrees")
 
     seen: dict[str, np.ndarray] = {}
-    posterior, fields = pipeline.posterior_ratio, valleys.valley_fields
+    posterior, fields, valleys_axis = pipeline.posterior_ratio, valleys.valley_fields, valleys.crease_axis
 
     def keep_axis(*a, **k):
         out = fields(*a, **k)
         seen["ax"], seen["ay"] = out[0], out[1]
         return out
 
-    def oracles(d: np.ndarray, prior: bool, found: bool) -> dict:
-        """The functions patched for one pair of true darkening ``d``: :func:`patched`'s keys."""
+    def oracles(d: np.ndarray, prior: bool, found: bool, axis=None) -> dict:
+        """The functions patched for one pair of true darkening ``d`` (``axis``: the true crease axis,
+        or None): :func:`patched`'s keys."""
         true = d > ORACLE_FLOOR
 
         def oracle_posterior(rt, noise, where, _prior=None):
@@ -66,32 +100,39 @@ def main() -> None:
             ax[true & (ax == 0) & (ay == 0)] = 1.0
             return ax, ay, np.maximum(fade, true.astype(np.float32)), level, dark
 
-        return {"valley_fields": found_everywhere if found else keep_axis} | (
-            {"pipeline.posterior_ratio": oracle_posterior} if prior else {}
+        def given_axis(ratio):  # (at the pair's own size: the sweep's faces are the reference's)
+            return axis if axis is not None and ratio.shape == axis[0].shape else valleys_axis(ratio)
+
+        return (
+            {"valley_fields": found_everywhere if found else keep_axis}
+            | ({"pipeline.posterior_ratio": oracle_posterior} if prior else {})
+            | ({"crease_axis": given_axis} if axis is not None else {})
         )
 
     off = {"pipeline.SPECULAR_FINE_SIGMA": 0.0}
-    rows = [  # (label, constants patched, the true darkening as the prior, the valleys found where the truth is)
-        ("robust (default)", {}, False, False),
-        ("fine specular off", off, False, False),
-        ("the true darkening as the prior", {}, True, False),
-        ("the valleys found where the truth is dark", {}, False, True),
-        ("both", {}, True, True),
-        ("both, fine specular off", off, True, True),
+    rows = [  # (label, constants patched, the true darkening as the prior, the valleys found where the
+        # truth is, the true crease axis)
+        ("robust (default)", {}, False, False, False),
+        ("fine specular off", off, False, False, False),
+        ("the true darkening as the prior", {}, True, False, False),
+        ("the valleys found where the truth is dark", {}, False, True, False),
+        ("both", {}, True, True, False),
+        ("both, fine specular off", off, True, True, False),
+        ("the true crease axis", {}, False, False, True),
     ]
     pairs = [render_pair(sweep_config(args.slope, s, args.realistic)) for s in seeds]
     kind = "realistic" if args.realistic else "clean"
     print(f"{kind} {args.slope:g} degree sweep, seeds {seeds}: mean measured tilt / mean true tilt on crease pixels")
     print(f"{'':<56}" + "".join(f"{s:>8}" for s in seeds) + f"{'mean':>8}")
     blurred = []
-    for name, constants, prior, found in rows:
+    for name, constants, prior, found, axis in rows:
         ratios = []
         for p in pairs:
             d = (1.0 - np.cos(np.radians(p.tilt_deg))).astype(np.float32)
-            with patched(constants | oracles(d, prior, found)):
+            with patched(constants | oracles(d, prior, found, true_axis(p.true_normals) if axis else None)):
                 n = run(p)
             sel = p.crease_pixels(3.0, 16)
-            ratios.append(float(tilt(n)[sel].mean() / p.tilt_deg[sel].mean()))
+            ratios.append(ratio_of(p, n))
             if len(blurred) < len(pairs):  # (first row: the default's crease axis)
                 k = valleys.scale_of(masks.face_span(p.landmarks_neutral))  # as the acquisition's blurs
                 b = valleys.oriented_blur(
@@ -102,6 +143,18 @@ def main() -> None:
         print(f"{name:<56}" + "".join(f"{r:>8.3f}" for r in ratios) + f"{np.mean(ratios):>8.3f}", flush=True)
     print(f"{'true tilt through the tilt blur (no photos)':<56}" + "".join(f"{r:>8.3f}" for r in blurred)
           + f"{np.mean(blurred):>8.3f}")  # fmt: skip
+    print("the default on the pairs rendered without:")
+    renders = [  # (label, the sweep config's fields changed)
+        ("the head motion (the photos on the same pixels)", STILL),
+        ("the skin's undulation", {"undulation": 0.0}),
+        ("either", STILL | {"undulation": 0.0}),
+    ]
+    for name, fields_changed in renders:
+        ratios = []
+        for s in seeds:
+            p = render_pair(replace(sweep_config(args.slope, s, args.realistic), **fields_changed))
+            ratios.append(ratio_of(p, run(p)))
+        print(f"{name:<56}" + "".join(f"{r:>8.3f}" for r in ratios) + f"{np.mean(ratios):>8.3f}", flush=True)
 
 
 if __name__ == "__main__":

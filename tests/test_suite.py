@@ -2,6 +2,7 @@
 slope and width it is asked for, the families hold what they say, the default family is unchanged."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -263,7 +264,6 @@ def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt(monk
     as without it (measured 0.55 degree, against 0.20 without the disc and 10.1 with the envelope
     off), and the creases on it keep their tilt (0.92 of the truth; 0.95 without the disc, 1.26 with
     the envelope off)."""
-    from dataclasses import replace
 
     from wrinkles.acquisition import valleys
 
@@ -298,6 +298,18 @@ def test_the_base_normals_are_the_skins_large_scale_shape():
     assert np.percentile(tilt(flat.base_normals), 99) < 10.0
     sel = flat.crease_pixels(10.0)
     assert np.median(tilt(flat.base_normals)[sel]) < 5.0
+
+
+def test_without_the_undulation_the_base_is_flat_and_the_creases_stay():
+    """``undulation=0`` renders the same creases, pores and motion on skin with no large-scale slope:
+    the base normals are (0, 0, 1), the crease truth is the same, and only the shading moves."""
+    cfg = sweep_config(5.0, 100)
+    plain, still = render_pair(cfg), render_pair(replace(cfg, undulation=0.0))
+    assert np.abs(plain.base_normals[..., :2]).max() > 0.02  # the default undulates: the check can fail
+    assert np.abs(still.base_normals[..., :2]).max() == 0.0
+    np.testing.assert_array_equal(still.true_normals, plain.true_normals)
+    np.testing.assert_allclose(still.landmarks_expression, plain.landmarks_expression)
+    assert not np.array_equal(still.neutral, plain.neutral)
 
 
 @pytest.mark.parametrize("realistic", [False, True], ids=["clean", "realistic"])

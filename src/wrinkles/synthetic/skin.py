@@ -68,6 +68,7 @@ class SkinConfig:
     profile: str = "gaussian"  # a key of PROFILES, or "mixed": each crease one of them at random
     spacing: float | None = None  # pixels between neighbouring creases (None: spread over the patch)
     base_slope_deg: float = 0.0  # a face's large-scale shape: a dome this steep at the patch's edge
+    undulation: float = 2.0  # the skin's gentle undulation under the creases: its height's scale (0: none)
     pore_density: float = 0.004  # pores per pixel
     pore_width: tuple[float, float] = (0.8, 1.6)
     pore_slope_deg: float = 12.0
@@ -280,7 +281,7 @@ def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
     var -= 0.15 * np.clip(freckles - 1.8, 0, None)
     albedo_tex = np.clip(tone[None, None] * (1.0 + var[..., None] * np.array([1.0, 1.2, 1.3], np.float32)), 0.02, 1)
     pores = _pore_texture(cfg, rng, h, w, margin)
-    undulation = 2.0 * _noise_texture(rng, h, w, [(96, 1.0)], margin)
+    undulation = np.float32(cfg.undulation) * _noise_texture(rng, h, w, [(96, 1.0)], margin)
     shape = undulation + _dome(cfg, h, w, margin)  # the large-scale shape
     skin_height = pores + shape
     spec_tex = np.clip(0.5 + _noise_texture(rng, h, w, [(48, 0.6), (12, 0.3)], margin), 0, None)
