@@ -46,18 +46,10 @@ STILL = {"rotation_deg": 0.0, "scale": 1.0, "shift": (0.0, 0.0), "wobble": 0.0} 
 
 def true_axis(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit vectors across the true creases: the leading eigenvector of the true normals' ``(n_x, n_y)``
-    structure tensor over :data:`TRUE_AXIS_SCALE` (the x axis where the skin is flat)."""
-    nx, ny = normals[..., 0], normals[..., 1]
+    structure tensor over :data:`TRUE_AXIS_SCALE` (:func:`wrinkles.acquisition.valleys.leading_axis`)."""
+    nx, ny = (np.ascontiguousarray(normals[..., i], dtype=np.float32) for i in (0, 1))
     b = valleys.blur
-    jxx, jxy, jyy = b(nx * nx, TRUE_AXIS_SCALE), b(nx * ny, TRUE_AXIS_SCALE), b(ny * ny, TRUE_AXIS_SCALE)
-    d = jxx - jyy
-    vx, vy = d + np.sqrt(d * d + 4.0 * jxy * jxy), 2.0 * jxy
-    norm = np.sqrt(vx * vx + vy * vy)
-    none = norm < 1e-12
-    norm[none] = 1.0
-    vx, vy = vx / norm, vy / norm
-    vx[none], vy[none] = 1.0, 0.0
-    return vx.astype(np.float32), vy.astype(np.float32)
+    return valleys.leading_axis(b(nx * nx, TRUE_AXIS_SCALE), b(nx * ny, TRUE_AXIS_SCALE), b(ny * ny, TRUE_AXIS_SCALE))
 
 
 def ratio_of(p, normals) -> float:

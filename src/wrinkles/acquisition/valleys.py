@@ -175,7 +175,13 @@ def crease_axis(ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     gx, gy = gradient(blur(ratio, AXIS_GRADIENT_BLUR))
     jxx, jxy, jyy = blur(gx * gx, AXIS_SCALE), blur(gx * gy, AXIS_SCALE), blur(gy * gy, AXIS_SCALE)
     del gx, gy
-    # the leading eigenvector, without trigonometry: (d + sqrt(d^2 + 4 b^2), 2 b), d = jxx - jyy
+    return leading_axis(jxx, jxy, jyy)
+
+
+def leading_axis(jxx: np.ndarray, jxy: np.ndarray, jyy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The unit leading eigenvector of the 2x2 tensor ``[[jxx, jxy], [jxy, jyy]]`` per pixel (sign
+    arbitrary; where it has none, the larger diagonal's axis)."""
+    # without trigonometry: (d + sqrt(d^2 + 4 b^2), 2 b), d = jxx - jyy
     d = jxx - jyy
     vx = d + np.sqrt(d * d + 4.0 * jxy * jxy)
     vy = 2.0 * jxy
