@@ -56,6 +56,8 @@ ROWS = [
     ("robust, valleys on own specular", {}, {"pipeline.SHARED_SPECULAR_DETECTION": False}),
     ("robust, tilt clamped (no posterior)", {}, {"pipeline.POSTERIOR_TILT": False}),
     ("robust, bilinear registration", {}, {"pipeline.CUBIC_WARP": False}),
+    ("robust, exponential prior along", {}, {"pipeline.PRIOR_ALONG": True}),
+    ("robust, grown ring read clamped", {}, {"pipeline.RING_PRIOR": None}),
     # not the photos alone: the skin's large-scale normals given (acquire's base, as from a scan)
     ("robust, given the base normals", {"base": "pair"}, {}),
 ]

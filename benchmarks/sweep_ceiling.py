@@ -88,9 +88,9 @@ def main() -> None:
             return posterior(rt, noise, where | true if found else where, np.maximum(d, np.float32(1e-5)))
 
         def found_everywhere(*a, **k):  # faded in, and leaning somewhere (the sweep reads the tilt alone)
-            ax, ay, fade, level, dark = fields(*a, **k)
+            ax, ay, fade, level, dark, near = fields(*a, **k)
             ax[true & (ax == 0) & (ay == 0)] = 1.0
-            return ax, ay, np.maximum(fade, true.astype(np.float32)), level, dark
+            return ax, ay, np.maximum(fade, true.astype(np.float32)), level, dark, near
 
         def given_axis(ratio):  # (at the pair's own size: the sweep's faces are the reference's)
             return axis if axis is not None and ratio.shape == axis[0].shape else valleys_axis(ratio)

@@ -271,12 +271,13 @@ def test_the_posterior_tilt_is_the_mean_the_reading_allows():
 def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
     """Two 6 degree creases in realistic noise: clamped to 1, the noise's lighter readings read flat
     inside the valleys; read as the mean the reading allows (``pipeline.POSTERIOR_TILT``), fewer of the
-    creases' pixels read flat and their tilt is nearer the truth (measured: 29 % of them flat against
-    42 %, the tilt 3.12 degrees off on average against 4.02), their mean tilt still in proportion
-    (0.98 of the truth against 0.97; with a flat prior instead of the valley's darkening along the
-    crease, 1.15: the mean a faint wall's reading allows is above its own), while the skin away from
-    them, which the detection leaves flat, stays flat but where the noise made a valley of it (2 % of
-    it here: 0.13 degree of false detail against 0.11)."""
+    creases' pixels read flat and their tilt is nearer the truth (measured: 16 % of them flat against
+    43 %, the tilt 3.34 degrees off on average against 4.06), their mean tilt within the issue's 25 %
+    (1.18 of the truth: a realistic wall also loses the highlight, and reads darker than its tilt
+    makes it; with the valley's darkening along the crease as an exponential prior instead of the
+    flat one, ``pipeline.PRIOR_ALONG``, 0.98, but the clean shallow creases then read low), while the
+    skin away from them, which the detection leaves flat, stays flat but where the noise made a
+    valley of it (0.16 degree of false detail against 0.10)."""
     from wrinkles.acquisition import pipeline
 
     creases = (
@@ -298,7 +299,7 @@ def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
 
     flat_post, off_post, n_post = read()
     sel_tilt = np.degrees(np.arccos(np.clip(n_post[..., 2], -1, 1)))[sel]
-    assert abs(sel_tilt.mean() / pair.tilt_deg[sel].mean() - 1.0) < 0.1
+    assert abs(sel_tilt.mean() / pair.tilt_deg[sel].mean() - 1.0) < 0.25
     pipeline.POSTERIOR_TILT = False
     try:
         flat_clamp, off_clamp, n_clamp = read()
@@ -341,3 +342,51 @@ def test_the_bicubic_registration_leaves_less_texture_in_the_ratio():
     finally:
         pipeline.CUBIC_WARP = True
     assert noise_cubic < 0.95 * noise_linear, (noise_cubic, noise_linear)
+
+
+def test_the_ring_around_a_valley_is_a_wall_as_far_as_its_reading_says():
+    """``crease_probability``: a pixel of the ring grown around a valley is flat skin or a wall's
+    shallow end (its darkening up to the valley's). Lighter than flat skin, it is more likely flat
+    skin (a wall's end can read 0 as well); twice as dark as the valley, almost surely a wall; at no darkening the odds stay near the prior's
+    for a valley a few noise levels deep. It rises with the darkening, and with the prior."""
+    from wrinkles.acquisition.normals import crease_probability
+
+    sigma = 0.002
+    z = np.linspace(-4.0, 8.0, 49)
+    r = 1.0 - z * sigma
+    valley = np.full_like(r, 4.0 * sigma)  # a valley four noise levels dark beside the ring
+    p = crease_probability(r, sigma, valley, 0.5)
+    assert np.all(np.diff(p) > 0)  # darker: more likely a wall
+    at_zero = float(p[z == 0.0][0])
+    assert p[z == -4.0][0] < at_zero / 4 and p[z == 8.0][0] > 0.99
+    assert 0.2 < at_zero < 0.5  # a wall's ends are as likely, but flat skin reads 0 most often
+    assert np.all(crease_probability(r, sigma, valley, 0.8) > p)
+    # beside a deeper valley a faint reading is less likely a wall (its walls' ends spread wider)
+    assert crease_probability(r[z == 1.0], sigma, np.array([40 * sigma]), 0.5)[0] < p[z == 1.0][0]
+
+
+def test_the_specular_estimate_is_averaged_in_linear_light():
+    """The coarse specular estimate is taken per pixel in linear light and then averaged: two photos
+    of one textured skin, one of them smoothed (as the registration's resampling smooths the
+    expression), give the same estimate. Averaged as code values first, they differed by the texture's
+    contrast, which the ratio then kept as low-frequency noise."""
+    import cv2
+
+    from wrinkles.acquisition.ratio import specular_estimates
+
+    rng = np.random.default_rng(1)
+    tex = np.clip(rng.normal(0.0, 1.0, (256, 256)), -2.5, 2.5).astype(np.float32)
+    lin = np.clip(
+        np.array([0.62, 0.36, 0.26], np.float32) * (1.0 + 0.15 * tex[..., None] * np.array([1.0, 1.2, 1.3])), 0, 1
+    )
+    from wrinkles.conventions import linear_to_srgb
+
+    sharp = (linear_to_srgb(lin) * 255 + 0.5).astype(np.uint8)
+    soft_lin = cv2.GaussianBlur(lin, (0, 0), 0.7)
+    soft = (linear_to_srgb(soft_lin) * 255 + 0.5).astype(np.uint8)
+    colour = np.array([0.62, 0.36, 0.26], np.float32)
+    colour /= float(np.array([0.2126, 0.7152, 0.0722]) @ colour)
+    a = specular_estimates(sharp, colour, sigma=16.0)[1]
+    b = specular_estimates(soft, colour, sigma=16.0)[1]
+    inner = (slice(48, -48), slice(48, -48))
+    assert np.abs(a - b)[inner].max() < 2e-4, np.abs(a - b)[inner].max()

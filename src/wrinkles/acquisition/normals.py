@@ -5,6 +5,7 @@ Convention: normals ``(H, W, 3)`` float32, unit, OpenGL tangent frame (x right, 
 
 from __future__ import annotations
 
+import math
 from functools import cache
 
 import cv2
@@ -188,6 +189,32 @@ def posterior_ratio(
     g = np.where(z > zs[-1], z - 0.25 / np.maximum(z, 1.0), np.interp(z, zs, gs))
     out[where] = (1.0 - sig * g).astype(np.float32)
     return out
+
+
+@cache
+def _normal_cdf_table() -> tuple[np.ndarray, np.ndarray]:
+    """``z`` and the standard normal's cumulative distribution at ``z``, for :func:`crease_probability`."""
+    z = np.linspace(-POSTERIOR_Z - 8.0, POSTERIOR_Z + 8.0, 4001)
+    return z, 0.5 * (1.0 + np.array([math.erf(v / math.sqrt(2.0)) for v in z]))
+
+
+def crease_probability(ratio_tilt: np.ndarray, noise: float, darkening: np.ndarray, prior: float) -> np.ndarray:
+    """How likely each pixel reading ``ratio_tilt`` is a crease's wall rather than flat skin, (N,) float64.
+
+    Flat skin reads ``1`` plus Gaussian noise of spread ``noise``; a wall reads ``1 - d`` plus the same
+    noise, its darkening ``d`` anywhere from 0 to ``darkening`` (the valley's beside it) with equal
+    odds; ``prior``: the probability of a wall before the reading. Read ``z = (1 - R) / noise`` noise
+    levels dark and ``D = darkening / noise``, a wall is ``(Phi(z) - Phi(z - D)) / (D phi(z))`` times as
+    likely as flat skin: about ``prior`` at no darkening when ``D`` is small, toward 0 for a pixel
+    lighter than flat skin, toward 1 for one as dark as the valley. Arrays of pixels in, 1-D."""
+    sig = max(float(noise), 1e-6)
+    z = (1.0 - np.asarray(ratio_tilt, dtype=np.float64)) / sig
+    big_d = np.maximum(np.asarray(darkening, dtype=np.float64) / sig, 1e-3)
+    zs, cdf = _normal_cdf_table()
+    wall = (np.interp(z, zs, cdf) - np.interp(z - big_d, zs, cdf)) / big_d
+    flat = np.exp(-0.5 * np.minimum(z * z, 1400.0)) / math.sqrt(2.0 * math.pi)
+    a, b = prior * wall, (1.0 - prior) * flat
+    return a / np.maximum(a + b, 1e-300)
 
 
 # the steepest crease wall believed, as a gradient (45 degrees; the suite's walls are 5 to 35)

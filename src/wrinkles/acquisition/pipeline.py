@@ -27,7 +27,15 @@ from ..warp.tps import ThinPlateSpline, check_landmark_pair, drop_coincident
 from . import masks as _masks
 from . import valleys
 from .blocks import for_row_blocks
-from .normals import SIGNS, base_gradient, normals_from_axis, normals_from_ratio, posterior_ratio, ratio_on_base
+from .normals import (
+    SIGNS,
+    base_gradient,
+    crease_probability,
+    normals_from_axis,
+    normals_from_ratio,
+    posterior_ratio,
+    ratio_on_base,
+)
 from .ratio import (
     SPECULAR_SIGMA,
     TRIM_BLUR,
@@ -72,12 +80,18 @@ SPECULAR_FINE_SIGMA = 4.0
 # realistic 7.07 to 7.12 (docs/measurements.md)
 SHARED_SPECULAR_DETECTION = True
 # inside the valleys as detected, the tilt is the mean the noisy reading allows
-# (normals.posterior_ratio), not acos of the reading clamped to 1, with the valley's darkening
-# smoothed along the crease as each pixel's expected darkening (PRIOR_ALONG; False: a flat prior).
-# Validation seeds 200 to 207, mean of five: clamped 7.01 / 8.62, flat prior 6.98 / 8.44, along 7.00 /
-# 8.34; tuning seeds 100 and 101: the clean 5 degree sweep 0.64, 0.69, 0.59 (docs/measurements.md)
+# (normals.posterior_ratio), not acos of the reading clamped to 1, under a flat prior on the
+# darkening (PRIOR_ALONG: an exponential one, its mean the valley's darkening smoothed along the
+# crease, which shifts every reading lighter by noise^2 / mean: a fifth of a clean 5 degree wall's
+# darkening). With the specular estimate averaged in linear light and the ring (RING_PRIOR), on
+# validation seeds 200 to 207: the clean 5 degree sweep 0.62 to 0.73, the realistic 5 to 30 degrees
+# within 0.95 to 1.19, the mean of five 7.03 / 8.38 to 7.0 / 8.5 (docs/measurements.md)
 POSTERIOR_TILT = True
-PRIOR_ALONG = True
+PRIOR_ALONG = False
+# the ring the detected valleys are grown by (valleys.DETECT_GROW, a wall's shallow end or flat skin)
+# is read as in the valleys, its tilt then times how likely it is a wall (normals.crease_probability),
+# RING_PRIOR before the reading: even odds (None: the ring's tilt is acos of the reading clamped to 1)
+RING_PRIOR: float | None = 0.5
 # robust registers the expression's luminance (and its specular estimates) bicubically, not
 # bilinearly: bilinear resampling smooths the skin's texture by how far each pixel falls between
 # two, which the neutral does not share (texture left in the ratio as noise), and a shallow crease's
@@ -334,6 +348,8 @@ class CleanRatio:
     # robust only: in the valleys as detected, before they are grown into the fade, their darkening
     # smoothed along the crease; 0 elsewhere (valleys.valley_fields)
     darkening: np.ndarray | None = None
+    # robust only: in the ring the growing added, the darkening of the valley beside it; 0 elsewhere
+    nearby: np.ndarray | None = None
 
 
 class _Clock:
@@ -790,7 +806,9 @@ def clean_ratio(
         ratio /= np.maximum(cv2.resize(trimmed, shape, interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
         del trimmed
     del detect
-    ax, ay, fade, broad, dark = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d)
+    ax, ay, fade, broad, dark, near = valleys.valley_fields(
+        mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d
+    )
     if broad is not None:  # broad shading or hair: the tilt too against its envelope
         ratio /= broad
         del broad
@@ -799,7 +817,7 @@ def clean_ratio(
         r_tilt = valleys.oriented_blur(ratio, ax, ay, valleys.ALONG_BLUR * k, opts.blur * k)
     else:
         r_tilt = smooth_blur(ratio, opts.blur * k)
-    return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), med, region_medians, (ax, ay), fade, dark)
+    return CleanRatio(r_tilt, 1.4826 * spread(r_tilt, mask), med, region_medians, (ax, ay), fade, dark, near)
 
 
 def ratio_to_normals(
@@ -818,9 +836,16 @@ def ratio_to_normals(
     ax, ay = ratio.azimuth
     if SIGNS[opts.sign] > 0:  # bulges lean away from the centre line, valleys toward it
         ax, ay = -ax, -ay
+    ring = None
     if ratio.darkening is not None and POSTERIOR_TILT:  # in the valleys: the mean tilt the reading allows
         # (read as on flat skin; a base's slope is then read against that)
-        where = (ratio.darkening > 0) & ((ax != 0) | (ay != 0)) & (mask > 0)
+        leans = ((ax != 0) | (ay != 0)) & (mask > 0)
+        where = (ratio.darkening > 0) & leans
+        if RING_PRIOR is not None and ratio.nearby is not None:  # and in the ring grown around them
+            ring = (ratio.nearby > 0) & leans
+            where |= ring
+            ring_p = crease_probability(ratio.tilt[ring], ratio.noise, ratio.nearby[ring], RING_PRIOR)
+        del leans
         ratio.tilt[...] = posterior_ratio(ratio.tilt, ratio.noise, where, ratio.darkening if PRIOR_ALONG else None)
     if base is not None:  # (ax, ay): where each normal leans, the l of ratio_on_base
         ratio.tilt[...], flip = ratio_on_base(ratio.tilt, ax, ay, base)
@@ -828,6 +853,9 @@ def ratio_to_normals(
             ax, ay = np.where(flip, -ax, ax), np.where(flip, -ay, ay)
         nz = 1.0
     fade = mask if ratio.fade is None else np.multiply(ratio.fade, mask, out=ratio.fade)
+    if ring is not None and ring.any():  # a wall's shallow end or flat skin: the tilt times how likely a wall
+        fade = fade.copy() if fade is mask else fade
+        fade[ring] *= ring_p.astype(np.float32)
     n = normals_from_axis(ratio.tilt, ax, ay, nz=nz, fade=fade)
     ratio.tilt[...] = n[..., 2]
     return n

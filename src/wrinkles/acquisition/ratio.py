@@ -123,7 +123,7 @@ def specular_estimate(
 
     The estimate ``Y - diffuse_luminance`` is noisy, since it comes from the colour channels' small
     differences (and JPEG keeps colour at half resolution, in blocks of 16 px), so it is blurred by
-    ``sigma`` (default :data:`SPECULAR_SIGMA`). Being smooth, it is estimated at ``1 / int(sigma / 4)``
+    ``sigma`` (default :data:`SPECULAR_SIGMA`). Being smooth, it is blurred at ``1 / int(sigma / 4)``
     of the resolution.
     """
     clipped, raw = specular_estimates(image, colour, linear, sigma, both=not clip)
@@ -133,23 +133,33 @@ def specular_estimate(
 def specular_estimates(
     image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None, both: bool = True
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """:func:`specular_estimate` clipped at 0 and, with ``both``, not clipped, from one estimate."""
+    """:func:`specular_estimate` clipped at 0 and, with ``both``, not clipped, from one estimate.
+
+    The estimate is taken per pixel in linear light and only then averaged down (not the code values
+    averaged, then decoded): the average of gamma-encoded values depends on how much fine texture the
+    pixels hold, which the expression's resampling changes, so the estimates of the two photos of one
+    skin differed by the texture's contrast (the clean suite's flat patch: the tilt ratio's noise
+    blurred 8 px 0.00034 to 0.00019, docs/measurements.md)."""
     img = np.asarray(image)
     h, w = img.shape[:2]
     sigma = SPECULAR_SIGMA if sigma is None else sigma
     row = (LUMA_WEIGHTS - diffuse_projection(colour)).reshape(1, 3).astype(np.float32)
     f = max(1, int(sigma / 4))
+    rgb = img if img.shape[2] == 3 else np.ascontiguousarray(img[..., :3])
+    per_pixel = np.empty((h, w), np.float32)
+
+    def block(r0, r1):
+        per_pixel[r0:r1] = cv2.transform(linear_rgb(rgb[r0:r1], linear), row)
+
+    for_row_blocks(h, block)
     if f > 1 and min(h, w) >= 2 * f:
-        small = cv2.resize(
-            img if img.shape[2] == 3 else np.ascontiguousarray(img[..., :3]),
-            (w // f, h // f),
-            interpolation=cv2.INTER_AREA,
-        )
-        spec = blur(cv2.transform(linear_rgb(small, linear), row), float(np.sqrt(sigma * sigma - f * f / 4.0)) / f)
+        small = cv2.resize(per_pixel, (w // f, h // f), interpolation=cv2.INTER_AREA)
+        del per_pixel
+        spec = blur(small, float(np.sqrt(sigma * sigma - f * f / 4.0)) / f)
         raw = cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR) if both else None
         np.maximum(spec, 0.0, out=spec)  # (clipped before it is scaled up)
         return cv2.resize(spec, (w, h), interpolation=cv2.INTER_LINEAR), raw
-    spec = blur(cv2.transform(linear_rgb(img, linear), row), sigma)
+    spec = blur(per_pixel, sigma)
     return np.maximum(spec, 0.0), (spec if both else None)
 
 

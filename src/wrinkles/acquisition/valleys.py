@@ -21,10 +21,11 @@ Noise: a valley is kept or left out whole, not faded pixel by pixel (:func:`dete
 found in the ratio smoothed along the creases (:func:`oriented_blur`), by hysteresis: a connected
 region darker than the noise by :data:`DETECTION` [0] noise levels that somewhere reaches [1], grown
 by :data:`DETECT_GROW` pixels to take in its walls' shallow ends. Inside, the tilt is the ratio's,
-with nothing taken off, and where the valley was detected (not grown), the mean tilt its noisy
-reading allows, with the valley's darkening along the crease as each pixel's expected one
-(:func:`wrinkles.acquisition.normals.posterior_ratio`; ``valley_fields`` gives that darkening);
-outside, the normal is flat. The tilt is read from the ratio smoothed along the crease
+with nothing taken off: the mean tilt its noisy reading allows
+(:func:`wrinkles.acquisition.normals.posterior_ratio`, a flat prior on the darkening), and in the
+ring the growing added, that times how likely the pixel is a wall's shallow end rather than flat
+skin (:func:`wrinkles.acquisition.normals.crease_probability`, against the darkening of the valley
+beside it, which ``valley_fields`` gives); outside, the normal is flat. The tilt is read from the ratio smoothed along the crease
 (:data:`ALONG_BLUR`) and only a little across it (the acquisition's ``blur``), which keeps a shallow
 crease's darkening where it is and still averages the noise away. The
 acquisition detects them on a ratio of its own (``valley_fields``'s ``detect``): the same, less a
@@ -110,7 +111,7 @@ def valley_fields(
     tilt_blur: float = 1.5,
     shape: tuple[int, int] | None = None,
     detect: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
     """What the robust method reads from the ratio besides the tilt: the direction each normal leans
     for a valley, across the crease (:func:`crease_axis`) toward its centre line (:func:`valley_sign`;
     zero where no valley is near; not unit), the fade: 1 in the valleys :func:`detected` on the
@@ -118,8 +119,10 @@ def valley_fields(
     its broad darkening (:func:`broad_level`; None where there is none), which the fields are read
     against and the tilt's ratio must be divided by; and, in the valleys as detected, before they
     are grown by :data:`DETECT_GROW` (where a valley is known to be), the darkening of the ratio the
-    detection smoothed along the crease (0 elsewhere, and where the envelope lowered the level: the
-    expected darkening of each pixel, :func:`wrinkles.acquisition.normals.posterior_ratio`'s prior).
+    detection smoothed along the crease (0 elsewhere, and where the envelope lowered the level); and
+    in the ring the growing adds around them, the darkening of the valley beside it (``dark``'s
+    largest within :data:`DETECT_GROW` px; 0 elsewhere): how dark a wall's shallow end there can be
+    (:func:`wrinkles.acquisition.normals.crease_probability`).
 
     ``ratio`` and ``weight`` are at the reference face's resolution (a big photo's ratio reduced by
     the acquisition first: the fields are smooth at the scale of a crease's width); with ``shape``
@@ -141,10 +144,17 @@ def valley_fields(
         found = _hysteresis(smooth, smooth_noise)
     dark = np.where(found, np.float32(1.0) - smooth, np.float32(0.0)).astype(np.float32)
     del smooth
-    found = _grown(found, weight)
+    grown = _grown(found, weight)
     noise = 1.4826 * spread(blur(ratio, FINE_SCALE), weight)
     if level is not None:  # not where the envelope lowered the level: shading or hair, read against it
         dark[level < np.float32(1.0 - DARK_THRESHOLD * noise)] = 0.0
+    # the ring the growing added: the darkening of the valley beside it (its largest within the growth)
+    near = np.zeros_like(dark)
+    ring = grown & ~found
+    if ring.any() and DETECT_GROW > 0:
+        near[ring] = cv2.dilate(np.maximum(dark, np.float32(0.0)), _disc(DETECT_GROW))[ring]
+    found = grown
+    del grown, ring
     sx, sy = valley_sign(ratio, noise, coarse)
     none = (sx == 0) & (sy == 0)
     fallback = none & found  # a valley too shallow for the sign's darkened regions: its own region's
@@ -164,10 +174,10 @@ def valley_fields(
         size = (shape[1], shape[0])
         how = cv2.INTER_AREA if shape[0] < ratio.shape[0] else cv2.INTER_LINEAR
         ax, ay, fade = (cv2.resize(a, size, interpolation=how) for a in (ax, ay, fade))
-        dark = cv2.resize(dark, size, interpolation=cv2.INTER_NEAREST)
+        dark, near = (cv2.resize(a, size, interpolation=cv2.INTER_NEAREST) for a in (dark, near))
         if level is not None:
             level = cv2.resize(level, size, interpolation=cv2.INTER_LINEAR)
-    return ax, ay, fade, level, dark
+    return ax, ay, fade, level, dark, near
 
 
 def crease_axis(ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
