@@ -84,8 +84,8 @@ SHARED_SPECULAR_DETECTION = True
 # darkening (PRIOR_ALONG: an exponential one, its mean the valley's darkening smoothed along the
 # crease, which shifts every reading lighter by noise^2 / mean: a fifth of a clean 5 degree wall's
 # darkening). With the specular estimate averaged in linear light and the ring (RING_PRIOR), on
-# validation seeds 200 to 207: the clean 5 degree sweep 0.62 to 0.73, the realistic 5 to 30 degrees
-# within 0.95 to 1.19, the mean of five 7.03 / 8.38 to 7.0 / 8.5 (docs/measurements.md)
+# validation seeds 200 to 207: the clean 5 degree sweep 0.62 to 0.72, the realistic 5 to 30 degrees
+# within 0.95 to 1.18, the mean of five 7.03 / 8.38 to 7.07 / 8.50 (docs/measurements.md)
 POSTERIOR_TILT = True
 PRIOR_ALONG = False
 # the ring the detected valleys are grown by (valleys.DETECT_GROW, a wall's shallow end or flat skin)
