@@ -25,10 +25,10 @@ with nothing taken off: the mean tilt its noisy reading allows
 (:func:`wrinkles.acquisition.normals.posterior_ratio`, a flat prior on the darkening), and in the
 ring the growing added, that times how likely the pixel is a wall's shallow end rather than flat
 skin (:func:`wrinkles.acquisition.normals.crease_probability`, against the darkening of the valley
-beside it, which ``valley_fields`` gives); outside, the normal is flat. The tilt is read from the ratio smoothed along the crease
-(:data:`ALONG_BLUR`) and only a little across it (the acquisition's ``blur``), which keeps a shallow
-crease's darkening where it is and still averages the noise away. The
-acquisition detects them on a ratio of its own (``valley_fields``'s ``detect``): the same, less a
+beside it, which ``valley_fields`` gives); outside, the normal is flat. The tilt is read from the
+ratio smoothed along the crease (:data:`ALONG_BLUR`) and only a little across it (the acquisition's
+``blur``), which keeps a shallow crease's darkening where it is and still averages the noise away.
+The acquisition detects them on a ratio of its own (``valley_fields``'s ``detect``): the same, less a
 specular estimate shared by both photos, whose noise cancels on flat skin.
 
 Broad darkening: a darkened region wider than any crease (``2 * BROAD_RADIUS``) is shading or hair
