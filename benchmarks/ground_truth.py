@@ -58,6 +58,7 @@ ROWS = [
     ("robust, bilinear registration", {}, {"pipeline.CUBIC_WARP": False}),
     ("robust, exponential prior along", {}, {"pipeline.PRIOR_ALONG": True}),
     ("robust, grown ring read clamped", {}, {"pipeline.RING_PRIOR": None}),
+    ("robust, detection level at 2 % margin", {}, {"pipeline.DETECTION_MARGIN_NOISE": None}),
     # not the photos alone: the skin's large-scale normals given (acquire's base, as from a scan)
     ("robust, given the base normals", {"base": "pair"}, {}),
 ]

@@ -92,18 +92,19 @@ def test_the_default_holds_on_a_held_in_case_of_each_family(realistic):
 @pytest.mark.parametrize("realistic", [False, True], ids=["clean", "realistic"])
 def test_the_depth_sweep_rises_with_the_true_tilt(realistic):
     """Measured tilt against true tilt on creases whose walls are 5 to 30 degrees steep: it rises
-    with the truth (clean), and is within 25 % of it from 10 degrees on; at 5 degrees it is short
-    of it on this seed (0.55 clean, 0.70 realistic; the README gives the figures on four seeds)."""
+    with the truth (clean), and is within 25 % of it from 10 degrees on; at 5 degrees this seed
+    reads 0.74 clean and 1.02 realistic (the README's figure, over the first two seeds of each set,
+    is 0.77 clean)."""
     ratios = []
     for slope in (5.0, 10.0, 20.0, 30.0):
         pair = render_pair(sweep_config(slope, 100, realistic))
         sel = pair.crease_pixels(3.0, 16)
         measured = np.degrees(np.arccos(np.clip(_acquire(pair)[..., 2], -1, 1)))
         ratios.append(measured[sel].mean() / pair.tilt_deg[sel].mean())
-    if not realistic:  # realistic: 1.11 at 20 degrees, 1.09 at 30 (the highlight's loss left)
+    if not realistic:  # realistic: 1.18 at 20 degrees, 1.14 at 30 (the highlight's loss left)
         assert np.all(np.diff(ratios) > 0), ratios
     assert all(0.75 <= r <= 1.25 for r in ratios[1:]), ratios
-    assert ratios[0] > 0.45, ratios  # shallow creases: kept whole, no longer faded (the fade: 0.32)
+    assert 0.7 <= ratios[0] <= 1.25, ratios  # shallow creases kept whole (the old noise fade: 0.32)
 
 
 def _half(pair):
@@ -228,8 +229,8 @@ def test_the_valleys_are_detected_on_a_specular_shared_by_both_photos(monkeypatc
     """Each photo's own specular estimate has its own noise, and it is half of a realistic pair's
     noise at a crease's scale; detected on the ratio less one estimate shared by both photos
     (``SHARED_SPECULAR_DETECTION``), the valleys take in more of the shallow creases, and flat skin
-    shows less: the realistic 5 degree sweep pair reads 0.73 of the truth against 0.60, the flat
-    pair 0.09 degree against 0.31 (seed 100)."""
+    shows less: the realistic 5 degree sweep pair reads 1.02 of the truth against 0.83, the flat
+    pair 0.27 degree against 0.73 (seed 100)."""
     from wrinkles.acquisition import pipeline
 
     def read(shared):
@@ -261,9 +262,10 @@ def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt(monk
     """A shading change broader than any crease (the expression 7 % darker over a disc 120 px
     across, as a cheek rising in a smile or hair moving between the shots) is not a valley: read
     against the ratio's upper envelope there (``valleys.BROAD_RADIUS``), its flat skin reads nearly
-    as without it (measured 0.55 degree, against 0.20 without the disc and 10.1 with the envelope
-    off), and the creases on it keep their tilt (0.92 of the truth; 0.95 without the disc, 1.26 with
-    the envelope off)."""
+    as without it (measured 0.31 degree, against 0.26 without the disc and 10.1 with the envelope
+    off), and the creases on it keep their tilt (0.92 of the truth; 0.97 without the disc, 1.27 with
+    the envelope off, 0.71 with the envelope, read on the detection's ratio, divided out of the
+    tilt's alone, not as the tilt's flattening sees it: ``valley_fields``'s ``transfer``)."""
 
     from wrinkles.acquisition import valleys
 

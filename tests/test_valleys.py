@@ -205,6 +205,27 @@ def test_a_tight_set_is_as_wide_as_broad_darkening_but_its_envelope_leaves_it_al
     assert abs(float(np.median(level[np.hypot(xx - 120.0, yy - 100.0) < 30.0])) - 0.95) < 0.005
 
 
+def test_the_broad_darkening_s_level_is_returned_as_the_tilt_s_flattening_sees_it():
+    """``valley_fields``'s ``transfer`` (the detection ratio's flattening over the tilt's): the level
+    it returns for a broad darkening is the envelope times it there, still 1 away from it, and
+    the fields it reads against the envelope are the same with it or without."""
+    rng = np.random.default_rng(5)
+    yy, xx = np.mgrid[0:200, 0:240]
+    disc = np.hypot(xx - 120.0, yy - 100.0) < 60.0
+    shaded = (np.where(disc, 0.95, 1.0) + 0.002 * rng.standard_normal(disc.shape)).astype(np.float32)
+    weight = np.ones_like(shaded)
+    transfer = (1.0 + 0.01 * np.cos(xx / 40.0)).astype(np.float32)
+    plain = valleys.valley_fields(shaded, weight, 3.5)
+    moved = valleys.valley_fields(shaded, weight, 3.5, transfer=transfer)
+    assert plain[3] is not None and moved[3] is not None
+    for i in (0, 1, 2, 4, 5):
+        assert np.array_equal(plain[i], moved[i])
+    core = np.hypot(xx - 120.0, yy - 100.0) < 30.0
+    np.testing.assert_allclose(moved[3][core], plain[3][core] * transfer[core], rtol=1e-5)
+    away = np.hypot(xx - 120.0, yy - 100.0) > 90.0  # past the region's softened edge
+    assert away.sum() > 1000 and np.abs(moved[3][away] - 1.0).max() < 1e-4
+
+
 def test_a_narrow_faint_crease_has_its_sign_on_both_walls(monkeypatch):
     """A sharp crease 2.5 px wide, 15 degrees, at a noise level of 0.004: the fine scale sees its
     middle as one band, the coarse scale nothing. Its middle takes the fine band's centre line (no

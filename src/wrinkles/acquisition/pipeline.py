@@ -98,6 +98,14 @@ RING_PRIOR: float | None = 0.5
 # wall with it. Validation seeds 200 to 207: the clean 5 degree sweep 0.59 to 0.62, the mean of five
 # 7.00 / 8.34 to 7.03 / 8.38 (docs/measurements.md)
 CUBIC_WARP = True
+# the valleys are detected on a ratio flattened by a level whose margin (ratio.shading_levels'
+# crease_margin, 2 %) is at most this many noise levels of its blocks: a clean photo's blocks spread
+# far less than 2 %, and a shallow crease's blocks, kept in at 2 %, sank the level and its own
+# darkening under the detection. A broad darkening's envelope still divides the tilt's ratio as the
+# 2 % margin's level sees it (valleys.valley_fields' transfer). Tuning / validation seeds 200 to 207,
+# the clean 5 degree sweep 0.73 / 0.72 to 0.77 / 0.75 (3 noise levels: 0.75 / 0.74), the mean of five
+# on the validation seeds 7.07 / 8.50 to 7.09 / 8.52 (None: 2 %; docs/measurements.md)
+DETECTION_MARGIN_NOISE: float | None = 2.0
 
 ImageLike = "np.ndarray | str | os.PathLike"
 
@@ -755,6 +763,24 @@ def _normalised(
     return ratio, float(med), region_medians
 
 
+def _detection_ratio(ratio: np.ndarray, weight: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """The ratio the valleys are detected on, over a shading level (``sigma``) whose margin is at
+    most :data:`DETECTION_MARGIN_NOISE` noise levels (:func:`.ratio.shading_levels`); and that level
+    over the one of the 2 % margin (None without the noise's margin). The envelope of a broad
+    darkening, read on the ratio so flattened, divides the tilt's ratio times that: as the 2 %
+    margin's level sees it. Divided by the envelope alone, the tilt's ratio (flattened by a third
+    level, the trimmed one) read creases on a broad darkening at 0.71 of their tilt, not 0.92
+    (``tests/test_suite.py``)."""
+    level = shading_levels(ratio, weight, sigma)[0]
+    transfer = None
+    if DETECTION_MARGIN_NOISE is not None:
+        narrow = shading_levels(ratio, weight, sigma, margin_noise=DETECTION_MARGIN_NOISE)[0]
+        transfer = narrow / np.maximum(level, np.float32(1e-3))
+        level = narrow
+        del narrow
+    return ratio / np.maximum(level, np.float32(1e-3)), transfer
+
+
 def clean_ratio(
     ratio: np.ndarray,
     mask: np.ndarray,
@@ -770,8 +796,9 @@ def clean_ratio(
 
     ``opts`` must be resolved (:meth:`AcquisitionOptions.resolved`); ``ratio`` is consumed.
     ``scale`` (robust): the face's size over the reference's (:func:`.valleys.scale_of`); every blur
-    is multiplied by it. ``detect`` (robust): the raw ratio the valleys are detected on, normalised
-    and flattened alike (:func:`.ratio.shared_specular_ratio`; None: ``ratio``); consumed too.
+    is multiplied by it. ``detect`` (robust): the raw ratio the valleys are detected on
+    (:func:`.ratio.shared_specular_ratio`; None: ``ratio``), normalised alike and flattened as
+    :func:`_detection_ratio` says; consumed too.
     """
     assert opts.blur is not None and opts.flatten is not None and opts.direction_blur is not None
     ratio, med, region_medians = _normalised(ratio, mask, valid, zones, opts)
@@ -789,26 +816,29 @@ def clean_ratio(
     how = cv2.INTER_AREA if f > 1.0 else cv2.INTER_LINEAR
     mid = cv2.resize(ratio, size, interpolation=how) if f != 1.0 else ratio
     mid_w = cv2.resize(mask.astype(np.float32), size, interpolation=how) if f != 1.0 else mask
-    mid_d = None if detect is None else cv2.resize(detect, size, interpolation=how) if f != 1.0 else detect
+    # (without a ratio of its own, the valleys are detected on the tilt's, flattened as detect would be)
+    mid_d = mid if detect is None else cv2.resize(detect, size, interpolation=how) if f != 1.0 else detect
+    transfer = None
     if opts.flatten > 0:
-        # the valleys are read on the ratio flattened as ever (its flat skin a touch above 1, a
-        # margin that keeps the darkened regions to the valleys); the tilt on the one flattened by
-        # the trimmed level, which no crease pulls down, however weak
+        # the axis and the sign are read on the ratio flattened as ever (its flat skin a touch above
+        # 1, a margin that keeps the darkened regions to the valleys); the valleys are detected on
+        # the one a level of a narrower margin flattens (DETECTION_MARGIN_NOISE); the tilt is read on
+        # the one flattened by the trimmed level, which no crease pulls down, however weak
         level, trimmed = shading_levels(
             mid, mid_w, opts.flatten * k / f, trim=FLATTEN_TRIM, trim_blur=TRIM_BLUR * k / f
         )
         assert trimmed is not None
         mid = mid / np.maximum(level, np.float32(1e-3))
-        if mid_d is not None:
-            mid_d = mid_d / np.maximum(shading_levels(mid_d, mid_w, opts.flatten * k / f)[0], np.float32(1e-3))
         del level
+        mid_d, transfer = _detection_ratio(mid_d, mid_w, opts.flatten * k / f)
         shape = (ratio.shape[1], ratio.shape[0])
         ratio /= np.maximum(cv2.resize(trimmed, shape, interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
         del trimmed
     del detect
     ax, ay, fade, broad, dark, near = valleys.valley_fields(
-        mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d
+        mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d, transfer
     )
+    del transfer
     if broad is not None:  # broad shading or hair: the tilt too against its envelope
         ratio /= broad
         del broad

@@ -302,12 +302,16 @@ def shading_levels(
     crease_margin: float = 0.02,
     trim: float | None = None,
     trim_blur: float | None = None,
+    margin_noise: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """:func:`shading_lowpass`'s level and, with ``trim``, a second one that leaves out every pixel
     whose ratio (blurred by ``trim_blur`` pixels, default :data:`TRIM_BLUR`) is more than ``trim``
     noise levels from the first pass's level, either way: the weakest creases as well, which the
     block-averaged ``crease_margin`` cannot see. That level's flat skin sits at 1 without bias;
-    ``crease_margin``'s sits a touch above. Both ``(H, W)`` float32 (the second None without ``trim``).
+    ``crease_margin``'s sits a touch above. With ``margin_noise``, the margin is at most that many
+    noise levels of the ratio reduced to the level's blocks (its median absolute deviation from the
+    first pass): a clean photo's blocks spread far less than 2 %. Both ``(H, W)`` float32 (the
+    second None without ``trim``).
     """
     h, w = ratio.shape
     factor = max(1, int(sigma / 4))
@@ -322,6 +326,11 @@ def shading_levels(
         return _normalised_blur(small_r, small_k, s), small_r, small_k
 
     first, small_r, small_w = level_of(wt)
+    if margin_noise is not None:  # no wider than this many of the reduced ratio's noise levels
+        sel = small_w > 0.5
+        dev = small_r[sel] / np.maximum(first[sel], np.float32(1e-3))
+        if dev.size:
+            crease_margin = min(crease_margin, margin_noise * 1.4826 * float(np.median(np.abs(dev - np.median(dev)))))
     keep = (small_w * (small_r > first * np.float32(1.0 - crease_margin))).astype(np.float32)
     level = cv2.resize(_normalised_blur(small_r, keep, s), (w, h), interpolation=cv2.INTER_LINEAR)
     if trim is None:

@@ -29,12 +29,14 @@ beside it, which ``valley_fields`` gives); outside, the normal is flat. The tilt
 ratio smoothed along the crease (:data:`ALONG_BLUR`) and only a little across it (the acquisition's
 ``blur``), which keeps a shallow crease's darkening where it is and still averages the noise away.
 The acquisition detects them on a ratio of its own (``valley_fields``'s ``detect``): the same, less a
-specular estimate shared by both photos, whose noise cancels on flat skin.
+specular estimate shared by both photos, whose noise cancels on flat skin, and flattened by a level
+whose margin is no wider than 2 noise levels (``pipeline.DETECTION_MARGIN_NOISE``).
 
 Broad darkening: a darkened region wider than any crease (``2 * BROAD_RADIUS``) is shading or hair
 that moved, not a valley. :func:`broad_level` gives the ratio's upper envelope there; the valleys
-are detected again against it, and the acquisition divides the tilt's ratio by it: the darkening reads
-flat, the creases on it as deep as they are against the skin between them.
+are detected again against it, and the acquisition divides the tilt's ratio by it (as that ratio's
+flattening sees it: ``valley_fields``'s ``transfer``): the darkening reads flat, the creases on it as
+deep as they are against the skin between them.
 
 All functions are arrays in, arrays out; images ``(H, W)`` float32; vectors in the normal frame
 (x right, y up), as :func:`wrinkles.acquisition.normals.gradient` gives them.
@@ -111,6 +113,7 @@ def valley_fields(
     tilt_blur: float = 1.5,
     shape: tuple[int, int] | None = None,
     detect: np.ndarray | None = None,
+    transfer: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
     """What the robust method reads from the ratio besides the tilt: the direction each normal leans
     for a valley, across the crease (:func:`crease_axis`) toward its centre line (:func:`valley_sign`;
@@ -129,32 +132,33 @@ def valley_fields(
     the fields are scaled up to it. ``detect``: the ratio the valleys are detected on, and their
     broad darkening's level read, if not ``ratio`` (the same, less a specular estimate shared by both
     photos: :func:`wrinkles.acquisition.ratio.shared_specular_ratio`); the axis and the sign are
-    ``ratio``'s.
+    ``ratio``'s. ``transfer``: where the tilt's ratio is flattened by another level than ``detect``
+    (or ``ratio``), that one's level over the tilt's, at ``ratio``'s resolution: the broad
+    darkening's level returned is then the envelope times it, the envelope as the tilt's ratio sees
+    it (the fields are still read against the envelope alone).
     """
     detect = ratio if detect is None else detect
     ax, ay = crease_axis(ratio)
     # detected on the ratio blurred as the tilt will be, and 2 px more across the crease
     smooth, smooth_noise = smoothed_along(detect, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)))
     found = _hysteresis(smooth, smooth_noise)
-    level = broad_level(detect, found)
-    del detect
+    env = broad_envelope(detect, found)
+    level = None if env is None else _level(detect.shape, *env)
     if level is not None:  # read again against the envelope of the broad darkening (smooth, so the
         ratio = ratio / level  # smoothing along the creases commutes with it, and the axis stays)
         smooth /= level
         found = _hysteresis(smooth, smooth_noise)
+    tilt_level = None if env is None or transfer is None else _level(detect.shape, *env, transfer)
+    del detect, env
     dark = np.where(found, np.float32(1.0) - smooth, np.float32(0.0)).astype(np.float32)
     del smooth
     grown = _grown(found, weight)
     noise = 1.4826 * spread(blur(ratio, FINE_SCALE), weight)
     if level is not None:  # not where the envelope lowered the level: shading or hair, read against it
         dark[level < np.float32(1.0 - DARK_THRESHOLD * noise)] = 0.0
-    # the ring the growing added: the darkening of the valley beside it (its largest within the growth)
-    near = np.zeros_like(dark)
-    ring = grown & ~found
-    if ring.any() and DETECT_GROW > 0:
-        near[ring] = cv2.dilate(np.maximum(dark, np.float32(0.0)), _disc(DETECT_GROW))[ring]
+    near = _nearby(dark, grown & ~found)
     found = grown
-    del grown, ring
+    del grown
     sx, sy = valley_sign(ratio, noise, coarse)
     none = (sx == 0) & (sy == 0)
     fallback = none & found  # a valley too shallow for the sign's darkened regions: its own region's
@@ -176,8 +180,19 @@ def valley_fields(
         ax, ay, fade = (cv2.resize(a, size, interpolation=how) for a in (ax, ay, fade))
         dark, near = (cv2.resize(a, size, interpolation=cv2.INTER_NEAREST) for a in (dark, near))
         if level is not None:
-            level = cv2.resize(level, size, interpolation=cv2.INTER_LINEAR)
+            level = cv2.resize(level if tilt_level is None else tilt_level, size, interpolation=cv2.INTER_LINEAR)
+    elif tilt_level is not None:
+        level = tilt_level
     return ax, ay, fade, level, dark, near
+
+
+def _nearby(dark: np.ndarray, ring: np.ndarray) -> np.ndarray:
+    """In the ``ring`` the growing added around the valleys, the darkening of the valley beside it
+    (``dark``'s largest within :data:`DETECT_GROW` px); 0 elsewhere."""
+    near = np.zeros_like(dark)
+    if ring.any() and DETECT_GROW > 0:
+        near[ring] = cv2.dilate(np.maximum(dark, np.float32(0.0)), _disc(DETECT_GROW))[ring]
+    return near
 
 
 def crease_axis(ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -365,6 +380,13 @@ def broad_level(ratio: np.ndarray, found: np.ndarray) -> np.ndarray | None:
     level of the skin between them: dividing by it leaves those creases as deep as they are, and the
     darkening itself reads flat. A tight set of creases is as wide a region, but its envelope is the
     flat skin of the ridges between them, so it is left as it is."""
+    env = broad_envelope(ratio, found)
+    return None if env is None else _level(ratio.shape, *env)
+
+
+def broad_envelope(ratio: np.ndarray, found: np.ndarray) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray] | None:
+    """:func:`broad_level`'s parts: the box around the broad darkening, the envelope in it (smoothed,
+    at most 1) and the region's softened edge (0 to 1) it is weighted by; None where there is none."""
     if BROAD_RADIUS <= 0:
         return None
     broad = _broad_regions(found)
@@ -375,10 +397,23 @@ def broad_level(ratio: np.ndarray, found: np.ndarray) -> np.ndarray | None:
     env = cv2.morphologyEx(blur(np.ascontiguousarray(ratio[box]), ENVELOPE_BLUR), cv2.MORPH_CLOSE, square)
     env = blur(np.minimum(env, np.float32(1.0)), BROAD_RADIUS / 4.0)
     soft = blur(broad[box].astype(np.float32), DETECT_GROW + 1.0)  # the region's edge, softened
+    return box, env, soft
+
+
+def _level(
+    shape: tuple[int, int],
+    box: tuple[slice, slice],
+    env: np.ndarray,
+    soft: np.ndarray,
+    transfer: np.ndarray | None = None,
+) -> np.ndarray:
+    """The envelope ``env`` (times ``transfer`` in ``box``, if given) where the broad darkening's
+    softened region ``soft`` is, 1 away from it; (H, W) float32."""
+    env = env * transfer[box] if transfer is not None else env.copy()
     env -= np.float32(1.0)
     env *= soft
     env += np.float32(1.0)
-    level = np.ones(ratio.shape, np.float32)
+    level = np.ones(shape, np.float32)
     level[box] = np.maximum(env, np.float32(1e-3))
     return level
 
