@@ -9,8 +9,8 @@ around its first crease, with the mean tilt of each wall printed. Tilt scale: bl
 
 from __future__ import annotations
 
+import argparse
 import math
-import sys
 from pathlib import Path
 
 import cv2
@@ -26,7 +26,9 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "base-slope.png"
 
 
 def main() -> None:
-    out = Path(sys.argv[1]) if len(sys.argv) > 1 else OUT
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out", nargs="?", type=Path, default=OUT, metavar="OUT.png", help="default: docs/")
+    out = ap.parse_args().out
     pair = render_pair(sweep_config(5.0, 100))
     args = (pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
     maps = {
