@@ -2,13 +2,16 @@
 
 from .masks import feather_mask, hull_mask
 from .normals import normals_from_ratio
-from .pipeline import METHODS, AcquisitionOptions, AcquisitionResult, acquire
+from .options import METHODS, AcquisitionOptions
+from .params import RobustParams
+from .pipeline import AcquisitionResult, acquire
 from .ratio import blur, luminance, ratio_image, shading_lowpass, weighted_median
 
 __all__ = [
     "METHODS",
     "AcquisitionOptions",
     "AcquisitionResult",
+    "RobustParams",
     "acquire",
     "blur",
     "feather_mask",

@@ -62,18 +62,20 @@ def feather_mask(mask: np.ndarray, feather: float) -> np.ndarray:
     return np.clip(soft, 0.0, 1.0).astype(np.float32)
 
 
-SKIN_DISTANCE = (0.12, 0.18)  # chromaticity distance from the skin's median colour: skin below, not above
 SKIN_WORK_SIZE = 512  # the skin test runs at about this many pixels on the long side
-SKIN_BLUR = 2.0  # sigma (pixels of that resolution) of the chromaticity
 
 
-def _chromaticity(linear_rgb: np.ndarray) -> np.ndarray:
-    c = cv2.GaussianBlur(linear_rgb, (0, 0), SKIN_BLUR)
+def _chromaticity(linear_rgb: np.ndarray, sigma: float) -> np.ndarray:
+    c = cv2.GaussianBlur(linear_rgb, (0, 0), sigma)
     return c / np.maximum(c.sum(axis=-1, keepdims=True), 1e-4)
 
 
 def skin_mask(
-    neutral_rgb: np.ndarray, expression_rgb: np.ndarray, weight: np.ndarray, limits: tuple[float, float] = SKIN_DISTANCE
+    neutral_rgb: np.ndarray,
+    expression_rgb: np.ndarray,
+    weight: np.ndarray,
+    limits: tuple[float, float],
+    sigma: float,
 ) -> np.ndarray:
     """Where both photos show skin: 1 there, 0 on hair, eyes, lips, background or clothing, in either.
 
@@ -82,9 +84,10 @@ def skin_mask(
     where to take the skin's colour (the median chromaticity where ``weight > 0.5``). A white flash
     scales all three channels alike, so shading and creases leave a pixel's chromaticity alone; the
     L1 distance of each photo's chromaticity from the skin's fades the mask from 1 to 0 between
-    ``limits``.
+    ``limits``, the chromaticity blurred by ``sigma`` pixels (the robust method passes
+    ``RobustParams.skin_distance`` and ``skin_blur``).
     """
-    cn, ce = _chromaticity(neutral_rgb), _chromaticity(expression_rgb)
+    cn, ce = _chromaticity(neutral_rgb, sigma), _chromaticity(expression_rgb, sigma)
     sel = weight > 0.5
     skin = np.median(cn[sel] if sel.any() else cn.reshape(-1, 3), axis=0).astype(np.float32)
     d = np.maximum(np.abs(cn - skin).sum(axis=-1), np.abs(ce - skin).sum(axis=-1))

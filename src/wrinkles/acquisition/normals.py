@@ -32,7 +32,6 @@ def normals_from_ratio(
     sign: float = -1.0,
     gradient_floor: float = 1e-6,
     mask: np.ndarray | None = None,
-    shrink: float = 0.0,
 ) -> np.ndarray:
     """Normals from a ratio image.
 
@@ -52,9 +51,6 @@ def normals_from_ratio(
     sign : float
         -1 for valleys (the default: a crease photographs dark and its walls face it), +1 bulges.
     mask : (H, W) float32 in [0, 1], optional
-    shrink : float
-        Soft threshold on the darkening: ``R`` is raised by ``shrink`` (then clamped at 1) before
-        the tilt is read, so ratio noise below that level gives no tilt.
 
     Returns
     -------
@@ -74,7 +70,7 @@ def normals_from_ratio(
         a, b = max(r0 - 1, 0), min(r1 + 1, h)  # one halo row for the central differences
         gx, gy = gradient(rd[a:b])
         gx, gy = gx[r0 - a : r0 - a + (r1 - r0)], gy[r0 - a : r0 - a + (r1 - r0)]
-        nzp = rt[r0:r1] + np.float32(shrink) if shrink else rt[r0:r1].copy()
+        nzp = rt[r0:r1].copy()
         np.minimum(nzp, 1.0, out=nzp)
         nzp *= nz_map[r0:r1] if nz_map is not None else nz_val
         np.clip(nzp, 0.0, 1.0, out=nzp)
@@ -217,10 +213,6 @@ def crease_probability(ratio_tilt: np.ndarray, noise: float, darkening: np.ndarr
     return a / np.maximum(a + b, 1e-300)
 
 
-# the steepest crease wall believed, as a gradient (45 degrees; the suite's walls are 5 to 35)
-MAX_WALL_SLOPE = 1.0
-
-
 def base_gradient(base_normals: np.ndarray, min_z: float = 0.1) -> np.ndarray:
     """The large-scale surface's height gradient ``(H, W, 2)`` (normal frame) from its unit normals
     ``(H, W, 3)``: ``-n_xy / n_z``, with ``n_z`` held at ``min_z`` or more (a surface seen edge-on)."""
@@ -234,7 +226,7 @@ def ratio_on_base(
     lean_x: np.ndarray,
     lean_y: np.ndarray,
     base: np.ndarray,
-    max_slope: float | None = None,
+    max_slope: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The ratio a crease would give on flat skin, from the one it gives on a sloped surface.
 
@@ -251,8 +243,8 @@ def ratio_on_base(
     gives exactly that everywhere.
 
     A wall darker than the surface while leaning up its slope (``b . l > 0``) must be steeper than
-    ``2 b . l``; where that is steeper than ``max_slope`` (a gradient; None:
-    :data:`MAX_WALL_SLOPE`), the lean is taken to be the wrong way round: the wall leans down the
+    ``2 b . l``; where that is steeper than ``max_slope`` (a gradient:
+    ``RobustParams.max_wall_slope``), the lean is taken to be the wrong way round: the wall leans down the
     slope, ``t`` is the root for ``-l``, and the pixel is flagged. Where the slope is gentler
     (flat skin, a base map's 8-bit rounding), nothing is.
 
@@ -271,7 +263,7 @@ def ratio_on_base(
     t = np.where(q >= 0.0, gam + root, np.maximum(gam - root, 0.0))  # (root 0 where there is none)
     # darker, yet leaning up the slope: only a wall steeper than twice the slope does that; where
     # twice the slope is steeper than any crease wall believed, the lean is the wrong way round
-    most = np.float32(MAX_WALL_SLOPE if max_slope is None else max_slope)
+    most = np.float32(max_slope)
     flip = lean & (q >= 0.0) & (2.0 * gam > most)
     t = np.where(flip, root - gam, t)
     flat = np.sqrt(np.maximum(1.0 / (r * r) - 1.0, 0.0))  # no lean: read as on flat skin

@@ -5,6 +5,8 @@ All functions are arrays in, arrays out; images are ``(H, W)`` float32 unless st
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import cv2
 import numpy as np
 
@@ -13,11 +15,6 @@ from .blocks import for_row_blocks
 
 EPS = 1e-4  # linear luminance below this is treated as black: no ratio there
 MEDIAN_SAMPLES = 1 << 18  # medians of the ratio over the mask use at most about this many pixels
-SPECULAR_SIGMA = 16.0  # pixels (of a reference-sized face) over which the specular estimate is smoothed
-TRIM_BLUR = 2.0  # the ratio's blur when the trimmed shading level picks the pixels it keeps
-# shared_specular_ratio shares the two photos' specular estimates where they differ by about this
-# many noise levels (their difference's robust spread) or less, not where more: what moved between them
-SHARE_LIMIT = 3.0
 
 
 def luminance(image: np.ndarray, linear: bool = False) -> np.ndarray:
@@ -81,11 +78,6 @@ def diffuse_projection(colour: np.ndarray) -> np.ndarray:
     return np.linalg.pinv(basis)[0].astype(np.float32)
 
 
-def diffuse_luminance(rgb: np.ndarray, colour: np.ndarray) -> np.ndarray:
-    """Diffuse luminance of a linear RGB photo (see :func:`diffuse_projection`), (H, W) float32."""
-    return cv2.transform(np.ascontiguousarray(rgb), diffuse_projection(colour).reshape(1, 3))
-
-
 def log_chroma(image: np.ndarray) -> np.ndarray:
     """``(log((R+1)/(G+1)), log((B+1)/(G+1)))`` of an RGB photo's code values (read on a 0-255
     scale whatever the dtype), ``(H, W, 2)`` float32. Shading scales the three channels alike and a
@@ -116,22 +108,22 @@ def chroma_feature(neutral: np.ndarray, weight: np.ndarray):
 
 
 def specular_estimate(
-    image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None, clip: bool = True
+    image: np.ndarray, colour: np.ndarray, linear: bool, sigma: float, clip: bool = True
 ) -> np.ndarray:
     """The white specular part of a photo's linear luminance, smoothed, (H, W) float32; at least 0
     with ``clip`` (:func:`specular_estimates` gives both).
 
-    The estimate ``Y - diffuse_luminance`` is noisy, since it comes from the colour channels' small
+    The estimate ``Y`` less the diffuse luminance (:func:`diffuse_projection`) is noisy, since it comes from the colour channels' small
     differences (and JPEG keeps colour at half resolution, in blocks of 16 px), so it is blurred by
-    ``sigma`` (default :data:`SPECULAR_SIGMA`). Being smooth, it is blurred at ``1 / int(sigma / 4)``
+    ``sigma`` (``RobustParams.specular_sigma``). Being smooth, it is blurred at ``1 / int(sigma / 4)``
     of the resolution.
     """
-    clipped, raw = specular_estimates(image, colour, linear, sigma, both=not clip)
+    clipped, raw = specular_estimates(image, colour, linear, sigma=sigma, both=not clip)
     return clipped if clip else raw  # type: ignore[return-value]
 
 
 def specular_estimates(
-    image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None, both: bool = True
+    image: np.ndarray, colour: np.ndarray, linear: bool = False, *, sigma: float, both: bool = True
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """:func:`specular_estimate` clipped at 0 and, with ``both``, not clipped, from one estimate.
 
@@ -142,7 +134,6 @@ def specular_estimates(
     blurred 8 px 0.00034 to 0.00019, docs/measurements.md)."""
     img = np.asarray(image)
     h, w = img.shape[:2]
-    sigma = SPECULAR_SIGMA if sigma is None else sigma
     row = (LUMA_WEIGHTS - diffuse_projection(colour)).reshape(1, 3).astype(np.float32)
     f = max(1, int(sigma / 4))
     rgb = img if img.shape[2] == 3 else np.ascontiguousarray(img[..., :3])
@@ -163,9 +154,7 @@ def specular_estimates(
     return np.maximum(spec, 0.0), (spec if both else None)
 
 
-def remove_specular(
-    image: np.ndarray, colour: np.ndarray, linear: bool = False, sigma: float | None = None
-) -> np.ndarray:
+def remove_specular(image: np.ndarray, colour: np.ndarray, linear: bool, sigma: float) -> np.ndarray:
     """Linear luminance of a photo less its :func:`specular_estimate`, at least 0, (H, W) float32."""
     y = luminance(image, linear)
     np.subtract(y, specular_estimate(image, colour, linear, sigma), out=y)
@@ -181,6 +170,8 @@ def shared_specular_ratio(
     raw: np.ndarray,
     weight: np.ndarray,
     valid: np.ndarray | None = None,
+    *,
+    share_limit: float,
 ) -> np.ndarray:
     """Eq. 1 on the luminances less one specular estimate shared by both photos, (H, W) float32.
 
@@ -192,7 +183,7 @@ def shared_specular_ratio(
     estimate of it has its own noise (the colour channels' JPEG noise, blurred), and subtracted
     from each photo that noise stays in the ratio: on the suite's realistic pairs it is half of the
     ratio's noise at a crease's scale. Subtracted alike, it cancels on flat skin. Where the two
-    differ by more than noise (:data:`SHARE_LIMIT` times their difference's robust spread: hair
+    differ by more than noise (``share_limit`` times their difference's robust spread: hair
     that moved, a highlight the expression moved), each photo keeps its own, smoothly. What it does
     not follow either is the highlight a crease's walls lose, which the expression's estimate sees
     only blurred.
@@ -202,7 +193,7 @@ def shared_specular_ratio(
     step = max(1, int(np.sqrt(raw.size / MEDIAN_SAMPLES)))  # their difference's spread, subsampled
     d_sub = spec_expression[::step, ::step] * inv_e - spec_neutral[::step, ::step]
     sel = weight[::step, ::step] > 0.5
-    limit = np.float32(SHARE_LIMIT * max(1.4826 * float(np.median(np.abs(d_sub[sel]))) if sel.any() else 0.0, 1e-6))
+    limit = np.float32(share_limit * max(1.4826 * float(np.median(np.abs(d_sub[sel]))) if sel.any() else 0.0, 1e-6))
     out = np.empty(raw.shape, np.float32)
 
     def block(r0, r1):
@@ -300,12 +291,11 @@ def shading_levels(
     weight: np.ndarray,
     sigma: float,
     crease_margin: float = 0.02,
-    trim: float | None = None,
-    trim_blur: float | None = None,
+    trim: tuple[float, float] | None = None,
     margin_noise: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """:func:`shading_lowpass`'s level and, with ``trim``, a second one that leaves out every pixel
-    whose ratio (blurred by ``trim_blur`` pixels, default :data:`TRIM_BLUR`) is more than ``trim``
+    whose ratio (blurred by ``trim[1]`` pixels) is more than ``trim[0]``
     noise levels from the first pass's level, either way: the weakest creases as well, which the
     block-averaged ``crease_margin`` cannot see. That level's flat skin sits at 1 without bias;
     ``crease_margin``'s sits a touch above. With ``margin_noise``, the margin is at most that many
@@ -335,10 +325,11 @@ def shading_levels(
     level = cv2.resize(_normalised_blur(small_r, keep, s), (w, h), interpolation=cv2.INTER_LINEAR)
     if trim is None:
         return level, None
-    dev = blur(ratio, TRIM_BLUR if trim_blur is None else trim_blur)
+    trim_levels, trim_blur = trim
+    dev = blur(ratio, trim_blur)
     dev /= np.maximum(cv2.resize(first, (w, h), interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
     noise = max(1.4826 * spread(dev, wt), 1e-5)
-    kept = (wt * (np.abs(dev - np.float32(1.0)) < np.float32(trim * noise))).astype(np.float32)
+    kept = (wt * (np.abs(dev - np.float32(1.0)) < np.float32(trim_levels * noise))).astype(np.float32)
     del dev
     trimmed = level_of(kept)[0]
     return level, cv2.resize(trimmed, (w, h), interpolation=cv2.INTER_LINEAR)
@@ -347,3 +338,78 @@ def shading_levels(
 def _normalised_blur(image: np.ndarray, weight: np.ndarray, sigma: float) -> np.ndarray:
     num, den = blur(image * weight, sigma), blur(weight, sigma)
     return np.where(den > 1e-3, num / np.maximum(den, 1e-3), blur(image, sigma)).astype(np.float32)
+
+
+@dataclass
+class CleanRatio:
+    """The ratio image after normalisation and clean-up, ready for Eq. 2-3.
+
+    Attributes
+    ----------
+    tilt : (H, W) float32
+        The ratio the tilt is read from (robust: replaced by the normals' z once they are made).
+    noise : float
+        Robust spread of ``tilt`` over the mask (1.4826 x MAD).
+    median : float
+        The ratio's median over the mask before normalisation (the exposure between the shots).
+    region_medians : dict of str to float
+        Each wrinkle zone's median, where the zones normalised the ratio (robust).
+    azimuth : ((H, W), (H, W)) float32 or None
+        (robust) where each normal leans: toward the valley's centre line, not unit.
+    fade : (H, W) float32 or None
+        (robust) 1 inside the valleys detected against the noise, 0 outside.
+    darkening : (H, W) float32 or None
+        (robust) in the valleys as detected, their darkening smoothed along the crease; 0 elsewhere.
+    nearby : (H, W) float32 or None
+        (robust) in the ring the growing added, the darkening of the valley beside it; 0 elsewhere.
+    """
+
+    tilt: np.ndarray
+    noise: float
+    median: float
+    region_medians: dict[str, float]
+    azimuth: tuple[np.ndarray, np.ndarray] | None = None
+    fade: np.ndarray | None = None
+    darkening: np.ndarray | None = None
+    nearby: np.ndarray | None = None
+
+
+def normalize_by_regions(
+    ratio: np.ndarray, zones: dict[str, np.ndarray], valid: np.ndarray
+) -> tuple[np.ndarray, dict[str, float]]:
+    """Divide each wrinkle zone of ``ratio`` by its own median (in place); returns it and the medians.
+
+    Skin shading and exposure differ across the face; zones with fewer than 50 pixels are left out.
+    """
+    num = np.zeros(ratio.shape, np.float32)
+    den = np.zeros(ratio.shape, np.float32)
+    medians: dict[str, float] = {}
+    for name, z in zones.items():
+        zm = z * valid
+        if (zm > 0.5).sum() < 50:
+            continue
+        medians[name] = weighted_median(ratio, zm)
+        num += zm * np.float32(medians[name])
+        den += zm
+    level = np.where(den > 1e-3, num / np.maximum(den, 1e-3), 1.0).astype(np.float32)
+    ratio /= level
+    return ratio, medians
+
+
+def normalised(
+    ratio: np.ndarray,
+    mask: np.ndarray,
+    normalize: bool,
+    zones: dict[str, np.ndarray] | None = None,
+    valid: np.ndarray | None = None,
+) -> tuple[np.ndarray, float, dict[str, float]]:
+    """``ratio`` over its median in the mask and, with ``zones`` (and ``valid``), each zone's, in
+    place; it, the median and the zones' medians. Nothing with ``normalize`` False."""
+    med = weighted_median(ratio, mask) if normalize else 1.0
+    if normalize and med > 0:
+        ratio *= np.float32(1.0 / med)
+    region_medians: dict[str, float] = {}
+    if normalize and zones:
+        assert valid is not None
+        ratio, region_medians = normalize_by_regions(ratio, zones, valid)
+    return ratio, float(med), region_medians

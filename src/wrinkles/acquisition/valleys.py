@@ -18,92 +18,69 @@ azimuth is split in two:
   fine band.
 
 Noise: a valley is kept or left out whole, not faded pixel by pixel (:func:`detected`). It is
-found in the ratio smoothed along the creases (:func:`oriented_blur`), by hysteresis: a connected
-region darker than the noise by :data:`DETECTION` [0] noise levels that somewhere reaches [1], grown
-by :data:`DETECT_GROW` pixels to take in its walls' shallow ends. Inside, the tilt is the ratio's,
+found in the ratio smoothed along the creases (:func:`.oriented.oriented_blur`), by hysteresis: a
+connected region darker than the noise by ``detection[0]`` noise levels that somewhere reaches
+``detection[1]``, grown by ``detect_grow`` pixels to take in its walls' shallow ends. Inside, the tilt is the ratio's,
 with nothing taken off: the mean tilt its noisy reading allows
 (:func:`wrinkles.acquisition.normals.posterior_ratio`, a flat prior on the darkening), and in the
 ring the growing added, that times how likely the pixel is a wall's shallow end rather than flat
 skin (:func:`wrinkles.acquisition.normals.crease_probability`, against the darkening of the valley
 beside it, which ``valley_fields`` gives); outside, the normal is flat. The tilt is read from the
-ratio smoothed along the crease (:data:`ALONG_BLUR`) and only a little across it (the acquisition's
+ratio smoothed along the crease (``along_blur``) and only a little across it (the acquisition's
 ``blur``), which keeps a shallow crease's darkening where it is and still averages the noise away.
 The acquisition detects them on a ratio of its own (``valley_fields``'s ``detect``): the same, less a
 specular estimate shared by both photos, whose noise cancels on flat skin, and flattened by a level
-whose margin is no wider than 2 noise levels (``pipeline.DETECTION_MARGIN_NOISE``).
+whose margin is no wider than ``detection_margin_noise`` noise levels.
 
-Broad darkening: a darkened region wider than any crease (``2 * BROAD_RADIUS``) is shading or hair
+Broad darkening: a darkened region wider than any crease (``2 * broad_radius``) is shading or hair
 that moved, not a valley. :func:`broad_level` gives the ratio's upper envelope there; the valleys
 are detected again against it, and the acquisition divides the tilt's ratio by it (as that ratio's
 flattening sees it: ``valley_fields``'s ``transfer``): the darkening reads flat, the creases on it as
 deep as they are against the skin between them.
 
 All functions are arrays in, arrays out; images ``(H, W)`` float32; vectors in the normal frame
-(x right, y up), as :func:`wrinkles.acquisition.normals.gradient` gives them.
+(x right, y up), as :func:`wrinkles.acquisition.normals.gradient` gives them. Every tuning value
+named here is a field of :class:`~wrinkles.acquisition.params.RobustParams`, passed as ``params``.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import cv2
 import numpy as np
 
 from .normals import gradient
+from .oriented import reduced_oriented_blur
+from .params import DEFAULTS, RobustParams
 from .ratio import blur, spread
 
-AXIS_GRADIENT_BLUR = 1.0  # sigma of the ratio whose gradient feeds the structure tensor
-AXIS_SCALE = 3.0  # sigma over which the structure tensor is averaged
-# sigma of the tilt's smoothing along the crease (across it: the acquisition's blur, 0.75 px); 0: none.
-# Against 1.5 px round, on validation seeds 200 to 207: five-profile mean 7.39 / 8.62 to 7.03 / 8.65,
-# flat-skin false detail at most 0.63 to 0.41, the 5 degree sweep 0.64 / 0.71 to 0.65 / 0.75 (0.5 px
-# across: 6.91 / 8.73, 0.37, 0.66 / 0.77; the README, docs/measurements.md)
-ALONG_BLUR = 4.0
-ORIENTATIONS = 16  # the oriented smoothing is interpolated between this many directions (8: a crease
-# between two of them was smoothed 0.8 px across by a 4 px kernel)
-FINE_SCALE = 1.5  # sigma of the fine scale at which the darkened region is taken
-TIGHT_SET = 3  # a coarse band holding this many fine bands is a tight set of creases
-HOLE_MIN_PX = 20  # a hole of a fine band smaller than this (pixels) is noise, not a split floor
-FINE_BAND_FRACTION = 0.03  # fine bands smaller than this fraction of their coarse band are noise
-DARK_THRESHOLD = 1.0  # darkened region: the ratio below 1 - this many noise levels
-# pixels outside both darkened regions lean toward the nearest fine band up to this far (as far as
-# DETECT_GROW grows the detection); before, a detected one leaned toward the middle of its detected
-# region, which on a tight set of narrow creases is between them: on the validation seeds 200 to 207
-# the sharp quadratic realistic went from 7.25 to 7.14, the V realistic 8.24 to 8.16 (0: off)
-NEAR_BAND = 3
-SMALL_FACE = 2.0 / 3.0  # faces from this fraction of the reference up to it keep the reference's pixels
-MIN_SCALE = 0.25  # a face smaller than a quarter of the reference is read as that quarter
-DETECTION = (1.0, 3.0)  # a valley: darker than this many noise levels, reaching the second somewhere
-DETECT_ALONG = 8.0  # sigma along the crease of the smoothing the valleys are detected on
-# that smoothing runs on every DETECT_REDUCE-th pixel of the fields, after a round blur of
-# DETECT_PRE_BLUR px (part of the whole, so the smoothing stays DETECT_ALONG along and as wide across):
-# its blur across, 2 px or more, keeps nothing finer. The 12 MP benchmark's ratio stage 0.42 s to
-# 0.27 s; on the suite's seed sets and the real pairs every figure within 0.02 (docs/measurements.md)
-DETECT_REDUCE = 2
-DETECT_PRE_BLUR = 1.5
-DETECT_GROW = 3  # pixels the detected valleys are grown by
-DETECT_MARGIN = 48  # pixels around the mask over which the detection's smoothing runs
-# A darkened region wider than twice this (pixels: a disc this big fits in it) is broad shading or
-# hair, not a valley: there the ratio is read against its upper envelope (broad_level). 24 px: the
-# suite's widest valleys (a Gaussian of 8 px sigma) are dark over about 40 px; the false bands of the
-# FRL crow's-feet zones are 50 to 100 px wide. 0: off.
-BROAD_RADIUS = 24
-# sigma of the ratio whose upper envelope is taken there; at 2 px the ridges of a tight set of V creases
-# 10 px apart blur down, and the envelope took 0.015 of the set's 0.020 darkening (1 px: at most 0.002)
-ENVELOPE_BLUR = 1.0
-FACE_REFERENCE = 512.0  # the parameters are pixels of a face this big (landmark span, masks.face_span)
 
+class ValleyFields(NamedTuple):
+    """What :func:`valley_fields` reads from the ratio besides the tilt.
 
-def scale_of(face_span: float) -> float:
-    """How much bigger than :data:`FACE_REFERENCE` a face is: the factor every blur of the
-    acquisition is multiplied by, so a 4000 px photo of a face reads like a 1350 px one, and a
-    small crop like it too. Faces from :data:`SMALL_FACE` of the reference up to it keep the
-    reference's pixels (1: the suite's patches and the FRL faces are there, where the defaults were
-    chosen); smaller ones scale down, to at least :data:`MIN_SCALE`."""
-    s = float(face_span) / FACE_REFERENCE
-    if s >= 1.0:
-        return s
-    return 1.0 if s >= SMALL_FACE else max(MIN_SCALE, s)
+    Attributes
+    ----------
+    ax, ay : (H, W) float32
+        Where each normal leans for a valley: across the crease, toward its centre line (zero where
+        no valley is near; not unit).
+    fade : (H, W) float32
+        1 in the detected valleys (grown), 0 elsewhere.
+    level : (H, W) float32 or None
+        The broad darkening's level the tilt's ratio must be divided by; None where there is none.
+    dark : (H, W) float32
+        In the valleys as detected (not grown), their darkening smoothed along the crease; 0 elsewhere.
+    near : (H, W) float32
+        In the ring the growing adds, the darkening of the valley beside it; 0 elsewhere.
+    """
+
+    ax: np.ndarray
+    ay: np.ndarray
+    fade: np.ndarray
+    level: np.ndarray | None
+    dark: np.ndarray
+    near: np.ndarray
 
 
 def valley_fields(
@@ -114,17 +91,19 @@ def valley_fields(
     shape: tuple[int, int] | None = None,
     detect: np.ndarray | None = None,
     transfer: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
+    *,
+    params: RobustParams = DEFAULTS,
+) -> ValleyFields:
     """What the robust method reads from the ratio besides the tilt: the direction each normal leans
     for a valley, across the crease (:func:`crease_axis`) toward its centre line (:func:`valley_sign`;
     zero where no valley is near; not unit), the fade: 1 in the valleys :func:`detected` on the
     ratio blurred by ``tilt_blur`` (the tilt's blur) and 2 px more, 0 elsewhere; the level of
     its broad darkening (:func:`broad_level`; None where there is none), which the fields are read
     against and the tilt's ratio must be divided by; and, in the valleys as detected, before they
-    are grown by :data:`DETECT_GROW` (where a valley is known to be), the darkening of the ratio the
+    are grown by ``params.detect_grow`` (where a valley is known to be), the darkening of the ratio the
     detection smoothed along the crease (0 elsewhere, and where the envelope lowered the level); and
     in the ring the growing adds around them, the darkening of the valley beside it (``dark``'s
-    largest within :data:`DETECT_GROW` px; 0 elsewhere): how dark a wall's shallow end there can be
+    largest within ``params.detect_grow`` px; 0 elsewhere): how dark a wall's shallow end there can be
     (:func:`wrinkles.acquisition.normals.crease_probability`).
 
     ``ratio`` and ``weight`` are at the reference face's resolution (a big photo's ratio reduced by
@@ -138,28 +117,28 @@ def valley_fields(
     it (the fields are still read against the envelope alone).
     """
     detect = ratio if detect is None else detect
-    ax, ay = crease_axis(ratio)
+    ax, ay = crease_axis(ratio, params=params)
     # detected on the ratio blurred as the tilt will be, and 2 px more across the crease
-    smooth, smooth_noise = smoothed_along(detect, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)))
-    found = _hysteresis(smooth, smooth_noise)
-    env = broad_envelope(detect, found)
+    smooth, smooth_noise = smoothed_along(detect, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)), params=params)
+    found = _hysteresis(smooth, smooth_noise, params.detection)
+    env = broad_envelope(detect, found, params=params)
     level = None if env is None else _level(detect.shape, *env)
     if level is not None:  # read again against the envelope of the broad darkening (smooth, so the
         ratio = ratio / level  # smoothing along the creases commutes with it, and the axis stays)
         smooth /= level
-        found = _hysteresis(smooth, smooth_noise)
+        found = _hysteresis(smooth, smooth_noise, params.detection)
     tilt_level = None if env is None or transfer is None else _level(detect.shape, *env, transfer)
     del detect, env
     dark = np.where(found, np.float32(1.0) - smooth, np.float32(0.0)).astype(np.float32)
     del smooth
-    grown = _grown(found, weight)
-    noise = 1.4826 * spread(blur(ratio, FINE_SCALE), weight)
+    grown = _grown(found, weight, params.detect_grow)
+    noise = 1.4826 * spread(blur(ratio, params.fine_scale), weight)
     if level is not None:  # not where the envelope lowered the level: shading or hair, read against it
-        dark[level < np.float32(1.0 - DARK_THRESHOLD * noise)] = 0.0
-    near = _nearby(dark, grown & ~found)
+        dark[level < np.float32(1.0 - params.dark_threshold * noise)] = 0.0
+    near = _nearby(dark, grown & ~found, params.detect_grow)
     found = grown
     del grown
-    sx, sy = valley_sign(ratio, noise, coarse)
+    sx, sy = valley_sign(ratio, noise, coarse, params=params)
     none = (sx == 0) & (sy == 0)
     fallback = none & found  # a valley too shallow for the sign's darkened regions: its own region's
     if fallback.any():
@@ -183,22 +162,23 @@ def valley_fields(
             level = cv2.resize(level if tilt_level is None else tilt_level, size, interpolation=cv2.INTER_LINEAR)
     elif tilt_level is not None:
         level = tilt_level
-    return ax, ay, fade, level, dark, near
+    return ValleyFields(ax, ay, fade, level, dark, near)
 
 
-def _nearby(dark: np.ndarray, ring: np.ndarray) -> np.ndarray:
+def _nearby(dark: np.ndarray, ring: np.ndarray, grow: int) -> np.ndarray:
     """In the ``ring`` the growing added around the valleys, the darkening of the valley beside it
-    (``dark``'s largest within :data:`DETECT_GROW` px); 0 elsewhere."""
+    (``dark``'s largest within ``grow`` px); 0 elsewhere."""
     near = np.zeros_like(dark)
-    if ring.any() and DETECT_GROW > 0:
-        near[ring] = cv2.dilate(np.maximum(dark, np.float32(0.0)), _disc(DETECT_GROW))[ring]
+    if ring.any() and grow > 0:
+        near[ring] = cv2.dilate(np.maximum(dark, np.float32(0.0)), _disc(grow))[ring]
     return near
 
 
-def crease_axis(ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def crease_axis(ratio: np.ndarray, *, params: RobustParams = DEFAULTS) -> tuple[np.ndarray, np.ndarray]:
     """Unit vectors across the creases (sign arbitrary), from the ratio's structure tensor."""
-    gx, gy = gradient(blur(ratio, AXIS_GRADIENT_BLUR))
-    jxx, jxy, jyy = blur(gx * gx, AXIS_SCALE), blur(gx * gy, AXIS_SCALE), blur(gy * gy, AXIS_SCALE)
+    gx, gy = gradient(blur(ratio, params.axis_gradient_blur))
+    k = params.axis_scale
+    jxx, jxy, jyy = blur(gx * gx, k), blur(gx * gy, k), blur(gy * gy, k)
     del gx, gy
     return leading_axis(jxx, jxy, jyy)
 
@@ -233,31 +213,31 @@ def _toward_centre(dark: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return _distance_and_gradient(dark)[1:]
 
 
-def _fine_bands(fine: np.ndarray, coarse: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _fine_bands(fine: np.ndarray, coarse: np.ndarray, fraction: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The bands of ``coarse`` (labels, areas) and how many bands of ``fine`` each holds, counting
-    those at least :data:`FINE_BAND_FRACTION` of it."""
+    those at least ``fraction`` of it."""
     n_c, lab_c, stats_c, _ = cv2.connectedComponentsWithStats(coarse.view(np.uint8), connectivity=8)
     n_f, lab_f, stats_f, _ = cv2.connectedComponentsWithStats(fine.view(np.uint8), connectivity=8)
     both = (lab_f > 0) & (lab_c > 0)
     owner = np.zeros(n_f, np.int32)  # each fine band's coarse band (the largest label it touches)
     np.maximum.at(owner, lab_f[both], lab_c[both])
     area_c = stats_c[:, cv2.CC_STAT_AREA]
-    counted = (owner > 0) & (stats_f[:, cv2.CC_STAT_AREA] >= FINE_BAND_FRACTION * area_c[owner])
+    counted = (owner > 0) & (stats_f[:, cv2.CC_STAT_AREA] >= fraction * area_c[owner])
     counted[0] = False
     return lab_c, area_c, np.bincount(owner[counted], minlength=n_c)
 
 
-def tight_sets(fine: np.ndarray, coarse: np.ndarray) -> np.ndarray:
-    """Where a band of ``coarse`` (bool) holds :data:`TIGHT_SET` or more bands of ``fine`` (bool):
+def tight_sets(fine: np.ndarray, coarse: np.ndarray, *, params: RobustParams = DEFAULTS) -> np.ndarray:
+    """Where a band of ``coarse`` (bool) holds ``params.tight_set`` or more bands of ``fine`` (bool):
     creases so close that the coarse scale merges them."""
-    lab_c, _, per_band = _fine_bands(fine, coarse)
-    tight = per_band >= TIGHT_SET
+    lab_c, _, per_band = _fine_bands(fine, coarse, params.fine_band_fraction)
+    tight = per_band >= params.tight_set
     tight[0] = False
     return tight[lab_c]
 
 
-def _holed(fine: np.ndarray, coarse: np.ndarray, lab_c: np.ndarray) -> np.ndarray:
-    """Per band of ``coarse``: whether its fine part has a hole of :data:`HOLE_MIN_PX` or more (a
+def _holed(fine: np.ndarray, coarse: np.ndarray, lab_c: np.ndarray, min_px: int) -> np.ndarray:
+    """Per band of ``coarse``: whether its fine part has a hole of ``min_px`` or more (a
     piece of the band outside ``fine`` that does not reach the band's outer edge)."""
     holed = np.zeros(int(lab_c.max()) + 1, bool)
     n_h, lab_h, stats_h, _ = cv2.connectedComponentsWithStats((coarse & ~fine).view(np.uint8), connectivity=4)
@@ -269,15 +249,15 @@ def _holed(fine: np.ndarray, coarse: np.ndarray, lab_c: np.ndarray) -> np.ndarra
     rim = cv2.dilate(coarse.view(np.uint8), np.ones((3, 3), np.uint8)).astype(bool) & ~coarse
     outer = np.zeros(n_h, bool)  # reaches the flat skin around the band: its outer margin
     outer[np.unique(cv2.dilate(lab_h.astype(np.float32), np.ones((3, 3), np.uint8))[rim].astype(np.int32))] = True
-    holes = ~outer & (stats_h[:, cv2.CC_STAT_AREA] >= HOLE_MIN_PX)
+    holes = ~outer & (stats_h[:, cv2.CC_STAT_AREA] >= min_px)
     holes[0] = False
     holed[owner[holes]] = True
     return holed
 
 
-def fine_valleys(fine: np.ndarray, coarse: np.ndarray) -> np.ndarray:
+def fine_valleys(fine: np.ndarray, coarse: np.ndarray, *, params: RobustParams = DEFAULTS) -> np.ndarray:
     """Where the fine scale gives the sign: in coarse bands that hold one fine band without holes (a
-    valley the fine scale sees whole, whose centre line it places best) or :data:`TIGHT_SET` or more
+    valley the fine scale sees whole, whose centre line it places best) or ``params.tight_set`` or more
     (a tight set the coarse scale merged), and in fine bands outside every coarse band (a valley too
     narrow or faint for the coarse scale, which gives no sign there). Two fine bands, or one with a
     hole, are one valley's walls split apart by its floor: the coarse scale gives their sign.
@@ -287,65 +267,38 @@ def fine_valleys(fine: np.ndarray, coarse: np.ndarray) -> np.ndarray:
     them): on the validation seeds 200 to 207 the sharp quadratic realistic went from 7.14 to 6.98,
     the V realistic 8.16 to 8.06, the flat-floored U realistic 10.06 to 10.20 (its walls, split,
     each taken whole)."""
-    lab_c, _, per_band = _fine_bands(fine, coarse)
-    use = (per_band >= TIGHT_SET) | ((per_band == 1) & ~_holed(fine, coarse, lab_c))
+    lab_c, _, per_band = _fine_bands(fine, coarse, params.fine_band_fraction)
+    use = (per_band >= params.tight_set) | ((per_band == 1) & ~_holed(fine, coarse, lab_c, params.hole_min_px))
     use[0] = False
     return use[lab_c] | (fine & (lab_c == 0))
 
 
 def valley_sign(
-    ratio: np.ndarray, noise: float, coarse: float, fine: float | None = None
+    ratio: np.ndarray, noise: float, coarse: float, fine: float | None = None, *, params: RobustParams = DEFAULTS
 ) -> tuple[np.ndarray, np.ndarray]:
     """Vectors pointing toward the nearest valley's centre line (not unit; zero on flat skin).
 
     ``noise``: the ratio's noise level (its robust spread); ``coarse``, ``fine``: the two blurs
-    (sigma, pixels) at which the darkened region is taken (``fine``: :data:`FINE_SCALE`). Inside the
+    (sigma, pixels) at which the darkened region is taken (``fine``: ``params.fine_scale``). Inside the
     regions, toward the centre line of the fine or the coarse one (:func:`fine_valleys`); within
-    :data:`NEAR_BAND` pixels outside both (a wall's shallow end; the lighter wall of a crease on
+    ``params.near_band`` pixels outside both (a wall's shallow end; the lighter wall of a crease on
     sloping skin or under a flash off the axis, which only the other wall darkens), toward the
     nearest fine band: the crease the pixel is most likely part of.
     """
-    fine = FINE_SCALE if fine is None else fine
-    level = np.float32(1.0 - DARK_THRESHOLD * max(noise, 1e-4))
+    fine = params.fine_scale if fine is None else fine
+    level = np.float32(1.0 - params.dark_threshold * max(noise, 1e-4))
     dark_f = blur(ratio, fine) < level
     dark_c = blur(ratio, max(coarse, fine)) < level
     fx, fy = _toward_centre(dark_f)
     cx, cy = _toward_centre(dark_c)
-    fine_here = fine_valleys(dark_f, dark_c)
+    fine_here = fine_valleys(dark_f, dark_c, params=params)
     sx, sy = np.where(fine_here, fx, cx), np.where(fine_here, fy, cy)
     del fx, fy, cx, cy, fine_here
-    if NEAR_BAND > 0 and dark_f.any():  # just outside both regions: toward the nearest fine band
+    if params.near_band > 0 and dark_f.any():  # just outside both regions: toward the nearest fine band
         d, gx, gy = _distance_and_gradient(~dark_f)
-        near = ~dark_f & ~dark_c & (d <= NEAR_BAND) & ((gx != 0) | (gy != 0))
+        near = ~dark_f & ~dark_c & (d <= params.near_band) & ((gx != 0) | (gy != 0))
         sx[near], sy[near] = -gx[near], -gy[near]
     return sx, sy
-
-
-def _oriented_kernel(theta: float, along: float, across: float) -> np.ndarray:
-    r = math.ceil(3.0 * max(along, across))
-    yy, xx = np.mgrid[-r : r + 1, -r : r + 1].astype(np.float64)
-    u = xx * math.cos(theta) + yy * math.sin(theta)
-    v = -xx * math.sin(theta) + yy * math.cos(theta)
-    k = np.exp(-0.5 * (u / along) ** 2 - 0.5 * (v / across) ** 2)
-    return (k / k.sum()).astype(np.float32)
-
-
-def oriented_blur(image: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, along: float, across: float) -> np.ndarray:
-    """``image`` blurred by a Gaussian ``along`` pixels long in the direction normal to the axis
-    (along the crease) and ``across`` wide along it, per pixel: the filter at the two nearest of
-    :data:`ORIENTATIONS` directions, interpolated."""
-    if along <= across:
-        return blur(image, across)
-    # the crease's direction in the image frame (y down), modulo pi, in units of the step
-    pos = ((np.arctan2(-axis_y, axis_x) + np.pi / 2) % np.pi) * (ORIENTATIONS / np.pi)
-    out = np.zeros_like(image)
-    for k in range(ORIENTATIONS):
-        d = np.abs(pos - k)
-        w = np.clip(1.0 - np.minimum(d, ORIENTATIONS - d), 0.0, 1.0).astype(np.float32)
-        if w.any():
-            kernel = _oriented_kernel(k * np.pi / ORIENTATIONS, along, across)
-            out += w * cv2.filter2D(image, -1, kernel, borderType=cv2.BORDER_REFLECT)
-    return out
 
 
 def _box(inside: np.ndarray, margin: int) -> tuple[slice, slice]:
@@ -361,42 +314,44 @@ def _box(inside: np.ndarray, margin: int) -> tuple[slice, slice]:
     )
 
 
-def detection_box(weight: np.ndarray, factor: float = 1.0) -> tuple[slice, slice]:
+def detection_box(weight: np.ndarray, factor: float = 1.0, *, params: RobustParams = DEFAULTS) -> tuple[slice, slice]:
     """The rows and columns of an image whose ratio the valleys' detection reads (the box of
     :func:`smoothed_along` and, beyond it, :func:`broad_level`'s), for ``weight`` at ``factor``
     times the resolution the fields are read at: elsewhere its ratio is never read."""
-    return _box(weight > 0, math.ceil((DETECT_MARGIN + 2 * BROAD_RADIUS + 2) * factor))
+    return _box(weight > 0, math.ceil((params.detect_margin + 2 * params.broad_radius + 2) * factor))
 
 
-def broad_level(ratio: np.ndarray, found: np.ndarray) -> np.ndarray | None:
+def broad_level(ratio: np.ndarray, found: np.ndarray, *, params: RobustParams = DEFAULTS) -> np.ndarray | None:
     """The ratio's own level over its broad darkening, (H, W) float32, 1 elsewhere; None where there
     is none.
 
     Broad darkening: the parts of the regions ``found`` (:func:`detected`, not grown) wider than
-    ``2 * BROAD_RADIUS`` (:func:`_broad_regions`): a shading change broader than any crease (the
+    ``2 * params.broad_radius`` (:func:`_broad_regions`): a shading change broader than any crease (the
     cheek rising in a smile), or hair moving between the shots. There the level is the ratio's upper
-    envelope: its closing (blurred by :data:`ENVELOPE_BLUR`) by a square ``BROAD_RADIUS`` wide, at
+    envelope: its closing (blurred by ``params.envelope_blur``) by a square ``params.broad_radius`` wide, at
     most 1, smoothed. The closing fills what is narrower than the square, the creases, and keeps the
     level of the skin between them: dividing by it leaves those creases as deep as they are, and the
     darkening itself reads flat. A tight set of creases is as wide a region, but its envelope is the
     flat skin of the ridges between them, so it is left as it is."""
-    env = broad_envelope(ratio, found)
+    env = broad_envelope(ratio, found, params=params)
     return None if env is None else _level(ratio.shape, *env)
 
 
-def broad_envelope(ratio: np.ndarray, found: np.ndarray) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray] | None:
+def broad_envelope(
+    ratio: np.ndarray, found: np.ndarray, *, params: RobustParams = DEFAULTS
+) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray] | None:
     """:func:`broad_level`'s parts: the box around the broad darkening, the envelope in it (smoothed,
     at most 1) and the region's softened edge (0 to 1) it is weighted by; None where there is none."""
-    if BROAD_RADIUS <= 0:
+    if params.broad_radius <= 0:
         return None
-    broad = _broad_regions(found)
+    broad = _broad_regions(found, params.broad_radius)
     if not broad.any():
         return None
-    box = _box(broad, 2 * BROAD_RADIUS)
-    square = cv2.getStructuringElement(cv2.MORPH_RECT, (BROAD_RADIUS + 1, BROAD_RADIUS + 1))
-    env = cv2.morphologyEx(blur(np.ascontiguousarray(ratio[box]), ENVELOPE_BLUR), cv2.MORPH_CLOSE, square)
-    env = blur(np.minimum(env, np.float32(1.0)), BROAD_RADIUS / 4.0)
-    soft = blur(broad[box].astype(np.float32), DETECT_GROW + 1.0)  # the region's edge, softened
+    box = _box(broad, 2 * params.broad_radius)
+    square = cv2.getStructuringElement(cv2.MORPH_RECT, (params.broad_radius + 1, params.broad_radius + 1))
+    env = cv2.morphologyEx(blur(np.ascontiguousarray(ratio[box]), params.envelope_blur), cv2.MORPH_CLOSE, square)
+    env = blur(np.minimum(env, np.float32(1.0)), params.broad_radius / 4.0)
+    soft = blur(broad[box].astype(np.float32), params.detect_grow + 1.0)  # the region's edge, softened
     return box, env, soft
 
 
@@ -422,13 +377,13 @@ def _disc(radius: int) -> np.ndarray:
     return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
 
 
-def _broad_regions(found: np.ndarray) -> np.ndarray:
-    """The parts of the regions ``found`` (bool) wider than ``2 * BROAD_RADIUS``: what an opening by a
+def _broad_regions(found: np.ndarray, radius: int) -> np.ndarray:
+    """The parts of the regions ``found`` (bool) wider than ``2 * radius``: what an opening by a
     disc of that radius keeps (by distance transforms: those within the radius of a pixel that is
     farther than it from the regions' edge), taken at half resolution (the regions are that broad)."""
     h, w = found.shape
     half = cv2.resize(found.view(np.uint8), (max(1, w // 2), max(1, h // 2)), interpolation=cv2.INTER_NEAREST)
-    r = BROAD_RADIUS / 2.0
+    r = radius / 2.0
     inside = cv2.distanceTransform(half, cv2.DIST_L2, cv2.DIST_MASK_PRECISE) > r
     if not inside.any():
         return np.zeros_like(found)
@@ -436,53 +391,49 @@ def _broad_regions(found: np.ndarray) -> np.ndarray:
     return cv2.resize(near.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).view(bool) & found
 
 
-def _grown(found: np.ndarray, weight: np.ndarray) -> np.ndarray:
-    """``found`` grown by :data:`DETECT_GROW` pixels inside ``weight > 0``."""
-    if DETECT_GROW <= 0:
+def _grown(found: np.ndarray, weight: np.ndarray, grow: int) -> np.ndarray:
+    """``found`` grown by ``grow`` pixels inside ``weight > 0``."""
+    if grow <= 0:
         return found
-    return cv2.dilate(found.view(np.uint8), _disc(DETECT_GROW)).view(bool) & (weight > 0)
+    return cv2.dilate(found.view(np.uint8), _disc(grow)).view(bool) & (weight > 0)
 
 
 def smoothed_along(
-    ratio: np.ndarray, weight: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, sigma: float
+    ratio: np.ndarray,
+    weight: np.ndarray,
+    axis_x: np.ndarray,
+    axis_y: np.ndarray,
+    sigma: float,
+    *,
+    params: RobustParams = DEFAULTS,
 ) -> tuple[np.ndarray, np.float32]:
     """The ratio blurred ``sigma`` across the crease (the axis ``(axis_x, axis_y)``,
-    :func:`crease_axis`) and :data:`DETECT_ALONG` along it, over the box around ``weight > 0`` and
-    :data:`DETECT_MARGIN` pixels more (1 beyond: the rest of the photo does not count as darker), and
+    :func:`crease_axis`) and ``params.detect_along`` along it, over the box around ``weight > 0`` and
+    ``params.detect_margin`` pixels more (1 beyond: the rest of the photo does not count as darker), and
     its noise level, the robust spread where ``weight > 0.5``. Computed on every
-    :data:`DETECT_REDUCE`-th pixel (:func:`reduced_oriented_blur`)."""
-    rows, cols = _box(weight > 0, DETECT_MARGIN)
-    g = max(1, int(DETECT_REDUCE))
+    ``params.detect_reduce``-th pixel (:func:`reduced_oriented_blur`)."""
+    rows, cols = _box(weight > 0, params.detect_margin)
+    g = max(1, int(params.detect_reduce))
     # (the box starts on a pixel the reduced grid keeps, so that where it starts does not move the grid)
     box = (slice((rows.start or 0) // g * g, rows.stop), slice((cols.start or 0) // g * g, cols.stop))
     r = np.ones_like(ratio)
-    r[box] = reduced_oriented_blur(np.ascontiguousarray(ratio[box]), axis_x[box], axis_y[box], DETECT_ALONG, sigma, g)
+    r[box] = reduced_oriented_blur(
+        np.ascontiguousarray(ratio[box]),
+        axis_x[box],
+        axis_y[box],
+        params.detect_along,
+        sigma,
+        g,
+        pre_blur=params.detect_pre_blur,
+        orientations=params.orientations,
+    )
     return r, np.float32(max(1.4826 * spread(r, weight), 1e-5))
 
 
-def reduced_oriented_blur(
-    image: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, along: float, across: float, g: int
-) -> np.ndarray:
-    """:func:`oriented_blur` computed on every ``g``-th pixel: the image blurred round by
-    :data:`DETECT_PRE_BLUR` (at most ``across``), every ``g``-th pixel kept, the rest of the smoothing
-    there (the variances add up to ``along`` and ``across``), and the result read back at every
-    pixel bicubically. For smoothings at least 2 px wide, which keep nothing finer; ``g`` 1: as is."""
-    if g <= 1:
-        return oriented_blur(image, axis_x, axis_y, along, across)
-    pre = min(DETECT_PRE_BLUR, across)
-    small = np.ascontiguousarray(blur(image, pre)[::g, ::g])
-    a = math.sqrt(max(along * along - pre * pre, 0.0)) / g  # the rest of the smoothing, in reduced pixels
-    c = max(math.sqrt(max(across * across - pre * pre, 0.0)) / g, 0.25)
-    small = oriented_blur(small, np.ascontiguousarray(axis_x[::g, ::g]), np.ascontiguousarray(axis_y[::g, ::g]), a, c)
-    h, w = image.shape
-    mx, my = np.meshgrid(np.arange(w, dtype=np.float32) / g, np.arange(h, dtype=np.float32) / g)
-    return cv2.remap(small, mx, my, cv2.INTER_CUBIC, borderMode=cv2.BORDER_REPLICATE)
-
-
-def _hysteresis(smooth: np.ndarray, noise: np.float32) -> np.ndarray:
-    """The connected regions of ``smooth`` (:func:`smoothed_along`) darker than :data:`DETECTION`
+def _hysteresis(smooth: np.ndarray, noise: np.float32, levels: tuple[float, float]) -> np.ndarray:
+    """The connected regions of ``smooth`` (:func:`smoothed_along`) darker than ``levels``
     [0] noise levels that hold a pixel darker than [1]."""
-    lo, hi = DETECTION
+    lo, hi = levels
     z = np.float32(1.0) - smooth
     z /= noise  # how many noise levels darker
     n, lab = cv2.connectedComponents((z > lo).view(np.uint8), connectivity=8)
@@ -493,11 +444,18 @@ def _hysteresis(smooth: np.ndarray, noise: np.float32) -> np.ndarray:
 
 
 def detected(
-    ratio: np.ndarray, weight: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray, sigma: float, grow: bool = True
+    ratio: np.ndarray,
+    weight: np.ndarray,
+    axis_x: np.ndarray,
+    axis_y: np.ndarray,
+    sigma: float,
+    grow: bool = True,
+    *,
+    params: RobustParams = DEFAULTS,
 ) -> np.ndarray:
     """Where the valleys are, (H, W) bool: on the ratio :func:`smoothed_along` the creases, the
-    connected regions darker than :data:`DETECTION` [0] noise levels holding a pixel darker than [1]
-    (:func:`_hysteresis`), grown by :data:`DETECT_GROW` pixels inside ``weight > 0`` (``grow``
+    connected regions darker than ``params.detection`` [0] noise levels holding a pixel darker than [1]
+    (:func:`_hysteresis`), grown by ``params.detect_grow`` pixels inside ``weight > 0`` (``grow``
     False: not grown)."""
-    found = _hysteresis(*smoothed_along(ratio, weight, axis_x, axis_y, sigma))
-    return _grown(found, weight) if grow else found
+    found = _hysteresis(*smoothed_along(ratio, weight, axis_x, axis_y, sigma, params=params), params.detection)
+    return _grown(found, weight, params.detect_grow) if grow else found
