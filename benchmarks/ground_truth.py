@@ -21,13 +21,12 @@ walls lose does to the readings.
 from __future__ import annotations
 
 import argparse
-from contextlib import contextmanager
 from dataclasses import replace
 
 import numpy as np
 
 from wrinkles import acquire
-from wrinkles.acquisition import pipeline, valleys
+from wrinkles.acquisition import AcquisitionOptions, RobustParams
 from wrinkles.synthetic import render_pair
 from wrinkles.synthetic.evaluate import angular_error_deg, crease_error
 from wrinkles.synthetic.suite import (
@@ -40,8 +39,7 @@ from wrinkles.synthetic.suite import (
     sweep_config,
 )
 
-# (label, acquire's keywords, constants of wrinkles.acquisition.valleys (or, named "pipeline.X", of
-# wrinkles.acquisition.pipeline) patched for the row)
+# (label, acquire's keywords, fields of the robust tuning (RobustParams) changed for the row)
 ROWS = [
     ("robust (default)", {}, {}),
     ("literal section 3.1", {"method": "literal"}, {}),
@@ -49,35 +47,24 @@ ROWS = [
     ("robust, no shading flattening", {"flatten": 0}, {}),
     ("robust, blur 1.0 across", {"blur": 1.0}, {}),
     ("robust, one scale (no coarse)", {"direction_blur": 0.0}, {}),
-    ("robust, tilt blurred 1.5 px round", {"blur": 1.5}, {"ALONG_BLUR": 0.0, "ORIENTATIONS": 8}),
-    ("robust, no valley detection", {}, {"DETECTION": (-1e9, -1e9)}),
-    ("robust, detection not grown", {}, {"DETECT_GROW": 0}),
-    ("robust, broad darkening kept", {}, {"BROAD_RADIUS": 0}),
-    ("robust, valleys on own specular", {}, {"pipeline.SHARED_SPECULAR_DETECTION": False}),
-    ("robust, tilt clamped (no posterior)", {}, {"pipeline.POSTERIOR_TILT": False}),
-    ("robust, bilinear registration", {}, {"pipeline.CUBIC_WARP": False}),
-    ("robust, exponential prior along", {}, {"pipeline.PRIOR_ALONG": True}),
-    ("robust, grown ring read clamped", {}, {"pipeline.RING_PRIOR": None}),
-    ("robust, detection level at 2 % margin", {}, {"pipeline.DETECTION_MARGIN_NOISE": None}),
+    ("robust, tilt blurred 1.5 px round", {"blur": 1.5}, {"along_blur": 0.0, "orientations": 8}),
+    ("robust, no valley detection", {}, {"detection": (-1e9, -1e9)}),
+    ("robust, detection not grown", {}, {"detect_grow": 0}),
+    ("robust, broad darkening kept", {}, {"broad_radius": 0}),
+    ("robust, valleys on own specular", {}, {"shared_specular_detection": False}),
+    ("robust, tilt clamped (no posterior)", {}, {"posterior_tilt": False}),
+    ("robust, bilinear registration", {}, {"cubic_warp": False}),
+    ("robust, grown ring read clamped", {}, {"ring_prior": None}),
+    ("robust, detection level at 2 % margin", {}, {"detection_margin_noise": None}),
     # not the photos alone: the skin's large-scale normals given (acquire's base, as from a scan)
     ("robust, given the base normals", {"base": "pair"}, {}),
 ]
 SWEEP_ROWS = (0, 1, len(ROWS) - 1)  # the rows measured on the depth sweep
 
 
-@contextmanager
-def patched(constants):
-    """Set constants of :mod:`wrinkles.acquisition.valleys` (``"pipeline.X"``: of
-    :mod:`wrinkles.acquisition.pipeline`) for a block (an ablation)."""
-    where = [(pipeline, k[len("pipeline.") :]) if k.startswith("pipeline.") else (valleys, k) for k in constants]
-    old = [getattr(m, k) for m, k in where]
-    for (m, k), v in zip(where, constants.values(), strict=True):
-        setattr(m, k, v)
-    try:
-        yield
-    finally:
-        for (m, k), v in zip(where, old, strict=True):
-            setattr(m, k, v)
+def row_options(kw: dict, tuning: dict) -> dict:
+    """``acquire``'s keywords for a row: its own, and the robust tuning with ``tuning`` changed."""
+    return {**kw, "options": AcquisitionOptions(robust=replace(RobustParams(), **tuning))}
 
 
 def flat_error(pair, normals, border=40):
@@ -139,9 +126,8 @@ def main() -> None:
     head = "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in cols)
     print(f"{'method':<36}{head}{'mean5 C':>9}{'mean5 R':>9}")
     false_detail = {}
-    for name, kw, constants in rows:
-        with patched(constants):
-            errs, flats = table_row(sets, flat_sets, kw)
+    for name, kw, tuning in rows:
+        errs, flats = table_row(sets, flat_sets, row_options(kw, tuning))
         false_detail[name] = flats
         m = [np.mean([errs[(f, r)] for f in PROFILE_FAMILIES]) for r in (False, True)]
         print(f"{name:<36}" + "".join(f"{errs[c]:>11.2f}" for c in cols) + f"{m[0]:>9.2f}{m[1]:>9.2f}", flush=True)
@@ -158,17 +144,16 @@ def sweep(rows, seeds, pair) -> None:
     rendered by ``pair`` (a config and whether it is realistic to a :class:`wrinkles.synthetic.SkinPair`)."""
     print("\ndepth sweep: mean measured tilt / mean true tilt on crease pixels (1.00 = proportional)")
     print(f"{'method':<36}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
-    for name, kw, constants in (ROWS[i] for i in SWEEP_ROWS if ROWS[i] in rows):
+    for name, kw, tuning in (ROWS[i] for i in SWEEP_ROWS if ROWS[i] in rows):
         cells = []
-        with patched(constants):
-            for s in SWEEP_SLOPES_DEG:
-                for r in (False, True):
-                    ratios = []
-                    for seed in seeds[:2]:
-                        p = pair(sweep_config(s, seed, r), r)
-                        sel = p.crease_pixels(3.0, 16)
-                        ratios.append(tilt(run(p, **kw))[sel].mean() / p.tilt_deg[sel].mean())
-                    cells.append(float(np.mean(ratios)))
+        for s in SWEEP_SLOPES_DEG:
+            for r in (False, True):
+                ratios = []
+                for seed in seeds[:2]:
+                    p = pair(sweep_config(s, seed, r), r)
+                    sel = p.crease_pixels(3.0, 16)
+                    ratios.append(tilt(run(p, **row_options(kw, tuning)))[sel].mean() / p.tilt_deg[sel].mean())
+                cells.append(float(np.mean(ratios)))
         print(f"{name:<36}" + "".join(f"{c:>11.2f}" for c in cells), flush=True)
 
 

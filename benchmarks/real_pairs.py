@@ -38,8 +38,10 @@ def main() -> None:
     if not (FRL / "024_03.jpg").exists():
         print(f"needs {FRL}")
         sys.exit(1)
-    from wrinkles import acquire
-    from wrinkles.acquisition import pipeline, valleys
+    from dataclasses import replace
+
+    from wrinkles import AcquisitionOptions, acquire
+    from wrinkles.acquisition import RobustParams
     from wrinkles.io import read_image
     from wrinkles.landmarks import detect_landmarks, region_masks
 
@@ -49,7 +51,9 @@ def main() -> None:
         ln, le = detect_landmarks(n).points, detect_landmarks(e).points
         pairs.append((n, e, ln, le, region_masks(ln, n.shape)))
 
-    def run(label, per_pair=False, **kw):
+    def run(label, per_pair=False, tuning=None, **kw):
+        """One row: ``acquire``'s keywords ``kw``, the robust tuning's fields ``tuning`` changed."""
+        kw["options"] = AcquisitionOptions(robust=replace(RobustParams(), **(tuning or {})))
         rows = []
         for (n, e, ln, le, zones), name in zip(pairs, ("021", "024", "107", "136"), strict=True):
             res = acquire(n, e, ln, le, regions="all", **kw)
@@ -85,23 +89,18 @@ def main() -> None:
     run("no per-region median (one median)", smoothing=0.1, normalize=False)
     run("thin-plate interpolating (smoothing 0)", smoothing=0.0)
     run("blur 1 px across", smoothing=0.1, blur=1.0)
-    along, orientations = valleys.ALONG_BLUR, valleys.ORIENTATIONS
-    valleys.ALONG_BLUR, valleys.ORIENTATIONS = 0.0, 8
-    run("tilt blurred 1.5 px round (the code before)", per_pair=True, smoothing=0.1, blur=1.5)
-    valleys.ALONG_BLUR, valleys.ORIENTATIONS = along, orientations
+    round_tilt = {"along_blur": 0.0, "orientations": 8}
+    run("tilt blurred 1.5 px round (the code before)", per_pair=True, tuning=round_tilt, smoothing=0.1, blur=1.5)
     run("no specular removal", smoothing=0.1, specular=False)
     run("no shading flattening", smoothing=0.1, flatten=0)
-    broad = valleys.BROAD_RADIUS
-    valleys.BROAD_RADIUS = 0
-    run("broad darkening kept (BROAD_RADIUS 0)", per_pair=True, smoothing=0.1)
-    valleys.BROAD_RADIUS = broad
-    pipeline.SHARED_SPECULAR_DETECTION = False
-    run("valleys on each photo's own specular", per_pair=True, smoothing=0.1)
-    pipeline.SHARED_SPECULAR_DETECTION = True
-    detection = valleys.DETECTION
-    valleys.DETECTION = (-1e9, -1e9)
-    run("no valley detection (all kept)", smoothing=0.1)
-    valleys.DETECTION = detection
+    run("broad darkening kept (BROAD_RADIUS 0)", per_pair=True, tuning={"broad_radius": 0}, smoothing=0.1)
+    run(
+        "valleys on each photo's own specular",
+        per_pair=True,
+        tuning={"shared_specular_detection": False},
+        smoothing=0.1,
+    )
+    run("no valley detection (all kept)", tuning={"detection": (-1e9, -1e9)}, smoothing=0.1)
     run("literal section 3.1", smoothing=0.1, method="literal")
 
 

@@ -5,7 +5,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from wrinkles import WrinklesError, acquire
+from wrinkles import AcquisitionOptions, WrinklesError, acquire
+from wrinkles.acquisition import RobustParams
 from wrinkles.synthetic import CLEAN, REALISTIC, Crease, render_pair
 from wrinkles.synthetic.evaluate import angular_error_deg, crease_error
 
@@ -170,26 +171,27 @@ def test_linear_photos_match_the_srgb_path(clean_pairs):
 
 
 def test_reducing_and_enlarging_keep_the_pixel_centres():
-    """A photo reduced ``g`` times and scaled back (:func:`pipeline._reduce`, :func:`pipeline._enlarge`)
-    gives a linear ramp back exactly (away from the last pixels), whatever the size's remainder; a
-    point map between reduced photos agrees with the photos' own (``_Reduced``)."""
-    from wrinkles.acquisition import pipeline
+    """A photo reduced ``g`` times and scaled back (:func:`multiscale.reduce_image`,
+    :func:`multiscale.enlarge_image`) gives a linear ramp back exactly (away from the last pixels),
+    whatever the size's remainder; a point map between reduced photos agrees with the photos' own
+    (``ReducedMap``)."""
+    from wrinkles.acquisition import multiscale
     from wrinkles.warp import fit_tps
 
     h, w = 61, 83  # not multiples of 3
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
     ramp = 0.5 * xx + 0.25 * yy
-    small = pipeline._reduce(ramp, 3)
+    small = multiscale.reduce_image(ramp, 3)
     assert small.shape == (21, 28)
     assert small[4, 5] == pytest.approx(0.5 * (3 * 5 + 1) + 0.25 * (3 * 4 + 1))  # the block's centre
-    back = pipeline._enlarge(small, 3, (h, w))
+    back = multiscale.enlarge_image(small, 3, (h, w))
     assert back.shape == (h, w)
     assert np.abs(back[2:-4, 2:-4] - ramp[2:-4, 2:-4]).max() < 1e-4
     rng = np.random.default_rng(3)
     src = rng.uniform(0, 300, (12, 2))
     tps = fit_tps(src, src * 1.01 + rng.normal(0, 2, src.shape))
     q = rng.uniform(0, 90, (5, 2))
-    assert np.allclose(pipeline._Reduced(tps, 3)(q) * 3 + 1, tps(q * 3 + 1))
+    assert np.allclose(multiscale.ReducedMap(tps, 3)(q) * 3 + 1, tps(q * 3 + 1))
 
 
 def test_the_tilt_read_against_a_sloped_base_is_exact():
@@ -214,9 +216,9 @@ def test_the_tilt_read_against_a_sloped_base_is_exact():
     assert np.abs(t_read - t)[one_reading].max() < 2e-3
     assert not flip.any()
     r0 = np.sqrt(1 + (4 * t) ** 2) ** -1  # walls up to 67 degrees on flat skin: read as they are
-    flat, flip = ratio_on_base(r0, lx, ly, np.zeros_like(b))
+    flat, flip = ratio_on_base(r0, lx, ly, np.zeros_like(b), max_slope=1.0)
     assert np.allclose(flat, r0, atol=1e-6) and not flip.any()
-    assert np.allclose(ratio_on_base(r, lx * 0, ly * 0, b)[0], np.minimum(r, 1), atol=1e-5)
+    assert np.allclose(ratio_on_base(r, lx * 0, ly * 0, b, max_slope=1.0)[0], np.minimum(r, 1), atol=1e-5)
     normals = np.dstack([-b[..., 0], -b[..., 1], np.ones_like(t)]) / np.sqrt(1 + (b**2).sum(-1))[..., None]
     assert np.allclose(base_gradient(normals), b, atol=1e-5)
     # on a 56 degree slope, a wall leaning down it, given the lean the wrong way round: read as
@@ -224,7 +226,7 @@ def test_the_tilt_read_against_a_sloped_base_is_exact():
     steep = np.full((1, n, 2), [1.5, 0.0], np.float32)
     g = steep - t[..., None] * np.array([-1.0, 0.0], np.float32)
     r = np.sqrt(1 + 1.5**2) / np.sqrt(1 + (g**2).sum(-1))
-    read, flip = ratio_on_base(r, np.ones_like(t), np.zeros_like(t), steep)
+    read, flip = ratio_on_base(r, np.ones_like(t), np.zeros_like(t), steep, max_slope=1.0)
     assert flip.all() and np.abs(np.sqrt(1 / read**2 - 1) - t).max() < 2e-3
 
 
@@ -270,18 +272,13 @@ def test_the_posterior_tilt_is_the_mean_the_reading_allows():
 
 def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
     """Two 6 degree creases in realistic noise: clamped to 1, the noise's lighter readings read flat
-    inside the valleys; read as the mean the reading allows (``pipeline.POSTERIOR_TILT``), fewer of the
+    inside the valleys; read as the mean the reading allows (``RobustParams.posterior_tilt``), fewer of the
     creases' pixels read flat and their tilt is nearer the truth (measured: 10 % of them flat against
     40 %, the tilt 3.13 degrees off on average against 3.96). Their mean tilt reads 1.25 of the truth
-    (a realistic wall also loses the highlight, and reads darker than its tilt makes it; 1.18 with
-    the detection's level at the 2 % margin, ``pipeline.DETECTION_MARGIN_NOISE``, which missed more
-    of the walls; 1.01 with the valley's darkening along the crease as an exponential prior,
-    ``pipeline.PRIOR_ALONG``, but the clean shallow creases then read low; the issue's 25 % is the
-    depth sweep's, whose realistic cells read 1.04 to 1.22), while the skin away from them, which the
+    (a realistic wall also loses the highlight, and reads darker than its tilt makes it; the bound
+    is the depth sweep's 25 %), while the skin away from them, which the
     detection leaves flat, stays flat but where the noise made a valley of it (0.20 degree of false
     detail against 0.11)."""
-    from wrinkles.acquisition import pipeline
-
     creases = (
         Crease(centre=(256.0, 130.0), angle_deg=5.0, half_length=170.0, width=4.0, slope_deg=6.0),
         Crease(centre=(256.0, 250.0), angle_deg=-8.0, half_length=170.0, width=3.0, slope_deg=6.0),
@@ -294,19 +291,15 @@ def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
     far = cv2.distanceTransform(skin, cv2.DIST_L2, 3) > 12  # more than 12 px from the creases
     far[:40], far[-40:], far[:, :40], far[:, -40:] = False, False, False, False
 
-    def read():
-        n = run(pair).normals
+    def read(**tuning):
+        n = run(pair, options=AcquisitionOptions(robust=replace(RobustParams(), **tuning))).normals
         tilt = np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))
         return (tilt[sel] < 0.3).mean(), np.abs(tilt - pair.tilt_deg)[sel].mean(), n
 
     flat_post, off_post, n_post = read()
     sel_tilt = np.degrees(np.arccos(np.clip(n_post[..., 2], -1, 1)))[sel]
     assert 0.9 < sel_tilt.mean() / pair.tilt_deg[sel].mean() < 1.3
-    pipeline.POSTERIOR_TILT = False
-    try:
-        flat_clamp, off_clamp, n_clamp = read()
-    finally:
-        pipeline.POSTERIOR_TILT = True
+    flat_clamp, off_clamp, n_clamp = read(posterior_tilt=False)
     assert flat_post < flat_clamp - 0.05, (flat_post, flat_clamp)
     assert off_post < off_clamp - 0.5, (off_post, off_clamp)
     moved = np.abs(n_post - n_clamp).max(-1) > 1e-6
@@ -319,8 +312,7 @@ def test_the_bicubic_registration_leaves_less_texture_in_the_ratio():
     """On skin with no crease that moved between the shots, the ratio's noise is the texture the
     registration's resampling smooths in the expression and not in the neutral: with the true motion,
     the raw ratio's spread is 0.0042 bilinear and 0.0035 bicubic (seeds 100 to 102); end to end, the
-    tilt ratio's noise the report gives falls with it (``pipeline.CUBIC_WARP``)."""
-    from wrinkles.acquisition import pipeline
+    tilt ratio's noise the report gives falls with it (``RobustParams.cubic_warp``)."""
     from wrinkles.acquisition.ratio import luminance, ratio_image
     from wrinkles.synthetic.suite import family_config
     from wrinkles.warp import warp_image
@@ -338,11 +330,8 @@ def test_the_bicubic_registration_leaves_less_texture_in_the_ratio():
 
     assert spread(True) < 0.9 * spread(False), (spread(True), spread(False))
     noise_cubic = run(pair).report["ratio"]["noise"]
-    pipeline.CUBIC_WARP = False
-    try:
-        noise_linear = run(pair).report["ratio"]["noise"]
-    finally:
-        pipeline.CUBIC_WARP = True
+    bilinear = AcquisitionOptions(robust=replace(RobustParams(), cubic_warp=False))
+    noise_linear = run(pair, options=bilinear).report["ratio"]["noise"]
     assert noise_cubic < 0.95 * noise_linear, (noise_cubic, noise_linear)
 
 

@@ -100,11 +100,12 @@ def test_help_lists_the_options(capsys):
         "--intermediates",
     ):
         assert flag in out
-    from wrinkles.acquisition import pipeline, valleys
+    from wrinkles.acquisition.params import DEFAULTS, LITERAL_BLUR
 
-    help_text = " ".join(out.split())  # the defaults --help states (it does not import the pipeline)
-    assert f"{valleys.ALONG_BLUR:g} px along them (robust, default {pipeline.ROBUST_BLUR:g})" in help_text
-    assert f"(literal, default {pipeline.DEFAULT_BLUR:g})" in help_text
+    help_text = " ".join(out.split())  # the defaults --help states, read from the parameters object
+    assert f"{DEFAULTS.along_blur:g} px along them (robust, default {DEFAULTS.tilt_blur:g})" in help_text
+    assert f"(literal, default {LITERAL_BLUR:g})" in help_text
+    assert f"(default {DEFAULTS.direction_blur:g})" in help_text and f"(default {DEFAULTS.flatten:g})" in help_text
 
 
 def test_python_dash_m_and_no_traceback_for_bad_input(files):

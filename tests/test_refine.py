@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wrinkles import acquire
-from wrinkles.acquisition.pipeline import register
+from wrinkles.acquisition.registration import register
 from wrinkles.acquisition.ratio import chroma_feature, log_chroma
 from wrinkles.synthetic import render_pair
 from wrinkles.synthetic.evaluate import crease_error

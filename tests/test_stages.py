@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from wrinkles import AcquisitionOptions, WrinklesError, acquire
-from wrinkles.acquisition import pipeline as P
+from wrinkles.acquisition import inputs as I
+from wrinkles.acquisition import literal as L
+from wrinkles.acquisition import params as PARAMS
+from wrinkles.acquisition import ratio as R
+from wrinkles.acquisition import registration as G
+from wrinkles.acquisition import robust as P
+from wrinkles.acquisition import specular as S
 from wrinkles.synthetic import CLEAN
 
 
@@ -17,31 +23,22 @@ def pair(synthetic_pair):
 
 @pytest.fixture(scope="module")
 def inputs(pair):
-    return P.read_inputs(
-        pair.neutral,
-        pair.expression,
-        pair.landmarks_neutral,
-        pair.landmarks_expression,
-        None,
-        None,
-        1.0,
-        lambda m: None,
-    )
+    return I.read_inputs(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
 
 
 def test_options_resolve_to_the_methods_defaults():
     robust = AcquisitionOptions().resolved(detected=False)
     assert (robust.blur, robust.direction_blur, robust.flatten, robust.specular, robust.smoothing) == (
-        P.ROBUST_BLUR,
-        P.DEFAULT_DIRECTION_BLUR,
-        P.DEFAULT_FLATTEN,
+        PARAMS.DEFAULTS.tilt_blur,
+        PARAMS.DEFAULTS.direction_blur,
+        PARAMS.DEFAULTS.flatten,
         True,
         0.0,
     )
-    assert AcquisitionOptions().resolved(detected=True).smoothing == P.DETECTED_SMOOTHING
+    assert AcquisitionOptions().resolved(detected=True).smoothing == PARAMS.DETECTED_SMOOTHING
     literal = AcquisitionOptions(method="literal", flatten=10).resolved(detected=False)
     assert (literal.blur, literal.direction_blur, literal.flatten, literal.specular) == (
-        P.DEFAULT_BLUR,
+        PARAMS.LITERAL_BLUR,
         0.0,
         0.0,
         False,
@@ -71,15 +68,13 @@ def test_read_inputs_checks_and_reads(pair, inputs):
     assert inputs.neutral.shape == pair.neutral.shape and not inputs.detected
     assert np.array_equal(inputs.points_neutral, pair.landmarks_neutral) and inputs.regions == []
     with pytest.raises(WrinklesError, match="both photos, or for neither"):
-        P.read_inputs(pair.neutral, pair.expression, pair.landmarks_neutral, None, None, None, 1.0, print)
+        I.read_inputs(pair.neutral, pair.expression, pair.landmarks_neutral, None)
     with pytest.raises(WrinklesError, match="nz must be"):
-        P.read_inputs(
-            pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, None, None, 2, print
-        )
+        I.read_inputs(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, nz=2)
 
 
 def test_register_maps_the_neutral_onto_the_expression(pair, inputs):
-    reg = P.register(
+    reg = G.register(
         inputs.points_neutral, inputs.points_expression, pair.neutral.shape[:2], pair.expression.shape, 0.0
     )
     x, y = inputs.points_neutral[:, 0].round().astype(int), inputs.points_neutral[:, 1].round().astype(int)
@@ -92,7 +87,7 @@ def test_register_maps_the_neutral_onto_the_expression(pair, inputs):
 def test_detail_mask_is_the_landmark_hull_inside_the_valid_warp(pair, inputs):
     valid = np.ones(pair.neutral.shape[:2], bool)
     valid[:, :50] = False
-    m, zones = P.detail_mask(inputs, valid, None)
+    m, zones = G.detail_mask(inputs, valid, None)
     assert zones is None and m.dtype == np.float32 and m.min() >= 0 and m.max() <= 1
     assert m[:, :50].max() == 0
     cx, cy = inputs.points_neutral.mean(axis=0).astype(int)
@@ -100,15 +95,15 @@ def test_detail_mask_is_the_landmark_hull_inside_the_valid_warp(pair, inputs):
 
 
 def test_luminances_without_specular_are_the_rec709_luminance(pair):
-    y_n, y_e, colour, _ = P.luminances(
-        pair.neutral, pair.expression, np.ones(pair.neutral.shape[:2], np.float32), False, False
+    y_n, y_e, colour, _ = S.luminances(
+        pair.neutral, pair.expression, np.ones(pair.neutral.shape[:2], np.float32), False, False, sigma=16.0
     )
     assert colour is None and y_n.shape == pair.neutral.shape[:2]
     from wrinkles.acquisition import luminance
 
     assert np.array_equal(y_n, luminance(pair.neutral)) and np.array_equal(y_e, luminance(pair.expression))
-    _, _, colour, _ = P.luminances(
-        pair.neutral, pair.expression, np.ones(pair.neutral.shape[:2], np.float32), True, False
+    _, _, colour, _ = S.luminances(
+        pair.neutral, pair.expression, np.ones(pair.neutral.shape[:2], np.float32), True, False, sigma=16.0
     )
     assert colour is not None and colour.shape == (3,)
 
@@ -117,8 +112,8 @@ def test_clean_ratio_normalises_to_a_median_of_one():
     rng = np.random.default_rng(0)
     raw = (0.8 + 0.01 * rng.normal(size=(120, 160))).astype(np.float32)
     mask = np.ones_like(raw)
-    opts = AcquisitionOptions(method="literal").resolved(False)
-    r = P.clean_ratio(raw.copy(), mask, mask > 0, None, opts)
+    flat = np.full(raw.shape, 1.0, np.float32)  # the neutral's luminance: the ratio is the expression's
+    _, r = L.literal_normals(flat, raw.copy(), mask > 0, mask, 1.0, sigma=PARAMS.LITERAL_BLUR)
     assert r.median == pytest.approx(0.8, abs=0.002)
     assert np.median(r.tilt) == pytest.approx(1.0, abs=0.002) and r.azimuth is None and r.fade is None
     # the noise level is the robust spread of the blurred ratio: about 0.01 / 0.8 / (2 sqrt(pi) 1.5)
@@ -133,25 +128,26 @@ def test_normalize_by_regions_gives_each_zone_its_own_median():
     ratio[:, 50:] = 1.2
     left, right = np.zeros_like(ratio), np.zeros_like(ratio)
     left[:, :50], right[:, 50:] = 1, 1
-    out, med = P.normalize_by_regions(ratio.copy(), {"l": left, "r": right}, np.ones_like(ratio, bool))
+    out, med = R.normalize_by_regions(ratio.copy(), {"l": left, "r": right}, np.ones_like(ratio, bool))
     assert med == {"l": pytest.approx(1.0), "r": pytest.approx(1.2)}
     assert np.allclose(out, 1.0)
 
 
-def test_ratio_to_normals_is_flat_on_a_flat_ratio():
+def test_both_methods_make_flat_normals_of_a_flat_ratio():
     flat = np.ones((64, 64), np.float32)
-    for azimuth in (None, (np.ones_like(flat), np.zeros_like(flat))):
-        ratio = P.CleanRatio(flat.copy(), 0.0, 1.0, {}, azimuth, None if azimuth is None else np.ones_like(flat))
-        n = P.ratio_to_normals(ratio, np.ones_like(flat), 1.0, AcquisitionOptions().resolved(False))
-        assert np.allclose(n, [0, 0, 1])
+    ratio = R.CleanRatio(flat.copy(), 0.0, 1.0, {}, (np.ones_like(flat), np.zeros_like(flat)), np.ones_like(flat))
+    n = P.robust_normals(ratio, np.ones_like(flat), 1.0, AcquisitionOptions().resolved(False))
+    assert np.allclose(n, [0, 0, 1])
+    n, _ = L.literal_normals(flat, flat.copy(), flat > 0, flat, 1.0, sigma=1.5)
+    assert np.allclose(n, [0, 0, 1])
 
 
-def test_ratio_to_normals_leans_along_the_azimuth_by_the_tilt_faded():
+def test_robust_normals_lean_along_the_azimuth_by_the_tilt_faded():
     r = np.full((8, 8), np.cos(np.radians(20.0)), np.float32)
     fade = np.full_like(r, 0.5)
     for sign, lean in (("valley", 1.0), ("bulge", -1.0)):
-        ratio = P.CleanRatio(r.copy(), 0.0, 1.0, {}, (np.zeros_like(r), np.full_like(r, 2.0)), fade)
-        n = P.ratio_to_normals(ratio, np.ones_like(r), 1.0, AcquisitionOptions(sign=sign).resolved(False))
+        ratio = R.CleanRatio(r.copy(), 0.0, 1.0, {}, (np.zeros_like(r), np.full_like(r, 2.0)), fade)
+        n = P.robust_normals(ratio, np.ones_like(r), 1.0, AcquisitionOptions(sign=sign).resolved(False))
         assert np.allclose(n[..., 1], lean * np.sin(np.radians(10.0)), atol=1e-5) and np.allclose(n[..., 0], 0)
         assert np.allclose(ratio.tilt, np.cos(np.radians(10.0)), atol=1e-5)  # the ratio shows the faded tilt
 
@@ -221,7 +217,7 @@ def test_a_shared_specular_estimate_cancels_its_noise_and_each_photo_keeps_its_o
     y_n, y_e = y_full_n - np.maximum(s_n, 0), y_full_e - np.maximum(s_e, 0)
     raw = ratio_image(y_e, y_n)
     weight = np.ones((h, w), np.float32)
-    shared = shared_specular_ratio(y_e, y_n, s_e, s_n, raw, weight)
+    shared = shared_specular_ratio(y_e, y_n, s_e, s_n, raw, weight, share_limit=PARAMS.DEFAULTS.share_limit)
     calm = ~cv2.dilate(moved.view(np.uint8), np.ones((31, 31), np.uint8)).view(bool)
     own_spread, shared_spread = np.std(raw[calm] / e), np.std(shared[calm] / e)
     assert shared_spread < 0.3 * own_spread, (shared_spread, own_spread)  # measured 0.0034 against 0.0199

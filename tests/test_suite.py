@@ -53,6 +53,14 @@ def test_the_families_hold_what_they_say():
     assert {c.slope_deg for c in creases(sweep_config(5.0, 100))} == {5.0}
 
 
+def _tuned(**tuning):
+    """Options with the robust tuning's fields ``tuning`` changed (an ablation)."""
+    from wrinkles import AcquisitionOptions
+    from wrinkles.acquisition import RobustParams
+
+    return AcquisitionOptions(robust=replace(RobustParams(), **tuning))
+
+
 def _acquire(pair, **kw):
     from wrinkles import acquire
 
@@ -129,17 +137,18 @@ def _error_on(normals, truth, border):
     return float(angular_error_deg(normals, truth)[m].mean())
 
 
-def test_a_face_at_half_the_size_reads_like_the_full_one(monkeypatch):
+def test_a_face_at_half_the_size_reads_like_the_full_one():
     """Blurs tied to the face's size: a pair shrunk to half (its landmarks spanning about 200 px,
     under two thirds of the reference) is read with every blur scaled to it, and scores about as
     the full pair does (each profile family, two seeds, clean and realistic); with the reference's
     pixels it scores worse (measured: 8.61 against 8.65 full and 9.24 with the reference's)."""
     from wrinkles import acquire
-    from wrinkles.acquisition import valleys
     from wrinkles.acquisition.masks import face_span
+    from wrinkles.acquisition.multiscale import scale_of
+    from wrinkles.acquisition.params import DEFAULTS as P
 
-    assert valleys.scale_of(1024.0) == 2.0 and valleys.scale_of(400.0) == 1.0
-    assert valleys.scale_of(256.0) == pytest.approx(0.5) and valleys.scale_of(10.0) == valleys.MIN_SCALE
+    assert scale_of(1024.0, P) == 2.0 and scale_of(400.0, P) == 1.0
+    assert scale_of(256.0, P) == pytest.approx(0.5) and scale_of(10.0, P) == P.min_scale
     from wrinkles.synthetic.suite import PROFILE_FAMILIES
 
     full, tied, fixed = [], [], []
@@ -148,12 +157,9 @@ def test_a_face_at_half_the_size_reads_like_the_full_one(monkeypatch):
         pair = render_pair(family_config(family, seed, realistic))
         full.append(_error_on(_acquire(pair), pair.true_normals, 16))
         args, truth = _half(pair)
-        assert valleys.scale_of(face_span(args[2])) < valleys.SMALL_FACE
+        assert scale_of(face_span(args[2]), P) < P.small_face
         tied.append(_error_on(acquire(*args).normals, truth, 8))
-        with monkeypatch.context() as m:
-            m.setattr(valleys, "SMALL_FACE", 0.0)
-            m.setattr(valleys, "MIN_SCALE", 1.0)
-            fixed.append(_error_on(acquire(*args).normals, truth, 8))
+        fixed.append(_error_on(acquire(*args, options=_tuned(small_face=0.0, min_scale=1.0)).normals, truth, 8))
     assert np.mean(tied) <= np.mean(full) + 0.5, (full, tied)
     assert np.mean(tied) < np.mean(fixed) - 0.3, (tied, fixed)
 
@@ -173,12 +179,11 @@ def _enlarged(pair, k):
 
 
 @pytest.mark.parametrize("realistic", [False, True])
-def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(monkeypatch, realistic):
+def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(realistic):
     """A face 5 times the suite's (4 times the reference) is read on its photos reduced 4 times
     (``work_factor``) and its normals scaled back up: it scores no more than half a degree worse than
     the same method on the photos' own pixels (it scores better), and its normals are unit."""
     from wrinkles import acquire
-    from wrinkles.acquisition import pipeline
 
     pair = render_pair(family_config("mixed", 100, realistic))
     args, truth = _enlarged(pair, 5)
@@ -193,8 +198,7 @@ def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(monkeypatc
     inner = np.s_[80:-80, 80:-80]
     assert reduced.warped.shape == args[1].shape
     assert np.abs(reduced.warped[inner].astype(float) - direct[inner]).mean() < 0.5
-    monkeypatch.setattr(pipeline, "WORK_REDUCTION", 1e9)
-    own = acquire(*args)
+    own = acquire(*args, options=_tuned(work_reduction=1e9))
     assert own.report["parameters"]["work_factor"] == 1
     e_reduced, e_own = _error_on(reduced.normals, truth, 80), _error_on(own.normals, truth, 80)
     assert e_reduced < e_own + 0.5, (e_reduced, e_own)
@@ -202,42 +206,39 @@ def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(monkeypatc
     assert e_own < 14.0  # and the reading itself is sound at that size
 
 
-def test_the_specular_a_crease_loses_is_taken_off_inside_the_valleys(monkeypatch):
+def test_the_specular_a_crease_loses_is_taken_off_inside_the_valleys():
     """Realistic pairs lose the highlight on a crease's walls, a few pixels wide, which the 16 px
     specular estimate leaves in the ratio as tilt: with the fine estimate inside the valleys
-    (``SPECULAR_FINE_SIGMA``) the 20 degree sweep pair reads nearer the truth (measured 1.13 against
-    1.21 on seed 100, inside the depth sweep's 25 %; 1.11 against 1.19 before the valleys' tilt was
-    read as the mean the noise allows, ``pipeline.POSTERIOR_TILT``), and a clean pair, which has no
+    (``RobustParams.specular_fine_sigma``) the 20 degree sweep pair reads nearer the truth (measured
+    1.13 against 1.21 on seed 100, inside the depth sweep's 25 %), and a clean pair, which has no
     specular, is read as without it (within 0.05 degree)."""
-    from wrinkles.acquisition import pipeline
 
-    def ratio_of(pair):
+    def ratio_of(pair, **kw):
         sel = pair.crease_pixels(3.0, 16)
-        measured = np.degrees(np.arccos(np.clip(_acquire(pair)[..., 2], -1, 1)))
+        measured = np.degrees(np.arccos(np.clip(_acquire(pair, **kw)[..., 2], -1, 1)))
         return measured[sel].mean() / pair.tilt_deg[sel].mean()
 
     shiny, clean = render_pair(sweep_config(20.0, 100, True)), render_pair(sweep_config(20.0, 100, False))
     fine = ratio_of(shiny), _acquire(clean)
-    monkeypatch.setattr(pipeline, "SPECULAR_FINE_SIGMA", 0.0)
-    coarse = ratio_of(shiny), _acquire(clean)
+    off = _tuned(specular_fine_sigma=0.0)
+    coarse = ratio_of(shiny, options=off), _acquire(clean, options=off)
     assert abs(fine[0] - 1.0) < abs(coarse[0] - 1.0) - 0.05, (fine[0], coarse[0])
     assert 0.75 <= fine[0] <= 1.25, (fine[0], coarse[0])
     assert np.degrees(np.arccos(np.clip((fine[1] * coarse[1]).sum(-1), -1, 1))).mean() < 0.05
 
 
-def test_the_valleys_are_detected_on_a_specular_shared_by_both_photos(monkeypatch):
+def test_the_valleys_are_detected_on_a_specular_shared_by_both_photos():
     """Each photo's own specular estimate has its own noise, and it is half of a realistic pair's
     noise at a crease's scale; detected on the ratio less one estimate shared by both photos
-    (``SHARED_SPECULAR_DETECTION``), the valleys take in more of the shallow creases, and flat skin
+    (``RobustParams.shared_specular_detection``), the valleys take in more of the shallow creases, and flat skin
     shows less: the realistic 5 degree sweep pair reads 1.02 of the truth against 0.83, the flat
     pair 0.27 degree against 0.73 (seed 100)."""
-    from wrinkles.acquisition import pipeline
 
     def read(shared):
-        monkeypatch.setattr(pipeline, "SHARED_SPECULAR_DETECTION", shared)
+        opts = _tuned(shared_specular_detection=shared)
         sel = sweep.crease_pixels(3.0, 16)
-        measured = np.degrees(np.arccos(np.clip(_acquire(sweep)[..., 2], -1, 1)))
-        flat_tilt = np.degrees(np.arccos(np.clip(_acquire(flat)[40:-40, 40:-40, 2], -1, 1)))
+        measured = np.degrees(np.arccos(np.clip(_acquire(sweep, options=opts)[..., 2], -1, 1)))
+        flat_tilt = np.degrees(np.arccos(np.clip(_acquire(flat, options=opts)[40:-40, 40:-40, 2], -1, 1)))
         return measured[sel].mean() / sweep.tilt_deg[sel].mean(), flat_tilt.mean()
 
     sweep, flat = render_pair(sweep_config(5.0, 100, True)), render_pair(family_config("flat", 100, True))
@@ -258,17 +259,14 @@ def _darkened_disc(pair, centre, radius, factor):
     return (linear_to_srgb(np.clip(lin, 0.0, 1.0)) * 255.0 + 0.5).astype(np.uint8)
 
 
-def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt(monkeypatch):
+def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt():
     """A shading change broader than any crease (the expression 7 % darker over a disc 120 px
     across, as a cheek rising in a smile or hair moving between the shots) is not a valley: read
-    against the ratio's upper envelope there (``valleys.BROAD_RADIUS``), its flat skin reads nearly
+    against the ratio's upper envelope there (``RobustParams.broad_radius``), its flat skin reads nearly
     as without it (measured 0.31 degree, against 0.26 without the disc and 10.1 with the envelope
     off), and the creases on it keep their tilt (0.92 of the truth; 0.97 without the disc, 1.27 with
     the envelope off, 0.71 with the envelope, read on the detection's ratio, divided out of the
     tilt's alone, not as the tilt's flattening sees it: ``valley_fields``'s ``transfer``)."""
-
-    from wrinkles.acquisition import valleys
-
     pair = render_pair(family_config("mixed", 100, False))
     centre, radius = (256.0, 192.0), 60.0
     dark = replace(pair, expression=_darkened_disc(pair, centre, radius, 0.93))
@@ -278,13 +276,12 @@ def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt(monk
     flat, creases = core & (pair.tilt_deg < 0.5), core & pair.crease_pixels(3.0, 0)
     assert creases.sum() > 300  # the disc holds creases
 
-    def read(p):
-        tilt = np.degrees(np.arccos(np.clip(_acquire(p)[..., 2], -1, 1)))
+    def read(p, **kw):
+        tilt = np.degrees(np.arccos(np.clip(_acquire(p, **kw)[..., 2], -1, 1)))
         return tilt[flat].mean(), tilt[creases].mean() / pair.tilt_deg[creases].mean()
 
     plain, envelope = read(pair), read(dark)
-    monkeypatch.setattr(valleys, "BROAD_RADIUS", 0)
-    kept = read(dark)
+    kept = read(dark, options=_tuned(broad_radius=0))
     assert envelope[0] < 1.0, (envelope, plain)
     assert kept[0] > 5.0, kept  # without it, the darkening reads as tilt: the check can fail
     assert 0.8 <= envelope[1] <= 1.1, envelope

@@ -3,11 +3,14 @@ toward its centre line on both walls of every profile, tight sets kept at the fi
 smoothing along a crease, and the fade by the noise level."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from wrinkles.acquisition import valleys
+from wrinkles.acquisition.oriented import oriented_blur, reduced_oriented_blur
+from wrinkles.acquisition.params import DEFAULTS as P
 from wrinkles.synthetic import PROFILES, Crease, crease_height
 
 
@@ -70,7 +73,7 @@ def test_oriented_blur_averages_noise_along_the_crease_not_across():
     r, _ = ratio_of([crease(80.0, width=3.0, profile="v")])
     noisy = (r + 0.01 * rng.standard_normal(r.shape)).astype(np.float32)
     ax, ay = valleys.crease_axis(r)
-    along = valleys.oriented_blur(noisy, ax, ay, 4.0, 1.0)
+    along = oriented_blur(noisy, ax, ay, 4.0, 1.0, orientations=P.orientations)
     iso = valleys.blur(noisy, 1.0)
     flat_rows = slice(10, 40)
     assert along[flat_rows].std() < 0.5 * iso[flat_rows].std()  # about 1 / sqrt(2 sqrt(pi) 4) less
@@ -90,8 +93,10 @@ def test_the_detections_smoothing_on_every_other_pixel_is_the_smoothing(angle):
         r, _ = ratio_of([crease(y, angle=angle, width=2.5, profile="sharp-quadratic", slope=15.0)], shape=(160, 200))
         noisy = (r + 0.003 * rng.standard_normal(r.shape)).astype(np.float32)
         ax, ay = valleys.crease_axis(r)
-        full = valleys.oriented_blur(noisy, ax, ay, 8.0, 2.14)
-        half = valleys.reduced_oriented_blur(noisy, ax, ay, 8.0, 2.14, 2)
+        full = oriented_blur(noisy, ax, ay, 8.0, 2.14, orientations=P.orientations)
+        half = reduced_oriented_blur(
+            noisy, ax, ay, 8.0, 2.14, 2, pre_blur=P.detect_pre_blur, orientations=P.orientations
+        )
         inner = (slice(30, 130), slice(40, 160))
         depth = 1.0 - full[inner].min()
         assert np.abs(half - full)[inner].max() < 0.15 * depth + 3 * 0.003 / 5
@@ -99,11 +104,17 @@ def test_the_detections_smoothing_on_every_other_pixel_is_the_smoothing(angle):
         col_f, col_h = 1.0 - full[60:100, 100], 1.0 - half[60:100, 100]
         rows = np.arange(60, 100)
         assert (col_h * rows).sum() / col_h.sum() == pytest.approx((col_f * rows).sum() / col_f.sum(), abs=0.1)
-    flat = valleys.reduced_oriented_blur(noisy[:40], ax[:40], ay[:40], 8.0, 2.14, 2)[5:35, 20:180]
+    flat = reduced_oriented_blur(
+        noisy[:40], ax[:40], ay[:40], 8.0, 2.14, 2, pre_blur=P.detect_pre_blur, orientations=P.orientations
+    )[5:35, 20:180]
     assert flat.std() == pytest.approx(
-        valleys.oriented_blur(noisy[:40], ax[:40], ay[:40], 8.0, 2.14)[5:35, 20:180].std(), rel=0.15
+        oriented_blur(noisy[:40], ax[:40], ay[:40], 8.0, 2.14, orientations=P.orientations)[5:35, 20:180].std(),
+        rel=0.15,
     )
-    assert np.array_equal(valleys.reduced_oriented_blur(noisy, ax, ay, 8.0, 2.14, 1), full)
+    assert np.array_equal(
+        reduced_oriented_blur(noisy, ax, ay, 8.0, 2.14, 1, pre_blur=P.detect_pre_blur, orientations=P.orientations),
+        full,
+    )
 
 
 def test_detection_keeps_a_clear_and_a_shallow_crease_whole_and_leaves_noise_out():
@@ -139,7 +150,7 @@ def test_a_whole_valley_keeps_the_fine_scale_a_split_one_the_coarse():
     assert valleys.fine_valleys(fine, coarse)[76, 100]
 
 
-def test_detection_over_the_masks_box_is_detection_over_the_whole_image_inside_it(monkeypatch):
+def test_detection_over_the_masks_box_is_detection_over_the_whole_image_inside_it():
     """The detection's oriented smoothing runs over the box around the mask and 48 px more (much
     faster where the mask is a small part of the photo); inside the mask it finds what it finds
     over the whole image."""
@@ -152,8 +163,7 @@ def test_detection_over_the_masks_box_is_detection_over_the_whole_image_inside_i
     weight[40:180, 150:300] = 1.0
     ax, ay = valleys.crease_axis(r)
     boxed = valleys.detected(r, weight, ax, ay, 2.5)
-    monkeypatch.setattr(valleys, "DETECT_MARGIN", 10**6)  # the box: the whole image
-    whole = valleys.detected(r, weight, ax, ay, 2.5)
+    whole = valleys.detected(r, weight, ax, ay, 2.5, params=replace(P, detect_margin=10**6))  # the box: all of it
     inside = weight > 0
     assert np.array_equal(boxed[inside], whole[inside])
     assert boxed[inside].mean() > 0.05  # the creases are found there
@@ -194,7 +204,9 @@ def test_a_tight_set_is_as_wide_as_broad_darkening_but_its_envelope_leaves_it_al
         ax, ay = valleys.crease_axis(ratio)
         return valleys.broad_level(ratio, valleys.detected(ratio, weight, ax, ay, 2.5, grow=False))
 
-    assert valleys._broad_regions(valleys.detected(noisy, weight, *valleys.crease_axis(noisy), 2.5, grow=False)).any()
+    assert valleys._broad_regions(
+        valleys.detected(noisy, weight, *valleys.crease_axis(noisy), 2.5, grow=False), P.broad_radius
+    ).any()
     level = level_of(noisy)
     assert level is None or np.abs(level - 1.0).max() < 0.003
     yy, xx = np.mgrid[0:200, 0:240]
@@ -226,7 +238,7 @@ def test_the_broad_darkening_s_level_is_returned_as_the_tilt_s_flattening_sees_i
     assert away.sum() > 1000 and np.abs(moved[3][away] - 1.0).max() < 1e-4
 
 
-def test_a_narrow_faint_crease_has_its_sign_on_both_walls(monkeypatch):
+def test_a_narrow_faint_crease_has_its_sign_on_both_walls():
     """A sharp crease 2.5 px wide, 15 degrees, at a noise level of 0.004: the fine scale sees its
     middle as one band, the coarse scale nothing. Its middle takes the fine band's centre line (no
     coarse band to defer to) and its walls' outer pixels, just outside the band, lean toward it
@@ -242,6 +254,5 @@ def test_a_narrow_faint_crease_has_its_sign_on_both_walls(monkeypatch):
     _, sy = valleys.valley_sign(r, 0.004, 3.5, 1.5)
     # y up in the normal frame: toward the centre line is against the height's slope along y down
     assert np.mean(np.sign(sy[walls]) == np.sign(truth[walls])) > 0.97
-    monkeypatch.setattr(valleys, "NEAR_BAND", 0)
-    _, sy = valleys.valley_sign(r, 0.004, 3.5, 1.5)
+    _, sy = valleys.valley_sign(r, 0.004, 3.5, 1.5, params=replace(P, near_band=0))
     assert np.mean(np.abs(sy[outside]) > 1e-6) < 0.05

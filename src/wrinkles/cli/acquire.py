@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from .. import choices
+from ..acquisition.params import DEFAULTS, DETECTED_SMOOTHING, LITERAL_BLUR
 from ..errors import WrinklesError
 from .common import Progress, number_or_path
 
@@ -67,7 +68,9 @@ def _add_extraction_args(g) -> None:
         "--blur",
         type=float,
         metavar="S",
-        help="Gaussian sigma (pixels) on the ratio before the tilt: across the creases, 4 px along them (robust, default 0.75); round (literal, default 1.5)",
+        help="Gaussian sigma (pixels) on the ratio before the tilt: across the creases, "
+        f"{DEFAULTS.along_blur:g} px along them (robust, default {DEFAULTS.tilt_blur:g}); "
+        f"round (literal, default {LITERAL_BLUR:g})",
     )
     g.add_argument(
         "--nz",
@@ -92,19 +95,20 @@ def _add_extraction_args(g) -> None:
         "--method",
         choices=choices.ACQUISITION_METHODS,
         default="robust",
-        help="'literal' is section 3.1 as written; 'robust' (default) is described in the README",
+        help="'literal' is section 3.1 as written; 'robust' (default) is described in docs/method.md",
     )
     g.add_argument(
         "--direction-blur",
         type=float,
         metavar="S",
-        help="(robust) the coarse scale, sigma in pixels, at which each valley is one dark band whose centre line the normals lean toward (default 3.5)",
+        help="(robust) the coarse scale, sigma in pixels, at which each valley is one dark band whose centre "
+        f"line the normals lean toward (default {DEFAULTS.direction_blur:g})",
     )
     g.add_argument(
         "--flatten",
         type=float,
         metavar="S",
-        help="(robust) sigma of the shading low-pass the ratio is divided by; 0 = off (default 32)",
+        help=f"(robust) sigma of the shading low-pass the ratio is divided by; 0 = off (default {DEFAULTS.flatten:g})",
     )
     g.add_argument("--no-specular", action="store_true", help="(robust) keep the specular reflection in the luminance")
     g.add_argument(
@@ -124,7 +128,8 @@ def _add_extraction_args(g) -> None:
         type=float,
         default=None,
         metavar="L",
-        help="thin-plate regularisation (default 0 = interpolate given landmarks, 0.1 for detected ones)",
+        help="thin-plate regularisation (default 0 = interpolate given landmarks, "
+        f"{DETECTED_SMOOTHING:g} for detected ones)",
     )
 
 
