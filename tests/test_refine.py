@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from wrinkles import acquire
-from wrinkles.acquisition.registration import register
 from wrinkles.acquisition.ratio import chroma_feature, log_chroma
+from wrinkles.acquisition.registration import register
 from wrinkles.synthetic import render_pair
 from wrinkles.synthetic.evaluate import crease_error
 from wrinkles.synthetic.suite import family_config

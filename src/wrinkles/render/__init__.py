@@ -3,7 +3,8 @@
 from .camera import Camera, frame_points, look_at, ortho_front, orthographic, perspective
 from .context import GL_PACKAGES, describe, offscreen_context
 from .geometry import tangents_from_uvs, vertex_normals
-from .renderer import BLENDS, MAX_JOINTS, MAX_POSES, VIEWS, Renderer, View, pack_wrinkle_maps, parse_view
+from .renderer import Renderer
+from .scene import BLENDS, MAX_JOINTS, MAX_POSES, VIEWS, View, pack_wrinkle_maps, parse_view
 
 __all__ = [
     "BLENDS",

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.gltf import COMPONENT_DTYPES, _bad, _Obj, _read_document, _Reader
+from ..io.gltf_container import COMPONENT_DTYPES, _bad, _Obj, _read_document, _Reader
 from ..io.gltf_validate import ARRAYS, validate_document
 from ..io.gltf_write import glb_container
 from .poses import PosesFile, PoseSpec, ReferencePose

@@ -16,7 +16,7 @@ import numpy as np
 from ..animate import bake
 from ..io.images import encode_png
 from ..render import shaders
-from ..render.renderer import (
+from ..render.scene import (
     BLENDS,
     FLAT_RGB,
     MAX_JOINTS,
