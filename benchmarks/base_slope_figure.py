@@ -1,7 +1,7 @@
 """The skin's slope and a shallow crease's two walls: ``docs/base-slope.png``.
 
 The depth sweep's 5 degree pair (seed 100, clean): the true tilt, the tilt the photos alone give, and
-the tilt given the skin's base normals (``acquire``'s ``base``; the README's item 7), over a crop
+the tilt given the skin's base normals (``acquire``'s ``base``; docs/method.md's item 7), over a crop
 around its first crease, with the mean tilt of each wall printed. Tilt scale: black 0, white 8 degrees.
 
     .venv/bin/python benchmarks/base_slope_figure.py [OUT.png]

@@ -21,10 +21,13 @@ walls lose does to the readings.
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import replace
 
 import numpy as np
 
+import validation_page
+from validation_page import Results
 from wrinkles import acquire
 from wrinkles.acquisition import AcquisitionOptions, RobustParams
 from wrinkles.synthetic import render_pair
@@ -97,6 +100,15 @@ def table_row(sets, flat_sets, kw):
     return errs, flats
 
 
+def flat_row(sets) -> dict:
+    """The error of the flat normal (no detail at all) per column: the baseline any map must beat."""
+    out = {}
+    for key, pairs in sets.items():
+        flat = [np.broadcast_to(np.float32([0, 0, 1]), p.true_normals.shape) for p in pairs]
+        out[key] = float(np.mean([crease_error(p, n) for p, n in zip(pairs, flat, strict=True)]))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--held-out", action="store_true", help="the held-out seeds (final figures only)")
@@ -104,9 +116,15 @@ def main() -> None:
     ap.add_argument("--rows", metavar="TEXT", help="only the rows whose label contains TEXT (and the default's)")
     ap.add_argument("--sweep-only", action="store_true", help="only the depth sweep")
     ap.add_argument("--highlight", type=float, metavar="S", help="the realistic pairs' specular (suite: 0.05)")
+    ap.add_argument("--markdown", metavar="FILE.md", help="also write the tables as a markdown page")
+    ap.add_argument("--readme", metavar="README.md", help="also write the accuracy table between its markers")
     args = ap.parse_args()
     if args.highlight is not None and args.highlight < 0:
         ap.error("--highlight must be at least 0")
+    if (args.markdown or args.readme) and (
+        args.rows or args.sweep_only or args.highlight is not None or args.seeds != 4
+    ):
+        ap.error("--markdown and --readme write the whole table of the default suite only")
     rows = [r for i, r in enumerate(ROWS) if i == 0 or args.rows is None or args.rows in r[0]]
     seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
 
@@ -125,25 +143,40 @@ def main() -> None:
     cols = [(f, r) for f in FAMILIES for r in (False, True)]
     head = "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in cols)
     print(f"{'method':<36}{head}{'mean5 C':>9}{'mean5 R':>9}")
-    false_detail = {}
+    table, false_detail = {}, {}
     for name, kw, tuning in rows:
-        errs, flats = table_row(sets, flat_sets, row_options(kw, tuning))
-        false_detail[name] = flats
-        m = [np.mean([errs[(f, r)] for f in PROFILE_FAMILIES]) for r in (False, True)]
-        print(f"{name:<36}" + "".join(f"{errs[c]:>11.2f}" for c in cols) + f"{m[0]:>9.2f}{m[1]:>9.2f}", flush=True)
+        table[name], false_detail[name] = table_row(sets, flat_sets, row_options(kw, tuning))
+        print_row(name, table[name], cols)
+    table[FLAT_ROW] = flat_row(sets)
+    print_row(FLAT_ROW, table[FLAT_ROW], cols)
     print("\nflat-skin false detail (deg, mean where the truth is flat), C clean / R realistic")
     fcols = [*cols, ("flat", False), ("flat", True)]
     print(f"{'method':<36}" + "".join(f"{(f[:8] + (' R' if r else ' C')):>11}" for f, r in fcols))
     for name in (ROWS[i][0] for i in SWEEP_ROWS if ROWS[i] in rows):  # the sweep's rows, as below
         print(f"{name:<36}" + "".join(f"{false_detail[name][c]:>11.2f}" for c in fcols))
-    sweep(rows, seeds, pair)
+    cells = sweep(rows, seeds, pair)
+    results = Results(which, list(seeds), cols, fcols, table, false_detail, cells)
+    if args.markdown:
+        validation_page.write_page(args.markdown, results, " ".join(["benchmarks/ground_truth.py", *sys.argv[1:]]))
+    if args.readme:
+        validation_page.write_readme_table(args.readme, results)
 
 
-def sweep(rows, seeds, pair) -> None:
+FLAT_ROW = "flat normal (no detail)"
+
+
+def print_row(name: str, errs: dict, cols: list) -> None:
+    m = [np.mean([errs[(f, r)] for f in PROFILE_FAMILIES]) for r in (False, True)]
+    print(f"{name:<36}" + "".join(f"{errs[c]:>11.2f}" for c in cols) + f"{m[0]:>9.2f}{m[1]:>9.2f}", flush=True)
+
+
+def sweep(rows, seeds, pair) -> dict:
     """The depth sweep's table: the sweep's rows among ``rows``, the first two of ``seeds``, pairs
-    rendered by ``pair`` (a config and whether it is realistic to a :class:`wrinkles.synthetic.SkinPair`)."""
+    rendered by ``pair`` (a config and whether it is realistic to a :class:`wrinkles.synthetic.SkinPair`);
+    ``{row: [cell per slope and clean / realistic]}``."""
     print("\ndepth sweep: mean measured tilt / mean true tilt on crease pixels (1.00 = proportional)")
     print(f"{'method':<36}" + "".join(f"{f'{s:g} deg C':>11}{f'{s:g} deg R':>11}" for s in SWEEP_SLOPES_DEG))
+    out = {}
     for name, kw, tuning in (ROWS[i] for i in SWEEP_ROWS if ROWS[i] in rows):
         cells = []
         for s in SWEEP_SLOPES_DEG:
@@ -154,7 +187,9 @@ def sweep(rows, seeds, pair) -> None:
                     sel = p.crease_pixels(3.0, 16)
                     ratios.append(tilt(run(p, **row_options(kw, tuning)))[sel].mean() / p.tilt_deg[sel].mean())
                 cells.append(float(np.mean(ratios)))
+        out[name] = cells
         print(f"{name:<36}" + "".join(f"{c:>11.2f}" for c in cells), flush=True)
+    return out
 
 
 if __name__ == "__main__":

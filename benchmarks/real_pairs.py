@@ -34,7 +34,51 @@ def border(zone):
     return (inside > 0) & (cv2.erode(inside, k) == 0)
 
 
+def write_markdown(path: str, results: list, per_pair: list) -> None:
+    """The rows the run printed, as a markdown page (written atomically; never typed)."""
+    import datetime
+
+    from validation_page import _atomic_write
+
+    head = "| run | smile zones | crow's feet | nasolabial | calm | smile / calm | crow's feet / calm | crow's-feet border p95 | leave-one-out px |"
+    lines = [
+        "# Real pairs: the FRL London smiles",
+        "",
+        f"*Written by `benchmarks/real_pairs.py --markdown {path}` on {datetime.date.today().isoformat()}; do not edit, run it again.*",
+        "",
+        "Mean tilt (degrees) of the fully automatic acquisition in the smile's zones and in the zones a smile leaves",
+        "alone (forehead, glabella), averaged over pairs 021, 024, 107 and 136.",
+        "",
+        head,
+        "|---" * 9 + "|",
+    ]
+    for label, r in results:
+        calm = max(r[3], 1e-3)
+        lines.append(
+            f"| {label} | {r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} | {r[3]:.2f} | {r[0] / calm:.1f} | {r[1] / calm:.1f} | {r[4]:.2f} | {r[5]:.2f} |"
+        )
+    lines += [
+        "",
+        "Pair by pair:",
+        "",
+        "| run | pair | crow's feet | nasolabial | calm | border p95 |",
+        "|---|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {label} | {name} | {row[1]:.2f} | {row[2]:.2f} | {row[3]:.2f} | {row[4]:.2f} |"
+        for label, name, row in per_pair
+    ]
+    _atomic_write(path, "\n".join([*lines, ""]))
+
+
 def main() -> None:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--markdown", metavar="FILE.md", help="also write the rows as a markdown page")
+    args = ap.parse_args()
+    results: list = []
+    per_pair_rows: list = []
     if not (FRL / "024_03.jpg").exists():
         print(f"needs {FRL}")
         sys.exit(1)
@@ -73,9 +117,11 @@ def main() -> None:
             )
             rows.append(row)
             if per_pair:
+                per_pair_rows.append((label, name, row))
                 print(f"  pair {name}: crow's feet {row[1]:.2f}, nasolabial {row[2]:.2f}, calm {row[3]:.2f}, "
                       f"crow's-feet border p95 {row[4]:.2f}")  # fmt: skip
         r = np.array(rows).mean(axis=0)
+        results.append((label, r))
         calm = max(r[3], 1e-3)
         print(
             f"{label:<44}{r[0]:>8.2f}{r[1]:>8.2f}{r[2]:>8.2f}{r[3]:>8.2f}{r[0] / calm:>8.1f}{r[1] / calm:>8.1f}"
@@ -102,6 +148,8 @@ def main() -> None:
     )
     run("no valley detection (all kept)", tuning={"detection": (-1e9, -1e9)}, smoothing=0.1)
     run("literal section 3.1", smoothing=0.1, method="literal")
+    if args.markdown:
+        write_markdown(args.markdown, results, per_pair_rows)
 
 
 if __name__ == "__main__":

@@ -33,7 +33,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=200)
     ap.add_argument("--demo", type=Path, default=Path("demo-out"))
-    ap.add_argument("--samples", type=int, default=1, help="multisampling (1: off, as the timings in the README)")
+    ap.add_argument(
+        "--samples", type=int, default=1, help="multisampling (1: off, as the timings in docs/benchmarks.md)"
+    )
     a = ap.parse_args()
 
     from wrinkles.io import read_normal_map

@@ -1,7 +1,7 @@
 """How far the depth sweep's shallowest creases can be read: the default against oracles.
 
 The depth sweep (``benchmarks/ground_truth.py``) reads the mean tilt on crease pixels (true tilt over
-3 degrees) against the true one. Its clean 5 degree column misses the README's 25 %. Each row here
+3 degrees) against the true one. Its clean 5 degree column was the last to reach docs/validation.md's 25 %. Each row here
 gives the default something it cannot know, to see what is left when it has it:
 
 - ``the true darkening as the prior``: the tilt's posterior

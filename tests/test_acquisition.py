@@ -10,7 +10,7 @@ from wrinkles.acquisition import RobustParams
 from wrinkles.synthetic import CLEAN, REALISTIC, Crease, render_pair
 from wrinkles.synthetic.evaluate import angular_error_deg, crease_error
 
-# Stated thresholds (README): measured about 7 (clean) and 9 (realistic); literal 14 and 18.
+# Stated thresholds (docs/validation.md): measured about 7 (clean) and 9 (realistic); literal 14 and 18.
 CLEAN_MAX_DEG = 8.0
 REALISTIC_MAX_DEG = 10.5
 

@@ -8,10 +8,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from wrinkles import acquire
 from wrinkles.cli import main
 from wrinkles.io import read_image, read_normal_map, write_landmarks, write_png
 from wrinkles.synthetic import CLEAN, render_pair
-from wrinkles.synthetic.evaluate import crease_error
+from wrinkles.synthetic.evaluate import angular_error_deg, crease_error
 
 
 @pytest.fixture(scope="module")
@@ -75,11 +76,16 @@ def test_directx_and_16_bit(files):
 
 @pytest.mark.parametrize("ext", [".csv", ".tem", ".json", ".pts"])
 def test_all_landmark_formats_on_the_command_line(files, pair, ext):
+    """Each landmark format read on the command line gives the map the library makes of the same
+    points (the files keep enough digits that the warp does not move)."""
     write_landmarks(files / f"n2{ext}", pair.landmarks_neutral)
     write_landmarks(files / f"e2{ext}", pair.landmarks_expression)
-    args = base_args(files)
+    args = base_args(files, f"out{ext}.png")
     args[4], args[6] = str(files / f"n2{ext}"), str(files / f"e2{ext}")
     assert main(args) == 0
+    expression = read_image(files / "e.jpg")
+    direct = acquire(pair.neutral, expression, pair.landmarks_neutral, pair.landmarks_expression).normals
+    assert angular_error_deg(read_normal_map(files / f"out{ext}.png"), direct).mean() < 0.3
 
 
 def test_help_lists_the_options(capsys):

@@ -290,6 +290,7 @@ def test_view_opens_a_window_under_xvfb(face):
         timeout=120,
     )
     assert r.returncode == 0, r.stderr
+    assert "Traceback" not in r.stderr and "error" not in r.stderr.lower(), r.stderr
 
 
 def test_view_without_a_display(face, capsys, monkeypatch):

@@ -1,11 +1,9 @@
-"""The shape of the code: imports run one way (the README's layer table), functions stay short,
+"""The shape of the code: imports run one way (docs/architecture.md's layer table), functions stay short,
 the option lists the CLI offers are the library's."""
 
 import ast
 import re
 from pathlib import Path
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src" / "wrinkles"
@@ -13,7 +11,7 @@ MAX_FUNCTION_LINES = 80
 
 
 def layer_table(readme: str) -> dict[str, int]:
-    """``{unit: layer}`` from the README's table rows ``| N | `name` | ... |``."""
+    """``{unit: layer}`` from the architecture page's table rows ``| N | `name` | ... |``."""
     layers = {}
     for m in re.finditer(r"^\| (\d+) \| `([\w.]+?)(?:\.py|/)?` \|", readme, flags=re.M):
         name = m.group(2)
@@ -64,19 +62,19 @@ def upward_imports(files: dict[str, set[tuple[str, int]]], units: dict[str, str]
             if target == u:
                 continue
             if target not in layers:
-                bad.append(f"{f}:{line} imports {target}, which the README's layer table does not list")
+                bad.append(f"{f}:{line} imports {target}, which docs/architecture.md's layer table does not list")
             elif layers[target] >= layers[u]:
                 bad.append(f"{f}:{line}: {u} (layer {layers[u]}) imports {target} (layer {layers[target]})")
     return bad
 
 
 def test_every_import_runs_down_the_readme_layers():
-    layers = layer_table((ROOT / "README.md").read_text())
+    layers = layer_table((ROOT / "docs" / "architecture.md").read_text())
     assert {"errors", "io", "acquisition", "render", "cli", "wrinkles"} <= set(layers)
     sources = sorted(SRC.rglob("*.py"))
     units = {str(f.relative_to(ROOT)): unit_of(f) for f in sources}
     missing = sorted({u for u in units.values() if u not in layers})
-    assert not missing, f"units missing from the README's layer table: {missing}"
+    assert not missing, f"units missing from docs/architecture.md's layer table: {missing}"
     files = {str(f.relative_to(ROOT)): imported_units(f) for f in sources}
     assert upward_imports(files, units, layers) == []
 
@@ -117,22 +115,171 @@ def test_no_test_module_imports_another():
                 assert not any(a.name.startswith("test_") for a in node.names), f.name
 
 
-@pytest.mark.parametrize(
-    "choices_name, library",
-    [
-        ("ACQUISITION_METHODS", "wrinkles.acquisition.options:METHODS"),
-        ("COEFFICIENT_MODES", "wrinkles.animate.coefficients:MODES"),
-        ("BLENDS", "wrinkles.animate.blend:METHODS"),
-        ("BONE_POSITIONS", "wrinkles.rig.bones:MODES"),
-        ("CURVES", "wrinkles.animate.curves:ANALYTIC"),
-        ("VIEWS", "wrinkles.render.scene:VIEWS"),
-        ("SIGNS", "wrinkles.acquisition.normals:SIGNS"),
-    ],
-)
-def test_the_library_uses_the_one_list_of_each_option(choices_name, library):
-    import importlib
+# option lists a module may spell out: a documented subset of one of choices' lists
+SUBSETS = {("src/wrinkles/web/scene.py", "WEB_VIEWS")}
 
+
+def spelt_option_lists(path: Path, lists: dict[str, set[str]]) -> list[str]:
+    """Every literal tuple, list or set in ``path`` holding two or more names of one of ``lists``
+    (an option list written out again instead of taken from :mod:`wrinkles.choices`)."""
+    found = []
+    tree = ast.parse(path.read_text())
+    named = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
+            named[id(node.value)] = node.targets[0].id
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Tuple, ast.List, ast.Set)):
+            names = {e.value for e in node.elts if isinstance(e, ast.Constant) and isinstance(e.value, str)}
+            rel = str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+            for list_name, members in lists.items():
+                if len(names & members) >= 2 and (rel, named.get(id(node))) not in SUBSETS:
+                    found.append(f"{rel}:{node.lineno} spells {list_name}")
+    return found
+
+
+def choice_lists() -> dict[str, set[str]]:
     from wrinkles import choices
 
-    mod, name = library.split(":")
-    assert tuple(getattr(importlib.import_module(mod), name)) == getattr(choices, choices_name)
+    return {
+        k: set(v)
+        for k, v in vars(choices).items()
+        if k.isupper() and isinstance(v, tuple) and len(v) > 1 and all(isinstance(x, str) for x in v)
+    }
+
+
+def test_every_option_list_is_taken_from_choices():
+    found = []
+    for f in sorted(SRC.rglob("*.py")):
+        if f.name != "choices.py":
+            found += spelt_option_lists(f, choice_lists())
+    assert found == []
+
+
+def test_the_option_list_check_catches_a_list_written_out(tmp_path):
+    f = tmp_path / "m.py"
+    f.write_text('import argparse\nargparse.ArgumentParser().add_argument("--b", choices=("origin", "tail"))\n')
+    assert spelt_option_lists(f, choice_lists()) == [f"{f}:2 spells BONE_POSITIONS"]
+
+
+MAX_MODULE_LINES = 500
+README_MAX_LINES = 200
+
+
+def test_no_module_in_src_is_longer_than_500_lines():
+    long = [
+        f"{f.relative_to(ROOT)} ({n})"
+        for f in sorted(SRC.rglob("*.py"))
+        if (n := len(f.read_text().splitlines())) > MAX_MODULE_LINES
+    ]
+    assert long == []
+
+
+def constant_patches(path: Path) -> list[str]:
+    """Where a test or benchmark sets a module's UPPER_CASE constant: ``monkeypatch.setattr(m, "X", v)``,
+    ``setattr(m, "X", v)`` or ``m.X = v`` (tuning goes through ``dataclasses.replace`` of the parameters
+    object instead)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Call):
+            f = node.func
+            name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
+            if name == "setattr" and len(node.args) >= 2:
+                key = node.args[1]
+                if isinstance(key, ast.Constant) and isinstance(key.value, str) and key.value.isupper():
+                    found.append(f"{path.name}:{node.lineno} sets {key.value}")
+        elif isinstance(node, ast.Assign):
+            for t in node.targets:
+                if isinstance(t, ast.Attribute) and t.attr.isupper() and isinstance(t.value, ast.Name):
+                    found.append(f"{path.name}:{node.lineno} sets {t.value.id}.{t.attr}")
+    return sorted(found, key=lambda m: int(m.split(":")[1].split()[0]))
+
+
+def test_no_test_or_benchmark_patches_a_module_constant():
+    files = sorted((ROOT / "tests").rglob("*.py")) + sorted((ROOT / "benchmarks").glob("*.py"))
+    assert [p for f in files for p in constant_patches(f)] == []
+
+
+def test_the_constant_patch_check_catches_one(tmp_path):
+    f = tmp_path / "t.py"
+    f.write_text(
+        'def test(monkeypatch):\n    monkeypatch.setattr(valleys, "BROAD_RADIUS", 0)\n    pipeline.CUBIC_WARP = False\n'
+    )
+    assert constant_patches(f) == ["t.py:2 sets BROAD_RADIUS", "t.py:3 sets pipeline.CUBIC_WARP"]
+
+
+# the acquisition's module-level constants that are not tuning: numerical guards and working sizes
+ACQUISITION_CONSTANTS = {
+    "BLOCK_ROWS", "WORK_SIZE", "SKIN_WORK_SIZE", "SIGNS", "POSTERIOR_Z", "INTERMEDIATES", "METHODS",
+    "RATIO_CONTRAST", "EPS", "MEDIAN_SAMPLES", "DEFAULTS", "LITERAL_BLUR", "DETECTED_SMOOTHING", "ImageLike",
+}  # fmt: skip
+
+
+def test_the_acquisitions_tuning_lives_in_its_parameters_object():
+    """Every tuning value of the acquisition is a field of ``RobustParams`` (or, for section 3.1 and the
+    landmarks' smoothing, a named default beside it in ``params.py``): no module holds one of its own."""
+    found = []
+    for f in sorted((SRC / "acquisition").glob("*.py")):
+        for node in ast.parse(f.read_text()).body:
+            targets = (
+                node.targets
+                if isinstance(node, ast.Assign)
+                else [node.target]
+                if isinstance(node, ast.AnnAssign)
+                else []
+            )
+            for t in targets:
+                if isinstance(t, ast.Name) and t.id[:1].isupper() and t.id not in ACQUISITION_CONSTANTS:
+                    found.append(f"{f.name}:{node.lineno} {t.id}")
+    assert found == []
+
+
+def test_the_readme_is_a_front_door():
+    """At most 200 lines, no link outside the repository, no test count typed by hand."""
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= README_MAX_LINES
+    assert "../" not in text and "shared/" not in text
+    assert not re.search(r"\b\d+ (tests|passed)\b", text)
+
+
+def test_the_docs_point_nowhere_outside_the_repository():
+    for f in [ROOT / "README.md", ROOT / "CHANGELOG.md", *sorted((ROOT / "docs").rglob("*.md"))]:
+        for target in re.findall(r"\]\(([^)#\s]+)", f.read_text()):
+            if "://" in target:
+                continue
+            assert (f.parent / target).resolve().is_relative_to(ROOT), f"{f.relative_to(ROOT)} links to {target}"
+            assert (f.parent / target).exists(), f"{f.relative_to(ROOT)} links to the missing {target}"
+
+
+def test_the_public_api_is_documented_with_numpydoc():
+    """Every function and class ``wrinkles.__all__`` names has a numpydoc Parameters (or, for a
+    class, Attributes) section, and every function a Returns section."""
+    import inspect
+
+    import wrinkles
+
+    missing = []
+    for name in wrinkles.__all__:
+        obj = getattr(wrinkles, name)
+        if inspect.ismodule(obj) or not callable(obj):
+            continue
+        doc = inspect.getdoc(obj) or ""
+        if inspect.isclass(obj):
+            if "Attributes\n----------" not in doc and "Parameters\n----------" not in doc:
+                missing.append(f"{name}: Attributes")
+        else:
+            if inspect.signature(obj).parameters and "Parameters\n----------" not in doc:
+                missing.append(f"{name}: Parameters")
+            if "Returns\n-------" not in doc:
+                missing.append(f"{name}: Returns")
+    assert missing == []
+
+
+def test_the_cli_reference_is_what_the_cli_prints():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("cli_reference", ROOT / "tools" / "cli_reference.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    page = (ROOT / "docs" / "reference" / "cli.md").read_text()
+    assert page == mod.page(), "docs/reference/cli.md is stale: run .venv/bin/python tools/cli_reference.py"

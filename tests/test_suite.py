@@ -101,7 +101,7 @@ def test_the_default_holds_on_a_held_in_case_of_each_family(realistic):
 def test_the_depth_sweep_rises_with_the_true_tilt(realistic):
     """Measured tilt against true tilt on creases whose walls are 5 to 30 degrees steep: it rises
     with the truth (clean), and is within 25 % of it from 10 degrees on; at 5 degrees this seed
-    reads 0.74 clean and 1.02 realistic (the README's figure, over the first two seeds of each set,
+    reads 0.74 clean and 1.02 realistic (docs/validation.md's figure, over the first two seeds of each set,
     is 0.77 clean)."""
     ratios = []
     for slope in (5.0, 10.0, 20.0, 30.0):

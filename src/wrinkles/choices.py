@@ -3,7 +3,7 @@
 No imports: the CLI reads them while it builds its parser, before any heavy module loads.
 """
 
-ACQUISITION_METHODS = ("robust", "literal")  # section 3.1 with the README's additions, or as written
+ACQUISITION_METHODS = ("robust", "literal")  # section 3.1 with docs/method.md's additions, or as written
 SIGNS = ("valley", "bulge")  # which way a darker pixel tilts the normal
 CONVENTIONS = ("opengl", "directx")  # normal-map Y up (glTF, OpenGL) or down
 BIT_DEPTHS = (8, 16)  # PNG bits per channel of a written normal map

@@ -11,7 +11,16 @@
 
 
 class WrinklesError(ValueError):
-    """Bad input: the message names the problem and is shown to the user as is."""
+    """Bad input: the message names the problem and is shown to the user as is.
+
+    The CLI prints it as one line and exits with code 2; the library raises it where the input is
+    first validated.
+
+    Parameters
+    ----------
+    message : str
+        One line naming the input and what is wrong with it.
+    """
 
 
 class InternalError(RuntimeError):

@@ -1,4 +1,4 @@
-"""The limits on what an input may ask for, each a named constant (the README lists them).
+"""The limits on what an input may ask for, each a named constant (docs/reference/limits.md lists them).
 
 Inputs come from strangers; each limit is checked before the memory or time it guards is spent,
 and crossing one is a one-line :class:`~wrinkles.errors.WrinklesError` that names it. No imports:

@@ -127,11 +127,10 @@ def specular_estimates(
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """:func:`specular_estimate` clipped at 0 and, with ``both``, not clipped, from one estimate.
 
-    The estimate is taken per pixel in linear light and only then averaged down (not the code values
-    averaged, then decoded): the average of gamma-encoded values depends on how much fine texture the
-    pixels hold, which the expression's resampling changes, so the estimates of the two photos of one
-    skin differed by the texture's contrast (the clean suite's flat patch: the tilt ratio's noise
-    blurred 8 px 0.00034 to 0.00019, docs/measurements.md)."""
+    The estimate is taken per pixel in linear light and only then averaged down: the average of
+    gamma-encoded values depends on how much fine texture the pixels hold, which the expression's
+    resampling changes, so the two photos' estimates of one skin would differ by the texture's
+    contrast."""
     img = np.asarray(image)
     h, w = img.shape[:2]
     row = (LUMA_WEIGHTS - diffuse_projection(colour)).reshape(1, 3).astype(np.float32)

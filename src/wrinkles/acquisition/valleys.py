@@ -260,13 +260,7 @@ def fine_valleys(fine: np.ndarray, coarse: np.ndarray, *, params: RobustParams =
     valley the fine scale sees whole, whose centre line it places best) or ``params.tight_set`` or more
     (a tight set the coarse scale merged), and in fine bands outside every coarse band (a valley too
     narrow or faint for the coarse scale, which gives no sign there). Two fine bands, or one with a
-    hole, are one valley's walls split apart by its floor: the coarse scale gives their sign.
-
-    Fine bands outside the coarse ones were left without a sign before (the acquisition then took
-    it from the middle of the detected region, which on a tight set of narrow creases is between
-    them): on the validation seeds 200 to 207 the sharp quadratic realistic went from 7.14 to 6.98,
-    the V realistic 8.16 to 8.06, the flat-floored U realistic 10.06 to 10.20 (its walls, split,
-    each taken whole)."""
+    hole, are one valley's walls split apart by its floor: the coarse scale gives their sign."""
     lab_c, _, per_band = _fine_bands(fine, coarse, params.fine_band_fraction)
     use = (per_band >= params.tight_set) | ((per_band == 1) & ~_holed(fine, coarse, lab_c, params.hole_min_px))
     use[0] = False

@@ -16,7 +16,15 @@ SMALL = 1e-9  # |AC|^2 below this (in squared scene units): the bone says nothin
 def theta(x):
     """Eq. 6: ``(cos(pi * (1 + x)) + 1) / 2``, from 0 at 0 to 1 at 1, flat at both ends.
 
-    ``x`` is clamped to [0, 1] first.
+    Parameters
+    ----------
+    x : float or array
+        Progress toward a reference pose (Eq. 5's beta), clamped to [0, 1] first.
+
+    Returns
+    -------
+    float64 array of ``x``'s shape
+        The wrinkle map's weight, in [0, 1].
     """
     x = np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0)
     return (np.cos(np.pi * (1.0 + x)) + 1.0) / 2.0

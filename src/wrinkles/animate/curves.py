@@ -57,8 +57,25 @@ def _numbers(value, label: str, field: str) -> np.ndarray:
 
 
 def load_curve(spec: str | os.PathLike):
-    """A curve by analytic name (``theta``, ``linear``, ``smoothstep``, ``ease-in``, ``ease-out``)
-    or from a JSON file: ``{"x": [...], "y": [...]}`` or ``{"samples": [...]}`` (uniform on [0, 1])."""
+    """A modulation curve (Eq. 6 or another), by name or from a JSON table.
+
+    Parameters
+    ----------
+    spec : str or path
+        An analytic name (``theta``, ``linear``, ``smoothstep``, ``ease-in``, ``ease-out``) or a
+        JSON file ``{"x": [...], "y": [...]}`` (x increasing) or ``{"samples": [...]}`` (uniform
+        on [0, 1]).
+
+    Returns
+    -------
+    callable
+        ``f(x) -> y`` on arrays, x in [0, 1].
+
+    Raises
+    ------
+    WrinklesError
+        An unknown name, or a table that is not one (one-line message).
+    """
     if isinstance(spec, str) and spec in ANALYTIC:
         return ANALYTIC[spec]
     path = Path(spec)
@@ -84,5 +101,17 @@ def table_curve(data, label: str, name: str = "table") -> SampledCurve:
 
 
 def bake(curve, size: int = TABLE_SIZE) -> np.ndarray:
-    """The curve sampled at ``size`` points uniform on [0, 1], float32, for a GPU lookup table."""
+    """A curve sampled for a GPU lookup table.
+
+    Parameters
+    ----------
+    curve : callable
+        ``f(x) -> y`` (:func:`load_curve`).
+    size : int
+        Samples, uniform on [0, 1] (ends included).
+
+    Returns
+    -------
+    (size,) float32
+    """
     return np.asarray(curve(np.linspace(0.0, 1.0, size)), dtype=np.float32)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from .. import choices
 from ..errors import WrinklesError
 from .common import Progress
 
@@ -11,7 +12,7 @@ HELP = "write one glb with the wrinkle maps embedded and the poses in extras.wri
 DESCRIPTION = """\
 The character's glb with its reference poses' wrinkle maps embedded as images, and the reference
 poses, expressions, head bone, bone-position mode and curve in extras.wrinkles of the glTF root
-(schema in the README; bones by node index and name). Each expression is also a glTF animation,
+(schema in docs/guide/export.md; bones by node index and name). Each expression is also a glTF animation,
 rest -> expression -> rest over 1 s. Unused joint slots (weight 0) are zeroed. `info`,
 `coefficients`, `render` and `view` read the result alone, with no --poses.
 """
@@ -28,7 +29,7 @@ def add_parser(sub) -> None:
         "--head-bone", metavar="NAME", help="bone whose frame positions are taken in (default: found by name)"
     )
     p.add_argument(
-        "--bone-position", choices=("origin", "tail"), help="a bone's position: joint origin (paper) or tail"
+        "--bone-position", choices=choices.BONE_POSITIONS, help="a bone's position: joint origin (paper) or tail"
     )
     p.add_argument("--base-color", metavar="IMG", help="a PNG or JPEG to replace every material's base colour texture")
     p.add_argument("--normal-map", metavar="IMG", help="a PNG to replace every material's neutral normal map")

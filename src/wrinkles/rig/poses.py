@@ -1,5 +1,5 @@
 """Poses files: the head bone, the reference poses (a skeleton pose plus its wrinkle map) and the
-named expressions, in JSON. The format is documented in the README."""
+named expressions, in JSON. The format is documented in docs/reference/formats.md."""
 
 from __future__ import annotations
 
