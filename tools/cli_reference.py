@@ -48,6 +48,7 @@ def _page(parser: argparse.ArgumentParser) -> str:
 
 
 def main() -> None:
+    """Write the page (atomically) where the first argument says, or to docs/reference/cli.md."""
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "docs" / "reference" / "cli.md"
     text = page()
     tmp = out.with_suffix(".md.tmp")

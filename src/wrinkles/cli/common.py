@@ -49,7 +49,9 @@ def add_character_args(p, character_help: str) -> None:
     p.add_argument("character", metavar="CHARACTER", help=character_help)
     p.add_argument("--allow-outside-uris", action="store_true", help=ALLOW_OUTSIDE_HELP)
     p.add_argument(
-        "--poses", metavar="POSES", help="poses file (JSON, docs/reference/formats.md); default: the one an exported glb carries"
+        "--poses",
+        metavar="POSES",
+        help="poses file (JSON, docs/reference/formats.md); default: the one an exported glb carries",
     )
 
 
