@@ -270,6 +270,7 @@ def test_the_posterior_tilt_is_the_mean_the_reading_allows():
         assert np.sqrt(2 * (1 - faint[i])) == pytest.approx((np.sqrt(2 * d) * p).sum() / p.sum(), rel=3e-3), i
 
 
+@pytest.mark.slow
 def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
     """Two 6 degree creases in realistic noise: clamped to 1, the noise's lighter readings read flat
     inside the valleys; read as the mean the reading allows (``RobustParams.posterior_tilt``), fewer of the
@@ -308,6 +309,7 @@ def test_a_shallow_crease_in_noise_reads_less_flat_and_nearer_its_tilt():
     assert tilt(n_post)[far].mean() < 0.25, (tilt(n_post)[far].mean(), tilt(n_clamp)[far].mean())
 
 
+@pytest.mark.slow
 def test_the_bicubic_registration_leaves_less_texture_in_the_ratio():
     """On skin with no crease that moved between the shots, the ratio's noise is the texture the
     registration's resampling smooths in the expression and not in the neutral: with the true motion,

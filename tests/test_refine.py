@@ -25,6 +25,7 @@ def map_error(pair, mx, my):
     return np.hypot(mx - t[..., 0], my - t[..., 1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("realistic, bound, crease_bound", [(False, 0.2, 0.2), (True, 0.8, 1.2)])
 def test_the_chromaticity_flow_recovers_a_2_px_texture_shift_without_moving_a_crease(realistic, bound, crease_bound):
     """The landmark warp is off by 2 px; the flow on chromaticity (the skin's texture, which the
@@ -49,6 +50,7 @@ def test_the_chromaticity_flow_recovers_a_2_px_texture_shift_without_moving_a_cr
     assert np.isfinite(flow).all()
 
 
+@pytest.mark.slow
 def test_refining_brings_the_acquisition_back_from_landmarks_2_px_off():
     pair = render_pair(family_config("gaussian", 100, False))
     off = pair.landmarks_expression + np.array([2.0, 0.0])

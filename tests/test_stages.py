@@ -159,6 +159,7 @@ def test_build_report_has_the_sections(pair, inputs):
     assert res.report["seconds"]["total"] >= sum(v for k, v in res.report["seconds"].items() if k != "total") - 1e-3
 
 
+@pytest.mark.slow
 def test_the_skin_test_masks_out_hair_that_moves_over_the_skin():
     """A band of greyish-brown hair over the skin in the expression shot only (hair that fell over the
     temple): without the skin test its darkness reads as deep creases; with it the band is left out,

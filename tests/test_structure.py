@@ -251,28 +251,49 @@ def test_the_docs_point_nowhere_outside_the_repository():
             assert (f.parent / target).exists(), f"{f.relative_to(ROOT)} links to the missing {target}"
 
 
-def test_the_public_api_is_documented_with_numpydoc():
-    """Every function and class ``wrinkles.__all__`` names has a numpydoc Parameters (or, for a
-    class, Attributes) section, and every function a Returns section."""
+def numpydoc_gaps(obj, name: str) -> list[str]:
+    """What numpydoc sections ``obj`` lacks: a class, Attributes or Parameters; a function,
+    Parameters (where it takes any) and Returns."""
+    import inspect
+
+    doc = inspect.getdoc(obj) or ""
+    if inspect.isclass(obj):
+        ok = "Attributes\n----------" in doc or "Parameters\n----------" in doc
+        return [] if ok else [f"{name}: Attributes"]
+    gaps = []
+    if inspect.signature(obj).parameters and "Parameters\n----------" not in doc:
+        gaps.append(f"{name}: Parameters")
+    if "Returns\n-------" not in doc:
+        gaps.append(f"{name}: Returns")
+    return gaps
+
+
+def cli_facing() -> list[tuple[str, str]]:
+    """``(module, name)`` of every library function or class the CLI's modules import."""
+    names = set()
+    for f in sorted((SRC / "cli").glob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 2 and node.module:
+                names |= {(f"wrinkles.{node.module}", a.name) for a in node.names}
+    return sorted(names)
+
+
+def test_the_public_api_and_what_the_cli_calls_are_documented_with_numpydoc():
+    """Everything ``wrinkles.__all__`` names, and every library function the CLI imports, has its
+    numpydoc sections (shapes, units and equation numbers go there)."""
+    import importlib
     import inspect
 
     import wrinkles
 
+    objects = [(name, getattr(wrinkles, name)) for name in wrinkles.__all__]
+    objects += [(f"{m}.{n}", getattr(importlib.import_module(m), n)) for m, n in cli_facing()]
     missing = []
-    for name in wrinkles.__all__:
-        obj = getattr(wrinkles, name)
+    for name, obj in objects:
         if inspect.ismodule(obj) or not callable(obj):
             continue
-        doc = inspect.getdoc(obj) or ""
-        if inspect.isclass(obj):
-            if "Attributes\n----------" not in doc and "Parameters\n----------" not in doc:
-                missing.append(f"{name}: Attributes")
-        else:
-            if inspect.signature(obj).parameters and "Parameters\n----------" not in doc:
-                missing.append(f"{name}: Parameters")
-            if "Returns\n-------" not in doc:
-                missing.append(f"{name}: Returns")
-    assert missing == []
+        missing += numpydoc_gaps(obj, name)
+    assert len(objects) > 40 and missing == []
 
 
 def test_the_cli_reference_is_what_the_cli_prints():

@@ -24,6 +24,7 @@ def test_each_profile_has_the_slope_and_width_asked(profile):
         assert np.all(h[np.abs(y) > 1.5 * 4.0 + 1e-9] == 0)
 
 
+@pytest.mark.slow
 def test_the_default_pair_is_what_it_was():
     """The profile, spacing and base fields default to the generator as it was (Gaussian creases)."""
     p = render_pair(CLEAN)
@@ -33,6 +34,7 @@ def test_the_default_pair_is_what_it_was():
     assert crease_height([c], np.array([c.centre[0]]), np.array([c.centre[1]]))[0] == pytest.approx(-depth, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_the_families_hold_what_they_say():
     assert not set(TUNING_SEEDS) & set(HELD_OUT_SEEDS)
 
@@ -75,6 +77,7 @@ def _flat_error(pair, normals, border=40):
     return float(angular_error_deg(normals, pair.true_normals)[flat].mean())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("realistic", [False, True], ids=["clean", "realistic"])
 def test_the_default_holds_on_a_held_in_case_of_each_family(realistic):
     """One tuning seed per family (benchmarks/ground_truth.py has the whole table, four seeds): no
@@ -97,6 +100,7 @@ def test_the_default_holds_on_a_held_in_case_of_each_family(realistic):
     assert np.mean([errors[f] for f in PROFILE_FAMILIES]) <= (10.5 if realistic else 8.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("realistic", [False, True], ids=["clean", "realistic"])
 def test_the_depth_sweep_rises_with_the_true_tilt(realistic):
     """Measured tilt against true tilt on creases whose walls are 5 to 30 degrees steep: it rises
@@ -137,6 +141,7 @@ def _error_on(normals, truth, border):
     return float(angular_error_deg(normals, truth)[m].mean())
 
 
+@pytest.mark.slow
 def test_a_face_at_half_the_size_reads_like_the_full_one():
     """Blurs tied to the face's size: a pair shrunk to half (its landmarks spanning about 200 px,
     under two thirds of the reference) is read with every blur scaled to it, and scores about as
@@ -178,6 +183,7 @@ def _enlarged(pair, k):
     return (*big, *lm), truth
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("realistic", [False, True])
 def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(realistic):
     """A face 5 times the suite's (4 times the reference) is read on its photos reduced 4 times
@@ -206,6 +212,7 @@ def test_a_big_face_read_on_reduced_photos_scores_like_its_own_pixels(realistic)
     assert e_own < 14.0  # and the reading itself is sound at that size
 
 
+@pytest.mark.slow
 def test_the_specular_a_crease_loses_is_taken_off_inside_the_valleys():
     """Realistic pairs lose the highlight on a crease's walls, a few pixels wide, which the 16 px
     specular estimate leaves in the ratio as tilt: with the fine estimate inside the valleys
@@ -227,6 +234,7 @@ def test_the_specular_a_crease_loses_is_taken_off_inside_the_valleys():
     assert np.degrees(np.arccos(np.clip((fine[1] * coarse[1]).sum(-1), -1, 1))).mean() < 0.05
 
 
+@pytest.mark.slow
 def test_the_valleys_are_detected_on_a_specular_shared_by_both_photos():
     """Each photo's own specular estimate has its own noise, and it is half of a realistic pair's
     noise at a crease's scale; detected on the ratio less one estimate shared by both photos
@@ -259,6 +267,7 @@ def _darkened_disc(pair, centre, radius, factor):
     return (linear_to_srgb(np.clip(lin, 0.0, 1.0)) * 255.0 + 0.5).astype(np.uint8)
 
 
+@pytest.mark.slow
 def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt():
     """A shading change broader than any crease (the expression 7 % darker over a disc 120 px
     across, as a cheek rising in a smile or hair moving between the shots) is not a valley: read
@@ -287,6 +296,7 @@ def test_a_broad_darkening_reads_flat_and_the_creases_on_it_keep_their_tilt():
     assert 0.8 <= envelope[1] <= 1.1, envelope
 
 
+@pytest.mark.slow
 def test_the_base_normals_are_the_skins_large_scale_shape():
     """``base_normals``: the dome of the curved base reaches its slope at the patch's edge; the flat
     patch's undulation stays within a few degrees; neither holds the creases."""
@@ -299,6 +309,7 @@ def test_the_base_normals_are_the_skins_large_scale_shape():
     assert np.median(tilt(flat.base_normals)[sel]) < 5.0
 
 
+@pytest.mark.slow
 def test_without_the_undulation_the_base_is_flat_and_the_creases_stay():
     """``undulation=0`` renders the same creases, pores and motion on skin with no large-scale slope:
     the base normals are (0, 0, 1), the crease truth is the same, and only the shading moves."""
@@ -311,6 +322,7 @@ def test_without_the_undulation_the_base_is_flat_and_the_creases_stay():
     assert not np.array_equal(still.neutral, plain.neutral)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("realistic", [False, True], ids=["clean", "realistic"])
 def test_given_the_base_normals_shallow_creases_read_their_true_tilt(realistic):
     """On skin that is not flat, the ratio reads a crease's wall that faces down the slope darker

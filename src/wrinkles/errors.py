@@ -24,7 +24,13 @@ class WrinklesError(ValueError):
 
 
 class InternalError(RuntimeError):
-    """A bug in wrinkles itself, not in the user's input: exit code 1, traceback under ``--debug``."""
+    """A bug in wrinkles itself, not in the user's input: exit code 1, traceback under ``--debug``.
+
+    Parameters
+    ----------
+    message : str
+        What went wrong, for the one line the CLI prints.
+    """
 
 
 class ShaderError(InternalError):

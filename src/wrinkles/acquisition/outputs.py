@@ -17,7 +17,23 @@ INTERMEDIATES = ACQUISITION_INTERMEDIATES
 
 
 def write_map(path: Path, res: AcquisitionResult, convention: str = "opengl", bit_depth: int = 8) -> None:
-    """The wrinkle normal map as a PNG (atomically), and its settings noted in the report."""
+    """The wrinkle normal map as a PNG (atomically), and its settings noted in the report.
+
+    Parameters
+    ----------
+    path : Path
+        The PNG.
+    res : AcquisitionResult
+        Its ``normals`` are written, its ``report["output"]`` set.
+    convention : {"opengl", "directx"}
+        The file's normal-map convention.
+    bit_depth : {8, 16}
+        Bits per channel.
+
+    Returns
+    -------
+    None
+    """
     write_normal_map(path, res.normals, convention=convention, bit_depth=bit_depth)
     res.report["output"] = {"path": str(path), "convention": convention, "bit_depth": bit_depth}
 
@@ -28,6 +44,19 @@ def write_intermediates(folder: Path, res: AcquisitionResult, neutral, expressio
     for ``wrinkles adapt`` and ``wrinkles fit-pose``) in ``folder``.
 
     ``neutral`` and ``expression`` are the photos (paths or arrays) shown in the preview.
+
+    Parameters
+    ----------
+    folder : Path
+        The folder (made if missing; its parent must exist).
+    res : AcquisitionResult
+        What :func:`~wrinkles.acquisition.acquire` returned.
+    neutral, expression : path or array
+        The photos, for the preview.
+
+    Returns
+    -------
+    None
     """
     folder.mkdir(exist_ok=True)
     write_png(folder / "registered.png", to_uint8(res.warped))

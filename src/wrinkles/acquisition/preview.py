@@ -17,7 +17,17 @@ def ratio_picture(ratio: np.ndarray) -> np.ndarray:
 
 
 def normals_picture(normals: np.ndarray) -> np.ndarray:
-    """Unit normals as an RGB picture, ``(n + 1) / 2`` in uint8 (OpenGL convention)."""
+    """Unit normals as an RGB picture, ``(n + 1) / 2`` in uint8 (OpenGL convention).
+
+    Parameters
+    ----------
+    normals : (H, W, 3) float
+        Unit normals.
+
+    Returns
+    -------
+    (H, W, 3) uint8
+    """
     return to_uint8(encode_normals(normals))
 
 
@@ -27,7 +37,19 @@ def _rgb(img: np.ndarray) -> np.ndarray:
 
 
 def side_by_side(panels: list[tuple[str, np.ndarray]], height: int = 360) -> np.ndarray:
-    """Panels scaled to one height, left to right, each labelled; uint8 RGB."""
+    """Panels scaled to one height, left to right, each labelled; uint8 RGB.
+
+    Parameters
+    ----------
+    panels : list of (str, array)
+        Each panel's label and picture (grey or RGB, uint8 or floats in [0, 1]).
+    height : int
+        Pixels of every panel.
+
+    Returns
+    -------
+    (height, W, 3) uint8
+    """
     out = []
     for label, img in panels:
         img = _rgb(img)

@@ -36,7 +36,18 @@ class UVLandmarks:
 
 
 def read_uv_landmarks(path) -> UVLandmarks:
-    """``{"scheme": ..., "uv": [[u, v] or null, ...], "position": [[x, y, z] or null, ...]}``."""
+    """``{"scheme": ..., "uv": [[u, v] or null, ...], "position": [[x, y, z] or null, ...]}``.
+
+    Parameters
+    ----------
+    path : str or path
+        The JSON file ``wrinkles uv-landmarks`` writes (or ``{"uv": [...]}`` by hand).
+
+    Returns
+    -------
+    UVLandmarks
+        ``uv`` ``(N, 2)`` float64 (NaN for null), ``position`` ``(N, 3)`` or None, ``scheme``.
+    """
     doc = read_json(path, "UV landmark file")
     where = f"UV landmark file {str(path)!r}"
     if not isinstance(doc, dict) or not isinstance(doc.get("uv"), list):
@@ -96,7 +107,21 @@ def pair_uv_landmarks(photo_points: np.ndarray, uv: np.ndarray, size: tuple[int,
 
 
 def uv_coverage(uvs: list[np.ndarray], triangles: list[np.ndarray], size: tuple[int, int]) -> np.ndarray:
-    """Which texels of a ``size`` (W, H) map the mesh's UV triangles cover, ``(H, W)`` bool."""
+    """Which texels of a ``size`` (W, H) map the mesh's UV triangles cover, ``(H, W)`` bool.
+
+    Parameters
+    ----------
+    uvs : list of (V, 2) float
+        Each primitive's texture coordinates.
+    triangles : list of (T, 3) int
+        Each primitive's triangles.
+    size : (int, int)
+        The map's ``(W, H)``.
+
+    Returns
+    -------
+    (H, W) bool
+    """
     w, h = size
     cover = np.zeros((h, w), np.uint8)
     for uv, tri in zip(uvs, triangles, strict=True):
@@ -140,6 +165,27 @@ def adapt_to_uv(
     x and y by the warp's local rotation (polar decomposition of its Jacobian). Only the face region
     (the landmarks' UV hull, feathered) gets wrinkles; the rest is flat. ``covered`` (the mesh's UV
     islands, :func:`uv_coverage`) lets the islands be padded into their gutters.
+
+    Parameters
+    ----------
+    normals : (h, w, 3) float32
+        The photo-frame wrinkle map, unit normals (OpenGL tangent frame).
+    photo_points : (N, 2) float
+        Its landmarks, in the map's pixels.
+    uv : (N, 2) float
+        The same landmarks in the character's UV space (glTF texture coordinates), NaN where unknown.
+    size : (int, int)
+        The UV map's ``(W, H)``.
+    covered : (H, W) bool, optional
+        The texels the mesh's UV triangles cover.
+    smoothing : float
+        Thin-plate regularisation.
+
+    Returns
+    -------
+    UVAdaptation
+        ``normals`` ``(H, W, 3)`` float32 unit, ``face`` the feathered region that got wrinkles, the
+        pairs used, dropped and merged.
     """
     photo, texel, nulls, merged = pair_uv_landmarks(photo_points, uv, size)
     w, h = size

@@ -85,7 +85,22 @@ def load_curve(spec: str | os.PathLike):
 
 
 def table_curve(data, label: str, name: str = "table") -> SampledCurve:
-    """A sampled curve from ``{"x": [...], "y": [...]}`` or ``{"samples": [...]}`` (a file's or a glb's)."""
+    """A sampled curve from ``{"x": [...], "y": [...]}`` or ``{"samples": [...]}`` (a file's or a glb's).
+
+    Parameters
+    ----------
+    data : dict
+        The table; ``x`` increasing, at least two finite samples.
+    label : str
+        How an error names its source.
+    name : str
+        The curve's name.
+
+    Returns
+    -------
+    SampledCurve
+        Linear between the samples, callable on arrays.
+    """
     if isinstance(data, dict) and "samples" in data:
         y = _numbers(data["samples"], label, "samples")
         x = np.linspace(0.0, 1.0, len(y))

@@ -19,7 +19,22 @@ DEMO_SIZE = (768, 1024)  # (H, W)
 
 
 def build_acquisition_demo(out: Path, progress: Callable[[str], None] = print, size=DEMO_SIZE) -> dict:
-    """Write the demo pair, acquire it as ``wrinkles acquire`` would, and score it against the truth."""
+    """Write the demo pair, acquire it as ``wrinkles acquire`` would, and score it against the truth.
+
+    Parameters
+    ----------
+    out : Path
+        The folder to write (the photos, their landmarks, the map, the intermediates, the truth).
+    progress : callable
+        Called with a line as each step starts.
+    size : (int, int)
+        The photos' ``(W, H)``.
+
+    Returns
+    -------
+    dict
+        What ``ground-truth.json`` holds: the measured angular errors.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     progress(f"rendering a {size[1]}x{size[0]} flash photo pair with known creases")

@@ -236,7 +236,22 @@ def expressions_video(out: Path, ch, poses, rig, maps, seconds: float = 12.0, si
 
 
 def build_face_demo(out: Path, progress: Callable[[str], None] = print, video_seconds: float = 12.0) -> dict:
-    """The whole face demo: the glb, its photos acquired into wrinkle maps, the poses file, figures, video."""
+    """The whole face demo: the glb, its photos acquired into wrinkle maps, the poses file, figures, video.
+
+    Parameters
+    ----------
+    out : Path
+        The folder to write.
+    progress : callable
+        Called with a line as each step starts.
+    video_seconds : float
+        The length of ``expressions.mp4``.
+
+    Returns
+    -------
+    dict
+        What ``demo-face.json`` holds: triangles, bones, each expression's largest coefficient, seconds.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

@@ -11,7 +11,20 @@ from ..errors import WrinklesError
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
-    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``."""
+    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``.
+
+    Parameters
+    ----------
+    path : str or path
+        The file to write; its folder must exist.
+    data : bytes
+        The whole content.
+
+    Returns
+    -------
+    Path
+        ``path``. Nothing is left half-written: a failure removes the temporary file.
+    """
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -48,6 +61,21 @@ def check_output_path(
 
     Raises :class:`WrinklesError` when the extension is not one of ``extensions``, the folder does
     not exist, or the path names one of the ``inputs``.
+
+    Parameters
+    ----------
+    path : str or path
+        The output file.
+    extensions : iterable of str
+        The suffixes allowed (``".png"``), lower case.
+    inputs : iterable of path or None
+        The command's inputs, none of which may be overwritten.
+    what : str
+        How the error names it.
+
+    Returns
+    -------
+    Path
     """
     path = Path(path)
     exts = tuple(e.lower() for e in extensions)
@@ -68,7 +96,24 @@ def check_output_path(
 
 def check_output_dir(path: str | os.PathLike, *, what: str = "output folder") -> Path:
     """Validate an output folder before any work: it is a folder, or its parent exists (it is made
-    only when something is written into it)."""
+    only when something is written into it).
+
+    Parameters
+    ----------
+    path : str or path
+        The folder.
+    what : str
+        How the error names it (a flag, say).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    WrinklesError
+        It is a file, or its parent folder does not exist.
+    """
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise WrinklesError(f"{what} {str(path)!r} exists and is not a folder")

@@ -239,6 +239,19 @@ def load_gltf(path: str | os.PathLike, allow_outside_uris: bool = False) -> Gltf
     The JSON is parsed once and checked explicitly (:func:`validate_document`) before anything is
     decoded; an exception other than :class:`WrinklesError` from here on is a bug of the loader.
     External buffers and images are read only from the file's folder unless ``allow_outside_uris``.
+
+    Parameters
+    ----------
+    path : str or path
+        A glTF 2.0 file.
+    allow_outside_uris : bool
+        Let external buffers and images come from outside the file's folder.
+
+    Returns
+    -------
+    GltfData
+        Meshes and their primitives, nodes, skins, animations, materials and textures, as NumPy
+        (glTF's own frame and units).
     """
     path = Path(path)
     doc, blob = _read_document(path)

@@ -25,7 +25,21 @@ PNG_COMPRESSION = 1  # zlib level: large maps encode several times faster than a
 def open_image(source, label: str, decode: bool = True) -> Image.Image:
     """A decoded Pillow image from a file object or bytes, its pixel count checked from the header
     against :data:`~wrinkles.limits.MAX_IMAGE_PIXELS` before anything is decoded (``decode=False``:
-    the header alone, for a caller that decodes with OpenCV)."""
+    the header alone, for a caller that decodes with OpenCV).
+
+    Parameters
+    ----------
+    source : file object or bytes
+        The encoded image.
+    label : str
+        How an error names it.
+    decode : bool
+        Decode the pixels (else the header alone is read).
+
+    Returns
+    -------
+    PIL.Image.Image
+    """
     if isinstance(source, (bytes, bytearray, memoryview)):
         source = io.BytesIO(source)
     try:
@@ -76,6 +90,22 @@ def read_image(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
 
     The EXIF orientation is applied, so the array is upright as viewers show it (landmarks clicked
     in a viewer are in that frame). Alpha is dropped.
+
+    Parameters
+    ----------
+    path : str or path
+        JPEG, PNG (8 or 16 bit), TIFF, ...
+    what : str
+        How an error names the file.
+
+    Returns
+    -------
+    (H, W, 3) or (H, W) uint8 or uint16
+
+    Raises
+    ------
+    WrinklesError
+        A missing, empty, truncated or non-image file, or one over the pixel limit.
     """
     im = _open(path, what)
     if im.format in ("PNG", "TIFF"):
@@ -132,12 +162,36 @@ def encode_png(image: np.ndarray, compression: int = PNG_COMPRESSION) -> bytes:
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray, compression: int = PNG_COMPRESSION) -> Path:
-    """Write a PNG atomically (temporary file, then rename)."""
+    """Write a PNG atomically (temporary file, then rename).
+
+    Parameters
+    ----------
+    path : str or path
+        The PNG to write.
+    image : (H, W), (H, W, 3) or (H, W, 4) uint8 or uint16
+        RGB(A) or grey.
+    compression : int
+        zlib level, 0 to 9.
+
+    Returns
+    -------
+    Path
+    """
     return atomic_write_bytes(path, encode_png(image, compression))
 
 
 def to_uint8(image: np.ndarray) -> np.ndarray:
-    """A float image in [0, 1] (or uint8 / uint16) as uint8, rounded."""
+    """A float image in [0, 1] (or uint8 / uint16) as uint8, rounded.
+
+    Parameters
+    ----------
+    image : array
+        Floats in [0, 1] (clipped), or uint8 (as is), or uint16 (its high byte).
+
+    Returns
+    -------
+    array of uint8, the same shape
+    """
     image = np.asarray(image)
     if image.dtype == np.uint8:
         return image

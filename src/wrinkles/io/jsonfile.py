@@ -68,6 +68,19 @@ def read_text(path: str | os.PathLike, label: str) -> str:
 
 
 def read_json(path: str | os.PathLike, what: str):
-    """The parsed content of a JSON file; :class:`WrinklesError` if missing, too large or malformed."""
+    """The parsed content of a JSON file; :class:`WrinklesError` if missing, too large or malformed.
+
+    Parameters
+    ----------
+    path : str or path
+        The file.
+    what : str
+        How an error names it (``"poses file"``).
+
+    Returns
+    -------
+    object
+        The parsed JSON.
+    """
     label = f"{what} {str(path)!r}"
     return parse_json(read_text(path, label), label)

@@ -152,7 +152,20 @@ _PARSERS = {".json": _parse_json, ".pts": _parse_pts, ".tem": _parse_tem, ".csv"
 
 
 def read_landmark_file(path: str | os.PathLike) -> Landmarks:
-    """Read a landmark file; the format follows the extension (``.json .pts .tem .csv``)."""
+    """Read a landmark file; the format follows the extension (``.json .pts .tem .csv``).
+
+    Parameters
+    ----------
+    path : str or path
+        JSON ``{"points": [[x, y], ...]}`` (optional ``"scheme"``, ``"image_size"``), iBUG ``.pts``
+        (1-based), Psychomorph ``.tem`` or CSV ``x,y``.
+
+    Returns
+    -------
+    Landmarks
+        ``points`` ``(N, 2)`` float64 pixels (x right, y down), ``scheme`` and ``image_size`` where
+        the file gives them.
+    """
     path = Path(path)
     parser = _PARSERS.get(path.suffix.lower())
     if parser is None:
@@ -173,7 +186,22 @@ def read_landmark_file(path: str | os.PathLike) -> Landmarks:
 def check_points_on_image(points: np.ndarray, image_shape: tuple[int, ...], what: str, source: str | None) -> None:
     """Given landmarks must lie on their photo (within ``ON_IMAGE_MARGIN`` of its size past an edge: a
     point moved by the expression may leave the frame a little): a photo too small for its
-    landmarks, or landmarks of another photo, is refused rather than warped into garbage."""
+    landmarks, or landmarks of another photo, is refused rather than warped into garbage.
+
+    Parameters
+    ----------
+    points : (N, 2) float
+        Landmarks, pixels.
+    image_shape : tuple
+        The photo's ``(H, W, ...)``.
+    what, source : str
+        How the error names the landmarks and the photo.
+
+    Returns
+    -------
+    None
+        Raises :class:`WrinklesError` when a point is off the photo.
+    """
     h, w = image_shape[:2]
     m = max(1.0, ON_IMAGE_MARGIN * max(h, w))
     pts = np.asarray(points, dtype=np.float64)
@@ -229,7 +257,23 @@ def write_landmarks(
     scheme: str | None = None,
     image_size: tuple[int, int] | None = None,
 ) -> Path:
-    """Write a landmark file atomically; the format follows the extension."""
+    """Write a landmark file atomically; the format follows the extension.
+
+    Parameters
+    ----------
+    path : str or path
+        ``.json``, ``.pts``, ``.tem`` or ``.csv``.
+    points : (N, 2) float
+        Pixels, x right, y down.
+    scheme : str, optional
+        The landmark scheme's name (JSON only).
+    image_size : (int, int), optional
+        ``(W, H)`` of the photo they belong to (JSON only).
+
+    Returns
+    -------
+    Path
+    """
     path = Path(path)
     text = format_landmarks(points, path.suffix, scheme=scheme, image_size=image_size)
     return atomic_write_bytes(path, text.encode("utf-8"))

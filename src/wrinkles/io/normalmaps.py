@@ -37,7 +37,23 @@ def encode_normal_map(normals: np.ndarray, convention: str = "opengl", bit_depth
 def write_normal_map(
     path: str | os.PathLike, normals: np.ndarray, convention: str = "opengl", bit_depth: int = 8
 ) -> Path:
-    """Write unit normals ``(H, W, 3)`` as a PNG normal map, atomically."""
+    """Write unit normals ``(H, W, 3)`` as a PNG normal map, atomically.
+
+    Parameters
+    ----------
+    path : str or path
+        The PNG to write.
+    normals : (H, W, 3) float
+        Unit normals in the OpenGL tangent frame.
+    convention : {"opengl", "directx"}
+        The file's (DirectX flips +Y).
+    bit_depth : {8, 16}
+        Bits per channel.
+
+    Returns
+    -------
+    Path
+    """
     return atomic_write_bytes(path, encode_normal_map(normals, convention, bit_depth))
 
 
@@ -80,5 +96,20 @@ def read_normal_map_bytes(data: bytes, label: str, max_size: int | None = None) 
 
 def read_normal_map(path: str | os.PathLike, convention: str = "opengl", max_size: int | None = None) -> np.ndarray:
     """Read a PNG normal map as unit normals ``(H, W, 3)`` float32 in the OpenGL frame
-    (shrunk to ``max_size`` on its long side first when it is larger)."""
+    (shrunk to ``max_size`` on its long side first when it is larger).
+
+    Parameters
+    ----------
+    path : str or path
+        An RGB PNG, ``rgb = (n + 1) / 2``, 8 or 16 bit.
+    convention : {"opengl", "directx"}
+        The file's: DirectX files (+Y down) are turned to OpenGL's frame.
+    max_size : int, optional
+        The long side's limit, in pixels.
+
+    Returns
+    -------
+    (H, W, 3) float32
+        Unit normals.
+    """
     return decode_normals((read_normal_map_codes(path, max_size) + 1.0) * 0.5, convention)

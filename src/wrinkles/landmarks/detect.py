@@ -88,7 +88,28 @@ def detect_landmarks(image: np.ndarray, source: str = "the image", *, irises: bo
     """The 478 face-mesh landmarks of the largest face in ``image`` (RGB or grey, any size).
 
     ``irises``: find the ten iris points again with the iris network and the limbus (the default);
-    False keeps the face mesh's own."""
+    False keeps the face mesh's own.
+
+    Parameters
+    ----------
+    image : (H, W, 3) or (H, W) array
+        The photo, RGB or grey, uint8 or uint16.
+    source : str
+        How an error names it.
+    irises : bool
+        Refine the iris points.
+
+    Returns
+    -------
+    FaceLandmarks
+        ``points`` ``(478, 2)`` float pixels (x right, y down), the face's box, how many faces were
+        found and the warnings.
+
+    Raises
+    ------
+    WrinklesError
+        No face found, or an image too small for one.
+    """
     finish = refine_irises if irises else (lambda _img, pts: pts)
     img = _rgb8(image)
     h, w = img.shape[:2]

@@ -27,7 +27,21 @@ def _rgb(img):
 
 
 def landmarks_preview(image: np.ndarray, points: np.ndarray, max_side: int = 1200) -> np.ndarray:
-    """The photo with the face mesh's edges and points drawn."""
+    """The photo with the face mesh's edges and points drawn.
+
+    Parameters
+    ----------
+    image : (H, W, 3) or (H, W) array
+        The photo.
+    points : (478, 2) float
+        Its landmarks.
+    max_side : int
+        The picture's long side, at most.
+
+    Returns
+    -------
+    (h, w, 3) uint8
+    """
     from .scheme import COUNT
 
     img = _rgb(image)
@@ -52,7 +66,19 @@ def landmarks_preview(image: np.ndarray, points: np.ndarray, max_side: int = 120
 
 
 def regions_preview(image: np.ndarray, masks: dict[str, np.ndarray]) -> np.ndarray:
-    """Each region tinted in its colour over the photo, with a legend."""
+    """Each region tinted in its colour over the photo, with a legend.
+
+    Parameters
+    ----------
+    image : (H, W, 3) or (H, W) array
+        The photo.
+    masks : dict of str to (H, W) float
+        The zones (:func:`region_masks`).
+
+    Returns
+    -------
+    (H, W, 3) uint8
+    """
     img = _rgb(image).astype(np.float32)
     for k, m in enumerate(masks.values()):
         c = np.array(COLOURS[k % len(COLOURS)], np.float32)

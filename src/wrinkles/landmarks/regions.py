@@ -21,7 +21,23 @@ WORK = 768  # masks are drawn at most this large (long side), then scaled up: th
 
 
 def parse_regions(text: str | list[str] | None) -> list[str]:
-    """``all`` or a comma-separated list of region names."""
+    """``all`` or a comma-separated list of region names.
+
+    Parameters
+    ----------
+    text : str, list of str or None
+        ``"all"``, ``"forehead,glabella"``, a list of names, or None (none).
+
+    Returns
+    -------
+    list of str
+        The region names, in the order given.
+
+    Raises
+    ------
+    WrinklesError
+        An unknown region (the message lists the known ones).
+    """
     if text is None:
         return []
     names = text if isinstance(text, list) else [t.strip() for t in text.split(",") if t.strip()]
@@ -145,6 +161,24 @@ def region_masks(
 
     With ``full_size=False`` the masks stay at the size they are drawn at (the long side at most
     ``WORK`` pixels), for a caller that scales up only what it needs.
+
+    Parameters
+    ----------
+    points : (478, 2) float
+        The face mesh's landmarks, pixels.
+    shape : (int, int)
+        The photo's ``(H, W)``.
+    regions : iterable of str
+        Which zones (``wrinkles.choices.REGIONS``).
+    feather : float
+        The masks' blur, a fraction of the inter-ocular distance.
+    full_size : bool
+        Scale the masks up to ``shape``.
+
+    Returns
+    -------
+    dict of str to (H, W) float32
+        Each zone's soft mask, 0 to 1.
     """
     pts = np.asarray(points, dtype=np.float64)
     if pts.shape != (S.COUNT, 2):

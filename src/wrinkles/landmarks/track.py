@@ -60,6 +60,19 @@ def track_landmarks(neutral: np.ndarray, expression: np.ndarray, points_neutral:
     ``neutral``, ``expression``: the photos (``(H, W, 3)`` RGB or ``(H, W)``, any size each). Points
     that leave the photo, or whose forward and backward flows disagree by more than
     ``MAX_FB_ERROR`` (occlusion, a lip parting, no texture), come back NaN.
+
+    Parameters
+    ----------
+    neutral, expression : array
+        The photos.
+    points_neutral, points_expression : (N, 2) float
+        The neutral's landmarks, and the expression's as detected (the flow's starting point).
+
+    Returns
+    -------
+    TrackResult
+        ``points`` ``(N, 2)`` float64 in the expression photo (NaN where not tracked), ``tracked``
+        ``(N,)`` bool, ``fb_error`` the forward-backward disagreement.
     """
     pn, pe = np.asarray(points_neutral, np.float64), np.asarray(points_expression, np.float64)
     if pn.shape != pe.shape:

@@ -9,7 +9,18 @@ REQUIRE = 330
 
 
 def offscreen_context():
-    """A headless OpenGL 3.3+ core context through EGL (Mesa's llvmpipe where there is no GPU)."""
+    """A headless OpenGL 3.3+ core context through EGL (Mesa's llvmpipe where there is no GPU).
+
+    Returns
+    -------
+    moderngl.Context
+        Standalone; the caller releases it.
+
+    Raises
+    ------
+    WrinklesError
+        No usable OpenGL, with the packages to install.
+    """
     try:
         import moderngl
     except ImportError as e:

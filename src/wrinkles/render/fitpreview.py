@@ -25,7 +25,26 @@ def _arrows(image: np.ndarray, camera, rest: np.ndarray, motion: np.ndarray, col
 
 def fit_preview(ctx, character, fit, pose, size: int = 640) -> np.ndarray:
     """``(H, W, 3)`` uint8: the rest pose with the wanted motion, and ``pose`` (the fitted one, resolved)
-    with the fitted motion over the wanted; arrows magnified so the largest is a tenth of the face."""
+    with the fitted motion over the wanted; arrows magnified so the largest is a tenth of the face.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+        The GL context (passed in).
+    character : Character
+        The rig.
+    fit : PoseFit
+        What :func:`wrinkles.rig.fitting.fit_pose` returned.
+    pose : Pose
+        The fitted pose, resolved.
+    size : int
+        Pixels of each of the two panels.
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        The two panels side by side.
+    """
     from ..acquisition.preview import side_by_side
 
     plain = None if has_real_texture(character) else SKIN

@@ -38,7 +38,26 @@ class View:
 
 
 def parse_view(text: str, bones: list[str] | None = None, n_poses: int = MAX_POSES) -> View:
-    """``shaded | normals | influence | weights:BONE | coefficients:K`` (K from 1)."""
+    """``shaded | normals | influence | weights:BONE | coefficients:K`` (K from 1).
+
+    Parameters
+    ----------
+    text : str
+        The view as the CLI takes it.
+    bones : list of str, optional
+        The skeleton's joint names, to check ``weights:BONE``.
+    n_poses : int
+        The reference poses there are, to check ``coefficients:K``.
+
+    Returns
+    -------
+    View
+
+    Raises
+    ------
+    WrinklesError
+        An unknown view, bone or pose number.
+    """
     name, _, arg = text.partition(":")
     if name not in VIEWS or (name == "photo" and arg):
         raise WrinklesError(f"unknown view {text!r} (use shaded, normals, influence, weights:BONE or coefficients:K)")

@@ -154,7 +154,25 @@ def back_project(points, ids, renderer: Renderer, positions: list[np.ndarray]) -
 
 def find_uv_landmarks(ctx, character, size: int = RENDER_SIZE, yaw: float = 0.0) -> UVLandmarkResult:
     """Render ``character`` at rest from the front (framing its head), detect the 478 face-mesh
-    landmarks on the render and back-project them (:func:`triangle_ids`, :func:`back_project`)."""
+    landmarks on the render and back-project them (:func:`triangle_ids`, :func:`back_project`).
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+        The GL context (passed in).
+    character : Character
+        Skinned or static meshes with UVs.
+    size : int
+        The render's side, pixels.
+    yaw : float
+        Degrees the camera turns about the vertical (``--yaw``).
+
+    Returns
+    -------
+    UVLandmarkResult
+        ``uv`` ``(478, 2)`` and ``position`` ``(478, 3)`` float64 (NaN where a landmark is off the
+        face's skin), the render and the points detected on it.
+    """
     from ..landmarks import detect_landmarks
 
     for p in character.primitives:

@@ -13,7 +13,23 @@ from ..errors import WrinklesError
 
 
 def write_mp4(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: int, size: tuple[int, int]) -> Path:
-    """Encode ``(H, W, 3)`` uint8 frames; written to a temporary file, then renamed."""
+    """Encode ``(H, W, 3)`` uint8 frames; written to a temporary file, then renamed.
+
+    Parameters
+    ----------
+    path : str or path
+        The ``.mp4`` (H.264, libx264).
+    frames : iterable of (H, W, 3) uint8
+        The pictures, top row first.
+    fps : int
+        Frames per second.
+    size : (int, int)
+        ``(W, H)`` of every frame.
+
+    Returns
+    -------
+    Path
+    """
     try:
         import imageio_ffmpeg
     except ImportError:

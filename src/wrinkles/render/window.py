@@ -90,7 +90,31 @@ def glfw_window(size: tuple[int, int], title: str = "wrinkles"):
 
 
 def run_viewer(character, poses, rig, maps, curve, mode: str, size: tuple[int, int], frames: int = 0) -> None:
-    """Open the window and draw until it is closed (or after ``frames`` frames, for tests)."""
+    """Open the window and draw until it is closed (or after ``frames`` frames, for tests).
+
+    Parameters
+    ----------
+    character : Character
+        The rig to draw.
+    poses : PosesFile
+        Its reference poses and expressions (the keys switch between them).
+    rig : WrinkleRig
+        Eq. 4's terms.
+    maps : list of (H, W, 3) float32
+        The wrinkle maps, one per reference pose.
+    curve : callable
+        Eq. 6 or another (:func:`wrinkles.animate.load_curve`).
+    mode : {"paper", "weighted"}
+        Eq. 5's sum.
+    size : (int, int)
+        The window's ``(W, H)``.
+    frames : int
+        Close after this many frames (0: when the user closes it).
+
+    Returns
+    -------
+    None
+    """
     from ..rig import mix_poses
     from .renderer import Renderer, View
 

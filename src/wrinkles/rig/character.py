@@ -162,6 +162,25 @@ def load_character(path: str | os.PathLike, allow_outside_uris: bool = False, st
     so it is drawn where the node places it (a scanned head with no skeleton, for one).
 
     ``allow_outside_uris``: read external files outside the asset's folder (trusted assets only).
+
+    Parameters
+    ----------
+    path : str or path
+        A ``.gltf`` or ``.glb``.
+    allow_outside_uris : bool
+        Read external files outside the asset's folder.
+    static_meshes : bool
+        Keep meshes without a skin, each skinned to its own node.
+
+    Returns
+    -------
+    Character
+        The skinned primitives, the skeleton, skins, animations, materials and textures.
+
+    Raises
+    ------
+    WrinklesError
+        A bad file, or no skinned mesh to draw.
     """
     data = load_gltf(path, allow_outside_uris)
     skeleton = Skeleton.from_nodes(data.nodes, data.parents)

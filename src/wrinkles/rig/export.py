@@ -140,7 +140,29 @@ def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, map
                base_color: bytes | None = None, normal_map: bytes | None = None) -> bytes:  # fmt: skip
     """The character's glb with ``maps`` (PNG bytes, one per reference pose) embedded and the poses in
     ``extras.wrinkles``; each expression also an animation. ``base_color`` and ``normal_map`` (PNG
-    or JPEG bytes) replace every material's textures."""
+    or JPEG bytes) replace every material's textures.
+
+    Parameters
+    ----------
+    character_path : Path
+        The character's glTF file.
+    poses : PosesFile
+        Its reference poses and expressions.
+    rig : WrinkleRig
+        The rig they make.
+    curve_spec : str
+        A curve name or a JSON table's path.
+    maps : list of bytes
+        PNG bytes of each reference pose's wrinkle map.
+    base_color, normal_map : bytes, optional
+        Replacement textures.
+
+    Returns
+    -------
+    bytes
+        The glb (valid glTF 2.0; the maps as images, ``extras.wrinkles`` as
+        ``docs/guide/export.md`` describes).
+    """
     doc, blob = _read_document(character_path)
     validate_document(doc, lambda why: _bad(character_path, why))
     for k in ARRAYS:
@@ -197,7 +219,17 @@ def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, map
 
 
 def poses_from_extras(character) -> PosesFile | None:
-    """The poses a glb exported by wrinkles carries (``extras.wrinkles``), or None when it has none."""
+    """The poses a glb exported by wrinkles carries (``extras.wrinkles``), or None when it has none.
+
+    Parameters
+    ----------
+    character : Character
+        A character read from a glb.
+
+    Returns
+    -------
+    PosesFile or None
+    """
     extras = character.data.extras
     w = extras.get("wrinkles") if isinstance(extras, dict) else None
     if w is None:
@@ -233,7 +265,18 @@ def poses_from_extras(character) -> PosesFile | None:
 
 
 def curve_from_extras(character) -> str | dict | None:
-    """The curve an exported glb names (a name or a sampled table), or None."""
+    """The curve an exported glb names (a name or a sampled table), or None.
+
+    Parameters
+    ----------
+    character : Character
+        A character read from an exported glb.
+
+    Returns
+    -------
+    str, dict or None
+        A curve name, a ``{"x", "y"}`` table, or None.
+    """
     extras = character.data.extras
     w = extras.get("wrinkles") if isinstance(extras, dict) else None
     return None if w is None else w.get("curve")

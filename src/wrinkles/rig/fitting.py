@@ -188,6 +188,26 @@ def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expressio
 
     Landmarks detected independently on each photo slide over the skin between expressions; track
     the expression's from the neutral's first (:func:`wrinkles.landmarks.track.track_landmarks`).
+
+    Parameters
+    ----------
+    character : Character
+        The rig.
+    positions_uv : (N, 2) float
+        The landmarks' UV coordinates on the character (``wrinkles uv-landmarks``' ``uv``), NaN
+        where unknown.
+    neutral, expression : (N, 2) float
+        The landmarks in the two photos, pixels.
+    head : int
+        The head bone's joint index.
+    bones : list of str, optional
+        The bones to fit (default: the head's facial bones).
+
+    Returns
+    -------
+    PoseFit
+        ``pose`` (joint transforms by bone name, as a poses file takes them), the bones, the landmarks
+        used, the wanted and fitted displacements and notes.
     """
     neutral, expression = np.asarray(neutral, np.float64), np.asarray(expression, np.float64)
     if neutral.shape != expression.shape or len(neutral) != len(positions_uv):

@@ -94,7 +94,23 @@ def _vector(path, where, v, n, what="poses file") -> list[float]:
 
 
 def parse_pose_spec(path: Path, where: str, obj, what: str = "poses file") -> PoseSpec:
-    """Parse ``{"pose": {joint: {...}}}`` or ``{"animation": name, "time": t}`` (or a bare joint map)."""
+    """Parse ``{"pose": {joint: {...}}}`` or ``{"animation": name, "time": t}`` (or a bare joint map).
+
+    Parameters
+    ----------
+    path : Path
+        The file it comes from (for the messages).
+    where : str
+        Where in the file (``"expressions.joy"``).
+    obj : object
+        The parsed JSON.
+    what : str
+        The file's kind, for the messages.
+
+    Returns
+    -------
+    PoseSpec
+    """
     if not isinstance(obj, dict):
         raise _bad(path, f"{where} must be an object", what)
     if "animation" in obj:
@@ -130,7 +146,25 @@ def parse_pose_spec(path: Path, where: str, obj, what: str = "poses file") -> Po
 
 
 def load_poses(path: str | os.PathLike, *, check_maps: bool = True) -> PosesFile:
-    """Read and validate a poses file (wrinkle maps are checked to exist and be normal maps)."""
+    """Read and validate a poses file (wrinkle maps are checked to exist and be normal maps).
+
+    Parameters
+    ----------
+    path : str or path
+        The poses file (JSON, ``docs/reference/formats.md``).
+    check_maps : bool
+        Check each reference pose's wrinkle map exists and is a normal map.
+
+    Returns
+    -------
+    PosesFile
+        The head bone, the bone position, the reference poses (at most 4) and the expressions.
+
+    Raises
+    ------
+    WrinklesError
+        A malformed file, an unknown key or joint, a missing or bad map (named).
+    """
     path = Path(path)
     doc = read_json(path, "poses file")
     if not isinstance(doc, dict):

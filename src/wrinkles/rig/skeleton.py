@@ -229,7 +229,21 @@ def mix_poses(a: Pose, b: Pose, t: float) -> Pose:
 
 def expression_cycle(rest: Pose, targets: list[Pose], frames: int):
     """``frames`` poses going from ``rest`` to each target and back in turn (a raised-cosine ease),
-    as ``(index of the target, pose)`` pairs."""
+    as ``(index of the target, pose)`` pairs.
+
+    Parameters
+    ----------
+    rest : Pose
+        The pose to start and end at.
+    targets : list of Pose
+        The poses to visit in turn.
+    frames : int
+        Frames in all, shared evenly among the targets (each there and back).
+
+    Returns
+    -------
+    iterator of (int, Pose)
+    """
     for i in range(frames):
         x = i / frames * len(targets)
         k = int(x)

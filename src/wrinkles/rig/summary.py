@@ -13,6 +13,17 @@ def summarize(path, allow_outside_uris: bool = False) -> dict:
 
     Counts under ``vertices``, ``triangles``, ``joints``, ``skins``, ``animations``; the names of
     meshes, skins, joints and animations; materials, textures and the rest-pose bounding box.
+
+    Parameters
+    ----------
+    path : str or path
+        A glTF 2.0 file.
+    allow_outside_uris : bool
+        Read external files outside its folder.
+
+    Returns
+    -------
+    dict
     """
 
     ch = load_character(path, allow_outside_uris)

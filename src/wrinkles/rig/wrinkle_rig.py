@@ -16,7 +16,29 @@ from .skeleton import Pose
 
 @dataclass
 class WrinkleRig:
-    """A character with its reference poses, ready for Eq. 4 and 5 every frame."""
+    """A character with its reference poses, ready for Eq. 4 and 5 every frame.
+
+    Attributes
+    ----------
+    character : Character
+        The glTF character.
+    poses : PosesFile
+        The poses file it was built from.
+    head : int
+        The head bone's joint index; positions are taken in its frame.
+    bone_position : {"origin", "tail"}
+        A bone's position for Eq. 4.
+    reference_names : list of str
+        The reference poses' names.
+    reference_local : list of Pose
+        Each reference pose, resolved.
+    neutral_positions : (J, 3) float
+        Each bone's position at rest, in the head frame.
+    reference_positions : (K, J, 3) float
+        Each bone's position in each reference pose, in the head frame.
+    tails : (J, 3) float or None
+        The tail offsets, with ``bone_position="tail"``.
+    """
 
     character: Character
     poses: PosesFile

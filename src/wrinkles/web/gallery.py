@@ -27,7 +27,18 @@ PICTURES = (
 
 
 def index_html(folder: Path) -> str:
-    """The page for ``folder``: the viewers and pictures of :data:`VIEWERS` and :data:`PICTURES` that exist."""
+    """The page for ``folder``: the viewers and pictures of :data:`VIEWERS` and :data:`PICTURES` that exist.
+
+    Parameters
+    ----------
+    folder : Path
+        The demo's output folder.
+
+    Returns
+    -------
+    str
+        The HTML page.
+    """
     views = "".join(
         f'<figure class="viewer"><iframe src="{src}" title="{html.escape(cap)}"></iframe>'
         f'<figcaption>{html.escape(cap)} (<a href="{src}">open alone</a>)</figcaption></figure>'

@@ -24,7 +24,24 @@ def _version() -> str:
 
 
 def viewer_html(scene: dict, glb: bytes, title: str, glb_name: str = "character.glb") -> str:
-    """The page's text: ``scene`` (:func:`wrinkles.web.scene.build_scene`) as JSON, ``glb`` base64."""
+    """The page's text: ``scene`` (:func:`wrinkles.web.scene.build_scene`) as JSON, ``glb`` base64.
+
+    Parameters
+    ----------
+    scene : dict
+        :func:`~wrinkles.web.scene.build_scene`'s.
+    glb : bytes
+        The character, embedded for the page's download link.
+    title : str
+        The page's title.
+    glb_name : str
+        The download's file name.
+
+    Returns
+    -------
+    str
+        One self-contained HTML page (WebGL 2, no network).
+    """
     values = {
         "VERSION": html.escape(_version()),
         "TITLE": html.escape(title),

@@ -96,7 +96,33 @@ def _pose_arrays(pose) -> dict:
 def build_scene(character, rig, maps: list, curve, expressions: dict, mode: str = "paper",
                 plain_color=None) -> tuple[dict, list[str]]:  # fmt: skip
     """The viewer's scene for ``character`` with its ``rig`` (a :class:`~wrinkles.rig.WrinkleRig`),
-    wrinkle ``maps`` and ``expressions`` (``{name: resolved Pose}``); and the notes to tell the user."""
+    wrinkle ``maps`` and ``expressions`` (``{name: resolved Pose}``); and the notes to tell the user.
+
+    Parameters
+    ----------
+    character : Character
+        The rig.
+    rig : WrinkleRig
+        Its reference poses.
+    maps : list of (H, W, 3) float32
+        The wrinkle maps.
+    curve : callable
+        Eq. 6 or another.
+    expressions : dict of str to Pose
+        The expressions the page's buttons play.
+    mode : {"paper", "weighted"}
+        Eq. 5's sum.
+    plain_color : (float, float, float), optional
+        A base colour in place of the textures.
+
+    Returns
+    -------
+    scene : dict
+        JSON-ready: what the page's script draws and animates (its meshes, textures, skeleton,
+        reference poses, expressions and curve table).
+    notes : list of str
+        What to tell the user (placeholder textures replaced, say).
+    """
     prims, textures, notes = _textures(character, plain_color)
     sk = character.skeleton
     rest = sk.rest_pose()
