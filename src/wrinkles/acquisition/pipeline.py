@@ -102,7 +102,15 @@ def _registered(
     shape = inputs.neutral.shape[:2]
     say(f"registering ({len(inputs.points_neutral)} landmarks, thin-plate spline)")
     step = opts.grid_step if opts.grid_step is None or g == 1 else max(2, round(opts.grid_step / g))
-    reg = register(full.points_neutral, full.points_expression, shape, inputs.expression.shape, opts.smoothing, step, g)
+    reg = register(
+        full.points_neutral,
+        full.points_expression,
+        shape,
+        inputs.expression.shape,
+        smoothing=opts.smoothing,
+        grid_step=step,
+        factor=g,
+    )
     clock.lap("register")
     m, zones = detail_mask(inputs, reg.valid, None if opts.feather is None else opts.feather / g)
     if inputs.skin_tested(opts):
@@ -136,17 +144,20 @@ def _method(
     )
     clock.lap("luminance")
     say("warping the expression photo")
-    y_e = registered_luminance(lum.expression, reg, p.cubic_warp and not opts.literal)
-    spec = None if opts.literal else detection_input(lum, reg, m, scale, p)
-    clock.lap("warp")
-    say("ratio image")
-    if opts.literal:
+    if opts.literal:  # section 3.1 as written: bilinear registration, Eq. 1-3 in one function
+        y_e = registered_luminance(lum.expression, reg, cubic=False)
+        clock.lap("warp")
+        say("ratio image, normals")
         assert opts.blur is not None
         normals, ratio = literal_normals(
             lum.neutral, y_e, reg.valid, m, inputs.nz, sigma=opts.blur, sign=opts.sign, normalize=opts.normalize
         )
         clock.lap("ratio")
         return normals, ratio, lum.colour is not None
+    y_e = registered_luminance(lum.expression, reg, p.cubic_warp)
+    spec = detection_input(lum, reg, m, scale, p)
+    clock.lap("warp")
+    say("ratio image")
     ratio = robust_ratio(inputs, reg, m, zones, lum, y_e, spec, opts, scales)
     split = lum.colour is not None
     del lum, y_e, spec
@@ -242,7 +253,9 @@ def acquire(
         normals = enlarge_normals(normals, g, full.neutral.shape[:2])
     clock.lap("normals")
 
-    report = build_report(full, opts, reg, m, ratio, split, clock.total(), scale * g, g)
+    report = build_report(
+        full, opts, reg, m, ratio, specular_removed=split, seconds=clock.total(), scale=scale * g, work_factor=g
+    )
     maps = (reg.map_x, reg.map_y) if g == 1 else partial(enlarge_map, reg.map_x, reg.map_y, g, full.neutral.shape[:2])
     return AcquisitionResult(
         normals=normals,
