@@ -8,6 +8,7 @@ the tangent rotation, the feathered face region, the gutter padding of the Rocke
 
 from __future__ import annotations
 
+import argparse
 import time
 from pathlib import Path
 
@@ -21,6 +22,7 @@ TARGET_S = 1.5
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # --help, and no stray argument
     rng = np.random.default_rng(0)
     n = rng.normal(0, 0.1, (1350, 1350, 3)).astype(np.float32)
     n[..., 2] = 1

@@ -10,6 +10,7 @@ mean known motion.
 
 from __future__ import annotations
 
+import argparse
 import tempfile
 from pathlib import Path
 
@@ -31,6 +32,7 @@ TARGET = 0.2
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # --help, and no stray argument
     with tempfile.TemporaryDirectory() as d:
         ch = load_character(write_face(Path(d)))
         ctx = offscreen_context()

@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import sys
 import tempfile
@@ -20,6 +21,7 @@ TARGET_S = 15.0
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # --help, and no stray argument
     with tempfile.TemporaryDirectory() as d:
         w = [sys.executable, "-m", "wrinkles"]
         subprocess.run(

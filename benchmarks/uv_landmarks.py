@@ -6,6 +6,7 @@ start, imports, loading the glb, the render, MediaPipe's face mesh, the ID buffe
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import sys
 import tempfile
@@ -17,6 +18,7 @@ TARGET_S = 5.0
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # --help, and no stray argument
     times = []
     with tempfile.TemporaryDirectory() as d:
         for _ in range(3):

@@ -7,6 +7,7 @@ without (``?wrinkles=0``), in one run, alternating, median of 3 windows of 4 s e
 
 from __future__ import annotations
 
+import argparse
 import shutil
 import statistics
 import sys
@@ -48,6 +49,7 @@ def fps(browser, url: str) -> tuple[float, str]:
 
 
 def main_() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # --help, and no stray argument
     from playwright.sync_api import sync_playwright
 
     if not shutil.which(CHROMIUM) and not Path(CHROMIUM).exists():

@@ -5,6 +5,8 @@ import ast
 import re
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src" / "wrinkles"
 MAX_FUNCTION_LINES = 80
@@ -304,3 +306,18 @@ def test_the_cli_reference_is_what_the_cli_prints():
     spec.loader.exec_module(mod)
     page = (ROOT / "docs" / "reference" / "cli.md").read_text()
     assert page == mod.page(), "docs/reference/cli.md is stale: run .venv/bin/python tools/cli_reference.py"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "script", sorted(p.name for p in (ROOT / "benchmarks").glob("*.py") if p.name != "validation_page.py")
+)
+def test_every_benchmark_script_starts(script):
+    """A benchmark's ``--help`` runs: its imports still resolve after the library moves."""
+    import subprocess
+    import sys
+
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / script), "--help"], capture_output=True, text=True, timeout=120
+    )
+    assert r.returncode == 0 and "usage:" in r.stdout, r.stderr[-500:]
