@@ -139,7 +139,7 @@ def main() -> None:
     run("tilt blurred 1.5 px round (the code before)", per_pair=True, tuning=round_tilt, smoothing=0.1, blur=1.5)
     run("no specular removal", smoothing=0.1, specular=False)
     run("no shading flattening", smoothing=0.1, flatten=0)
-    run("broad darkening kept (BROAD_RADIUS 0)", per_pair=True, tuning={"broad_radius": 0}, smoothing=0.1)
+    run("broad darkening kept (broad_radius 0)", per_pair=True, tuning={"broad_radius": 0}, smoothing=0.1)
     run(
         "valleys on each photo's own specular",
         per_pair=True,

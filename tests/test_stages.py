@@ -227,3 +227,19 @@ def test_a_shared_specular_estimate_cancels_its_noise_and_each_photo_keeps_its_o
     # the patch reads 0.12 darker per photo; shared, half of it would move: here at most 0.0015 does
     assert np.abs(shared[inner] - raw[inner]).max() < 0.003
     assert raw[inner].mean() < e - 0.1
+
+
+def test_every_robust_parameter_is_documented_and_recorded(pair):
+    """Each field of RobustParams has its line of meaning in the class's docstring, and report.json
+    records the whole object (a changed field shows there)."""
+    from dataclasses import fields
+
+    from wrinkles.acquisition.params import RobustParams, describe
+
+    assert all(len(describe(f.name)) > 20 for f in fields(RobustParams))
+    tuned = AcquisitionOptions(robust=replace(RobustParams(), detect_grow=5))
+    res = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, options=tuned)
+    recorded = res.report["parameters"]["robust"]
+    assert set(recorded) == {f.name for f in fields(RobustParams)} and recorded["detect_grow"] == 5
+    with pytest.raises(ValueError, match="finite"):
+        RobustParams(flatten=float("nan"))

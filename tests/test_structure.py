@@ -298,14 +298,16 @@ def test_the_public_api_and_what_the_cli_calls_are_documented_with_numpydoc():
     assert len(objects) > 40 and missing == []
 
 
-def test_the_cli_reference_is_what_the_cli_prints():
+def test_the_reference_pages_are_what_the_code_says():
+    """docs/reference/cli.md (every --help) and parameters.md (every RobustParams field) are current."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("cli_reference", ROOT / "tools" / "cli_reference.py")
+    spec = importlib.util.spec_from_file_location("reference_pages", ROOT / "tools" / "reference_pages.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    page = (ROOT / "docs" / "reference" / "cli.md").read_text()
-    assert page == mod.page(), "docs/reference/cli.md is stale: run .venv/bin/python tools/cli_reference.py"
+    for name, make in mod.PAGES.items():
+        page = (ROOT / "docs" / "reference" / name).read_text()
+        assert page == make(), f"docs/reference/{name} is stale: run .venv/bin/python tools/reference_pages.py"
 
 
 @pytest.mark.slow

@@ -153,12 +153,17 @@ class RobustParams:
 
 
 def describe(name: str) -> str:
-    """The one-line meaning of a :class:`RobustParams` field, from its docstring."""
-    doc = RobustParams.__doc__ or ""
-    lines = doc.splitlines()
+    """The meaning of a :class:`RobustParams` field, from its docstring, on one line."""
+    lines = (RobustParams.__doc__ or "").splitlines()
     for i, line in enumerate(lines):
         if line.strip().startswith(f"{name} :"):
-            return lines[i + 1].strip()
+            depth = len(line) - len(line.lstrip())
+            text = []
+            for more in lines[i + 1 :]:
+                if not more.strip() or len(more) - len(more.lstrip()) <= depth:
+                    break
+                text.append(more.strip())
+            return " ".join(text)
     raise KeyError(name)
 
 
