@@ -26,7 +26,7 @@ from .options import METHODS, AcquisitionOptions
 from .ratio import CleanRatio
 from .registration import Registration, detail_mask, refine_registration, register, skin_test
 from .report import Clock, build_report
-from .robust import detection_input, robust_normals, robust_ratio
+from .robust import robust_normals, robust_ratio
 from .specular import luminances, registered_luminance
 
 __all__ = ["METHODS", "AcquisitionOptions", "AcquisitionResult", "acquire"]
@@ -123,6 +123,34 @@ def _registered(
     return reg, m, zones
 
 
+def _literal(
+    inputs: Inputs,
+    reg: Registration,
+    m: np.ndarray,
+    opts: AcquisitionOptions,
+    scales: tuple[float, float],
+    clock: Clock,
+    say: Callable[[str], None],
+) -> tuple[np.ndarray, CleanRatio, bool]:
+    """Section 3.1 as written (stages "luminance", "warp", "ratio"): the luminances (less the
+    specular only when asked), the expression registered bilinearly, Eq. 1-3 in one function."""
+    assert opts.blur is not None
+    say("luminance")
+    lum = luminances(
+        inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear, scales, sigma=opts.robust.specular_sigma
+    )
+    clock.lap("luminance")
+    say("warping the expression photo")
+    y_e = registered_luminance(lum.expression, reg, cubic=False)
+    clock.lap("warp")
+    say("ratio image, normals")
+    normals, ratio = literal_normals(
+        lum.neutral, y_e, reg.valid, m, inputs.nz, sigma=opts.blur, sign=opts.sign, normalize=opts.normalize
+    )
+    clock.lap("ratio")
+    return normals, ratio, lum.colour is not None
+
+
 def _method(
     inputs: Inputs,
     reg: Registration,
@@ -133,35 +161,12 @@ def _method(
     clock: Clock,
     say: Callable[[str], None],
 ) -> tuple[np.ndarray, CleanRatio, bool]:
-    """The stages "luminance", "warp", "ratio" and "normals": the normals (reduced photos' size),
-    the clean ratio, and whether the specular was split off."""
-    p = opts.robust
-    split = bool(opts.specular) and inputs.neutral.ndim == 3 == inputs.expression.ndim
-    say("luminance, less the specular" if split else "luminance")
-    scales = (scale, scale_of(_masks.face_span(inputs.points_expression), p))
-    lum = luminances(
-        inputs.neutral, inputs.expression, m, bool(opts.specular), opts.linear, scales, sigma=p.specular_sigma
-    )
-    clock.lap("luminance")
-    say("warping the expression photo")
-    if opts.literal:  # section 3.1 as written: bilinear registration, Eq. 1-3 in one function
-        y_e = registered_luminance(lum.expression, reg, cubic=False)
-        clock.lap("warp")
-        say("ratio image, normals")
-        assert opts.blur is not None
-        normals, ratio = literal_normals(
-            lum.neutral, y_e, reg.valid, m, inputs.nz, sigma=opts.blur, sign=opts.sign, normalize=opts.normalize
-        )
-        clock.lap("ratio")
-        return normals, ratio, lum.colour is not None
-    y_e = registered_luminance(lum.expression, reg, p.cubic_warp)
-    spec = detection_input(lum, reg, m, scale, p)
-    clock.lap("warp")
-    say("ratio image")
-    ratio = robust_ratio(inputs, reg, m, zones, lum, y_e, spec, opts, scales)
-    split = lum.colour is not None
-    del lum, y_e, spec
-    clock.lap("ratio")
+    """The method's stages: the normals (reduced photos' size), the clean ratio, and whether the
+    specular was split off."""
+    scales = (scale, scale_of(_masks.face_span(inputs.points_expression), opts.robust))
+    if opts.literal:
+        return _literal(inputs, reg, m, opts, scales, clock, say)
+    ratio, split = robust_ratio(inputs, reg, m, zones, opts, scales, clock, say)
     say("normals")
     return robust_normals(ratio, m, inputs.nz, opts, inputs.base), ratio, split
 

@@ -11,6 +11,7 @@ part buys is in ``docs/method.md``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import cv2
@@ -26,7 +27,8 @@ from .oriented import oriented_blur
 from .params import RobustParams
 from .ratio import CleanRatio, normalised, ratio_image, shading_levels, shared_specular_ratio, smooth_blur, spread
 from .registration import Registration
-from .specular import Luminances, fine_specular
+from .report import Clock
+from .specular import Luminances, fine_specular, luminances, registered_luminance
 
 
 def detection_ratio(
@@ -147,40 +149,50 @@ def robust_ratio(
     reg: Registration,
     mask: np.ndarray,
     zones: dict[str, np.ndarray] | None,
-    lum: Luminances,
-    y_expression: np.ndarray,
-    spec: DetectionInput | None,
     opts: AcquisitionOptions,
     scales: tuple[float, float],
-) -> CleanRatio:
-    """The clean ratio of the robust method (stage "ratio").
+    clock: Clock,
+    say: Callable[[str], None],
+) -> tuple[CleanRatio, bool]:
+    """The robust method's stages "luminance", "warp" and "ratio": the clean ratio, and whether the
+    specular was split off.
 
-    Eq. 1 on the luminances (the expression's registered, ``y_expression``); the valleys detected
-    on the ratio less a specular estimate shared by both photos (``spec``); the ratio cleaned
-    (:func:`clean_ratio`); inside the valleys, the finer specular's correction (:func:`fine_specular`).
-    ``scales``: the neutral's and the expression's face size over the reference's.
+    The luminances less the specular (:func:`.specular.luminances`), the expression's registered
+    bicubically; Eq. 1; the valleys detected on the ratio less a specular estimate shared by both
+    photos (:func:`detection_input`); the ratio cleaned (:func:`clean_ratio`); inside the valleys,
+    the finer specular's correction (:func:`.specular.fine_specular`). ``scales``: the neutral's and
+    the expression's face size over the reference's. Each photo-sized array is let go as soon as
+    the next stage no longer needs it.
     """
-    p, y_n, scale = opts.robust, lum.neutral, scales[0]
-    raw = ratio_image(y_expression, y_n, reg.valid)
+    p, scale = opts.robust, scales[0]
+    split = bool(opts.specular) and inputs.neutral.ndim == 3 == inputs.expression.ndim
+    say("luminance, less the specular" if split else "luminance")
+    lum = luminances(
+        inputs.neutral, inputs.expression, mask, bool(opts.specular), opts.linear, scales, sigma=p.specular_sigma
+    )
+    y_n, colour = lum.neutral, lum.colour
+    clock.lap("luminance")
+
+    say("warping the expression photo")
+    y_e = registered_luminance(lum.expression, reg, p.cubic_warp)
+    spec = detection_input(lum, reg, mask, scale, p)
+    del lum
+    clock.lap("warp")
+
+    say("ratio image")
+    raw = ratio_image(y_e, y_n, reg.valid)
     detect = None
     if spec is not None:  # the valleys are detected on the ratio less a specular shared by both photos
         b = spec.box
         detect = np.ones_like(raw)
         detect[b] = shared_specular_ratio(
-            y_expression[b],
-            y_n[b],
-            spec.expression,
-            spec.neutral,
-            raw[b],
-            mask[b],
-            reg.valid[b],
-            share_limit=p.share_limit,
+            y_e[b], y_n[b], spec.expression, spec.neutral, raw[b], mask[b], reg.valid[b], share_limit=p.share_limit
         )
-    del y_expression, y_n, spec
+    del y_e, y_n, spec
     fine = None
-    if lum.colour is not None and p.specular_fine_sigma > 0:
+    if colour is not None and p.specular_fine_sigma > 0:
         assert opts.blur is not None
-        fine = fine_specular(inputs, reg, lum.colour, opts.linear, raw, scales, opts.blur * scale, p)
+        fine = fine_specular(inputs, reg, colour, opts.linear, raw, scales, opts.blur * scale, p)
     ratio = clean_ratio(raw, mask, reg.valid, zones, opts, scale, detect)
     del raw, detect
     if fine is not None and ratio.fade is not None:  # in the valleys: the finer specular's ratio
@@ -188,7 +200,9 @@ def robust_ratio(
         fine *= ratio.fade
         fine += np.float32(1.0)
         ratio.tilt *= fine
-    return ratio
+    del fine
+    clock.lap("ratio")
+    return ratio, colour is not None
 
 
 def robust_normals(
