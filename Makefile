@@ -17,6 +17,11 @@ sysdeps:
 .venv:
 	python3 -m venv .venv
 
+# the three.js module's dependencies (three.js, for its example page and browser tests), pinned by js/package-lock.json
+JSDEPS := js/node_modules/.package-lock.json
+$(JSDEPS): js/package.json js/package-lock.json
+	npm ci --silent --prefix js --no-audit --no-fund
+
 # the Khronos glTF validator (npm), for the export tests; pinned
 VALIDATOR := .venv/node/node_modules/gltf-validator
 $(VALIDATOR): | .venv
@@ -30,7 +35,7 @@ $(STAMP): pyproject.toml requirements-landmarks.txt | .venv
 	touch $(STAMP)
 
 # the real chain first: the demo's index.html then shows both characters
-demo: sysdeps $(STAMP)
+demo: sysdeps $(STAMP) $(JSDEPS)
 	demo-data/real-chain.sh demo-out/real $(PY)
 	$(PY) -m wrinkles demo -o demo-out
 
@@ -38,11 +43,11 @@ demo: sysdeps $(STAMP)
 # compiled bytecode (under .venv, even where PYTHONDONTWRITEBYTECODE is set) instead of compiling anew
 BYTECODE := PYTHONDONTWRITEBYTECODE= PYTHONPYCACHEPREFIX=$(CURDIR)/.venv/pycache
 
-test: sysdeps $(STAMP) $(VALIDATOR)
+test: sysdeps $(STAMP) $(VALIDATOR) $(JSDEPS)
 	$(BYTECODE) $(PY) -m pytest -q -n 2 --dist loadfile
 
 # the inner loop: no demo build, no MediaPipe, no window (markers in pyproject.toml)
-test-fast: sysdeps $(STAMP) $(VALIDATOR)
+test-fast: sysdeps $(STAMP) $(VALIDATOR) $(JSDEPS)
 	$(BYTECODE) $(PY) -m pytest -q -n 2 -m "not slow and not landmarks"
 
 # the full fuzz set of hostile inputs (tests/fuzz); a quick subset of it runs in `make test`
@@ -66,4 +71,4 @@ bench: sysdeps $(STAMP)
 	$(PY) benchmarks/web.py
 
 clean:
-	rm -rf demo-out .pytest_cache benchmarks/out
+	rm -rf demo-out .pytest_cache benchmarks/out js/node_modules

@@ -1,0 +1,127 @@
+"""The three.js module's maths (``js/src/maths.js``) against the Python library's: this test exports
+fixtures from ``wrinkles.animate`` and ``wrinkles.rig`` on the exported demo face (bone positions in
+the head frame, Eq. 4 for its expressions, Eq. 5 in both modes and with every curve, Eq. 7-8) and
+runs ``node --test js/test/`` on them; every value within 1e-5."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from helpers import ROOT
+from wrinkles.animate import bone_influence, vertex_coefficients
+from wrinkles.animate.blend import blend_normals
+from wrinkles.animate.curves import ANALYTIC, load_curve, table_curve
+
+JS = ROOT / "js"
+
+
+def _node_or_skip():
+    if shutil.which("node") is None:
+        if os.environ.get("CI"):
+            pytest.fail("node is missing (the machine's Node.js runs the three.js module's tests)")
+        pytest.skip("node is not installed")
+
+
+def _fixtures(exported) -> dict:
+    from wrinkles.rig import WrinkleRig, load_character
+    from wrinkles.rig.bones import bone_positions, tail_offsets
+    from wrinkles.rig.export import poses_from_extras
+
+    ch = load_character(exported)
+    poses = poses_from_extras(ch)
+    assert poses is not None
+    rig = WrinkleRig.build(ch, poses)
+    out: dict = {"positions": [], "alpha": [], "coefficients": [], "curves": [], "blend": []}
+    joints, weights = ch.all_joints_weights()
+    sel = np.linspace(0, len(joints) - 1, 400).astype(int)  # a spread of the face's vertices
+    tails = tail_offsets(ch.skeleton)
+    for name in sorted(poses.expressions):
+        pose = poses.expression(name).resolve(ch, name)
+        world = pose.world()
+        for mode in ("origin", "tail"):
+            out["positions"].append(
+                {
+                    "name": f"{name} {mode}",
+                    "worlds": world.transpose(0, 2, 1).reshape(-1).tolist(),  # column-major, as three.js
+                    "head_world": world[rig.head].T.reshape(-1).tolist(),
+                    "mode": mode,
+                    "tails": tails.reshape(-1).tolist(),
+                    "expected": bone_positions(world, rig.head, mode, tails).reshape(-1).tolist(),
+                }
+            )
+        current = rig.positions(pose)
+        alpha = bone_influence(rig.neutral_positions, current, rig.reference_positions)
+        assert np.array_equal(alpha, rig.alpha(pose))
+        out["alpha"].append(
+            {
+                "name": name,
+                "neutral": rig.neutral_positions.reshape(-1).tolist(),
+                "reference": [r.reshape(-1).tolist() for r in rig.reference_positions],
+                "current": current.reshape(-1).tolist(),
+                "expected": alpha.tolist(),
+            }
+        )
+        if alpha.max() > 0.05:  # an expression that reaches a reference pose
+            table = {"x": [0.0, 0.3, 0.7, 1.0], "y": [0.0, 0.1, 0.8, 1.0]}
+            for mode in ("paper", "weighted"):
+                for curve in ("theta", "smoothstep", table):
+                    fn = table_curve(curve, "table") if isinstance(curve, dict) else load_curve(curve)
+                    beta = vertex_coefficients(alpha, joints[sel], weights[sel], mode, fn)
+                    out["coefficients"].append(
+                        {
+                            "name": name,
+                            "mode": mode,
+                            "curve": curve,
+                            "alpha": alpha.tolist(),
+                            "joints": joints[sel].reshape(-1).tolist(),
+                            "weights": weights[sel].astype(np.float64).reshape(-1).tolist(),
+                            "expected": beta.T.astype(np.float64).tolist(),
+                        }
+                    )
+    xs = np.linspace(-0.2, 1.2, 57)
+    for curve in [*ANALYTIC, {"x": [0.0, 0.5, 1.0], "y": [0.0, 0.9, 1.0]}]:
+        fn = table_curve(curve, "table") if isinstance(curve, dict) else ANALYTIC[curve]
+        out["curves"].append({"curve": curve, "x": xs.tolist(), "expected": np.asarray(fn(xs), float).tolist()})
+    rng = np.random.default_rng(7)
+
+    def unit(n):
+        v = rng.normal(size=(n, 3)) * [0.4, 0.4, 1.0] + [0, 0, 1.5]
+        return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+    base, maps = unit(50), np.stack([unit(50), unit(50)])
+    coef = rng.uniform(-0.2, 1.2, (2, 50))
+    for method in ("whiteout", "rnm"):
+        out["blend"].append(
+            {
+                "method": method,
+                "base": base.tolist(),
+                "maps": maps.tolist(),
+                "coefficients": coef.tolist(),
+                "expected": blend_normals(base, maps, coef, method=method).tolist(),
+            }
+        )
+    out["curve_names"] = list(ANALYTIC)
+    return out
+
+
+def test_the_modules_maths_is_the_python_librarys(demo_face_exported, tmp_path):
+    _node_or_skip()
+    fixtures = _fixtures(demo_face_exported[2])
+    assert len(fixtures["coefficients"]) >= 6 and len(fixtures["alpha"]) >= 6  # expressions that move bones
+    path = tmp_path / "fixtures.json"
+    path.write_text(json.dumps(fixtures))
+    r = subprocess.run(
+        ["node", "--test", "--test-reporter=tap", str(JS / "test")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "WRINKLES_FIXTURES": str(path)},
+    )
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    assert "# fail 0" in r.stdout and "# skipped 0" in r.stdout, r.stdout[-2000:]
