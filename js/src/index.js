@@ -1,0 +1,362 @@
+// wrinkles-three: a GLTFLoader plugin that plays the wrinkles of a glb `wrinkles export` writes.
+//
+//   const loader = new GLTFLoader();
+//   loader.register((parser) => new WrinklesPlugin(parser));
+//   const gltf = await loader.loadAsync('face-wrinkles.glb');
+//   const wrinkles = gltf.userData.wrinkles;   // undefined when the glb has no extras.wrinkles
+//   wrinkles.setExpression('smile', 1.0);
+//   // each frame, after an AnimationMixer or your own bone edits:
+//   wrinkles.update();
+//
+// The plugin reads the glb's `extras.wrinkles` (the schema of docs/guide/export.md), takes the
+// wrinkle maps from its images and upgrades the skinned meshes' MeshStandardMaterial or
+// MeshPhysicalMaterial in place: Eq. 5 in the vertex shader from the skin's indices and weights,
+// Eq. 7-8 (or reoriented normal mapping) in three.js's own normal-map chunk, so that its lights,
+// shadows, tone mapping and colour management stay as they are. Eq. 4 and the curve (Eq. 6, or the
+// glb's table) run on the CPU in update(), once a frame, per joint.
+
+import { DataTexture, FloatType, NoColorSpace, RGBAFormat, Vector3, Quaternion } from 'three';
+
+import { BoneInfluence, makeCurve, positionsInHead } from './maths.js';
+
+export { BoneInfluence, CURVES, blendNormals, boneInfluence, makeCurve, theta, vertexCoefficients } from './maths.js';
+
+export const MAX_POSES = 4;
+export const VIEWS = ['shaded', 'influence'];
+export const BLENDS = ['whiteout', 'rnm'];
+export const MODES = ['paper', 'weighted'];
+
+/** The GLTFLoader plugin: `loader.register((parser) => new WrinklesPlugin(parser))`. */
+export class WrinklesPlugin {
+  constructor(parser, options = {}) {
+    this.parser = parser;
+    this.name = 'wrinkles_extras';
+    this.options = options;
+  }
+
+  async afterRoot(gltf) {
+    const json = this.parser.json;
+    const extras = json.extras && typeof json.extras === 'object' ? json.extras.wrinkles : undefined;
+    if (gltf.userData) delete gltf.userData.wrinkles; // (GLTFLoader copies the raw extras there)
+    if (extras === undefined) return;
+    try {
+      const spec = parseExtras(extras, json);
+      gltf.userData.wrinkles = await WrinklesController.build(gltf, this.parser, spec, this.options);
+    } catch (e) {
+      console.warn(`wrinkles-three: ${e.message}; the scene loads without wrinkles`);
+    }
+  }
+}
+
+const isIndex = (v, n) => Number.isInteger(v) && v >= 0 && v < n;
+const isVec = (v, n) => Array.isArray(v) && v.length === n && v.every((x) => typeof x === 'number' && Number.isFinite(x));
+
+function parsePose(obj, where, json) {
+  const nodes = (json.nodes || []).length;
+  if (obj === undefined) return [];
+  if (!obj || typeof obj !== 'object' || Array.isArray(obj)) throw new Error(`extras.wrinkles: ${where}.pose is not an object`);
+  return Object.entries(obj).map(([name, t]) => {
+    if (!t || typeof t !== 'object' || !isIndex(t.node, nodes)) throw new Error(`extras.wrinkles: ${where}.pose[${JSON.stringify(name)}] has no valid node index`);
+    for (const [key, n] of [['translation', 3], ['rotation', 4], ['scale', 3]]) {
+      if (t[key] !== undefined && !isVec(t[key], n)) throw new Error(`extras.wrinkles: ${where}.pose[${JSON.stringify(name)}].${key} is not ${n} numbers`);
+    }
+    return { node: t.node, translation: t.translation, rotation: t.rotation, scale: t.scale };
+  });
+}
+
+/** The checked content of `extras.wrinkles` (version 1); throws an Error naming the problem. */
+export function parseExtras(extras, json) {
+  if (!extras || typeof extras !== 'object') throw new Error('extras.wrinkles is not an object');
+  if (extras.version !== 1) throw new Error(`extras.wrinkles: version ${JSON.stringify(extras.version)} is not 1`);
+  const nodes = (json.nodes || []).length, images = (json.images || []).length;
+  const head = extras.head_bone;
+  if (!head || !isIndex(head.node, nodes)) throw new Error('extras.wrinkles: head_bone has no valid node index');
+  const bonePosition = extras.bone_position === undefined ? 'origin' : extras.bone_position;
+  if (bonePosition !== 'origin' && bonePosition !== 'tail') throw new Error(`extras.wrinkles: unknown bone_position ${JSON.stringify(bonePosition)}`);
+  const curve = makeCurve(extras.curve === undefined ? 'theta' : extras.curve);
+  const refs = extras.reference_poses;
+  if (!Array.isArray(refs) || refs.length < 1) throw new Error('extras.wrinkles: reference_poses is not a list of at least one pose');
+  if (refs.length > MAX_POSES) throw new Error(`extras.wrinkles: ${refs.length} reference poses; the shader holds ${MAX_POSES}`);
+  const referencePoses = refs.map((r, k) => {
+    const where = `reference_poses[${k}]`;
+    if (!r || typeof r !== 'object' || typeof r.name !== 'string') throw new Error(`extras.wrinkles: ${where} has no name`);
+    if (!r.wrinkle_map || !isIndex(r.wrinkle_map.image, images)) throw new Error(`extras.wrinkles: ${where}.wrinkle_map has no valid image index`);
+    return { name: r.name, image: r.wrinkle_map.image, pose: parsePose(r.pose, where, json) };
+  });
+  const exprs = extras.expressions === undefined ? {} : extras.expressions;
+  if (!exprs || typeof exprs !== 'object' || Array.isArray(exprs)) throw new Error('extras.wrinkles: expressions is not an object');
+  const expressions = {};
+  for (const [name, e] of Object.entries(exprs)) {
+    if (!e || typeof e !== 'object') throw new Error(`extras.wrinkles: expressions[${JSON.stringify(name)}] is not an object`);
+    expressions[name] = parsePose(e.pose, `expressions[${JSON.stringify(name)}]`, json);
+  }
+  return { head: head.node, bonePosition, curve, referencePoses, expressions };
+}
+
+// ---- shader chunks ------------------------------------------------------------------------------
+
+const VERTEX_PARS = /* glsl */ `
+uniform highp sampler2D wrinklesCurved;   // per joint of the skeleton: curve(alpha) of poses 1..4
+uniform int wrinklesMode;                 // 0 the paper's Eq. 5 (lambda 1), 1 weighted
+varying vec4 vWrinklesBeta;
+`;
+
+const VERTEX_MAIN = /* glsl */ `
+	// Eq. 5: beta_k = clamp(sum over the vertex's joints of lambda * curve(alpha_kj), 0, 1)
+	vec4 wrinklesBeta = vec4( 0.0 );
+	for ( int s = 0; s < 4; s ++ ) {
+		float w = skinWeight[ s ];
+		if ( w <= 0.0 ) continue;
+		int j = int( skinIndex[ s ] + 0.5 );
+		bool repeated = false;
+		for ( int t = 0; t < s; t ++ ) {
+			if ( int( skinIndex[ t ] + 0.5 ) == j && skinWeight[ t ] > 0.0 ) repeated = true;
+		}
+		float lambda = wrinklesMode == 0 ? ( repeated ? 0.0 : 1.0 ) : w;
+		wrinklesBeta += lambda * texelFetch( wrinklesCurved, ivec2( j, 0 ), 0 );
+	}
+	vWrinklesBeta = clamp( wrinklesBeta, 0.0, 1.0 );
+`;
+
+function fragmentPars(poses) {
+  const maps = Array.from({ length: poses }, (_, k) => `uniform sampler2D wrinklesMap${k};`).join('\n');
+  return /* glsl */ `
+${maps}
+uniform float wrinklesEnabled;
+uniform int wrinklesView;      // 0 shaded, 1 influence
+varying vec4 vWrinklesBeta;
+vec3 wrinklesEta( sampler2D map, vec2 uv, float w ) {
+	vec3 n = texture2D( map, uv ).xyz * 2.0 - 1.0;
+	return vec3( 0.0, 0.0, 1.0 ) + w * ( n - vec3( 0.0, 0.0, 1.0 ) );   // Eq. 7
+}
+vec3 wrinklesRnm( vec3 base, vec3 detail ) {
+	vec3 t = base + vec3( 0.0, 0.0, 1.0 );
+	vec3 u = detail * vec3( - 1.0, - 1.0, 1.0 );
+	return normalize( t * dot( t, u ) / t.z - u );
+}
+`;
+}
+
+function fragmentNormal(poses, blend) {
+  const steps = Array.from({ length: poses }, (_, k) => {
+    const w = ['x', 'y', 'z', 'w'][k];
+    return blend === 'rnm'
+      ? `\t\tmapN = wrinklesRnm( normalize( mapN ), normalize( wrinklesEta( wrinklesMap${k}, vNormalMapUv, vWrinklesBeta.${w} ) ) );`
+      : `\t\t{ vec3 e = wrinklesEta( wrinklesMap${k}, vNormalMapUv, vWrinklesBeta.${w} ); mapN = vec3( mapN.xy + e.xy, mapN.z * e.z ); }   // Eq. 8`;
+  }).join('\n');
+  return /* glsl */ `
+#if defined( USE_NORMALMAP_TANGENTSPACE )
+	vec3 mapN = texture2D( normalMap, vNormalMapUv ).xyz * 2.0 - 1.0;
+	mapN.xy *= abs( normalScale );   // the material's scale, on its own map only
+	if ( wrinklesEnabled > 0.5 ) {
+${steps}
+	}
+	mapN = normalize( mapN );
+	mapN.xy *= sign( normalScale ) + vec2( equal( normalScale, vec2( 0.0 ) ) );   // three.js's tangent frame (derivative tangents flip y)
+	normal = normalize( tbn * mapN );
+#else
+#include <normal_fragment_maps>
+#endif
+`;
+}
+
+const FRAGMENT_INFLUENCE = /* glsl */ `
+	if ( wrinklesView == 1 ) {   // reference pose 1 red, 2 green, as the paper's figures
+		vec4 b = vWrinklesBeta;
+		diffuseColor.rgb = vec3( 0.55 ) * ( 1.0 - min( b.x + b.y, 1.0 ) ) + vec3( b.x, b.y, 0.0 );
+	}
+`;
+
+function flatNormalMap() {
+  const t = new DataTexture(new Uint8Array([128, 128, 255, 255]), 1, 1, RGBAFormat);
+  t.colorSpace = NoColorSpace;
+  t.needsUpdate = true;
+  return t;
+}
+
+// ---- the controller ------------------------------------------------------------------------------
+
+/** What `gltf.userData.wrinkles` holds: the wrinkles of one loaded glb. */
+export class WrinklesController {
+  constructor() {
+    this._enabled = { value: 1 };
+    this._view = { value: 0 };
+    this._mode = { value: 0 };
+    this._blend = 'whiteout';
+    this._materials = [];
+  }
+
+  /** Build the controller of a loaded glb (the plugin calls this). */
+  static async build(gltf, parser, spec, options = {}) {
+    const c = new WrinklesController();
+    c.root = gltf.scene;
+    c.curve = spec.curve;
+    c.referencePoses = spec.referencePoses.map((r) => r.name);
+    c.expressions = Object.keys(spec.expressions);
+    c._expressionPoses = spec.expressions;
+    const nodes = await parser.getDependencies('node');
+    c._nodes = nodes;
+    c._head = nodes[spec.head];
+    c._rest = nodes.map((n) => n && { position: n.position.clone(), quaternion: n.quaternion.clone(), scale: n.scale.clone() });
+    // the joints of every skinned mesh, by node index
+    const meshes = [];
+    gltf.scene.traverse((o) => { if (o.isSkinnedMesh) meshes.push(o); });
+    if (!meshes.length) throw new Error('no skinned mesh to wrinkle');
+    const nodeOf = (bone) => {
+      const a = parser.associations.get(bone);
+      if (!a || a.nodes === undefined) throw new Error(`bone ${bone.name} is not a glTF node`);
+      return a.nodes;
+    };
+    const jointNodes = [...new Set(meshes.flatMap((m) => m.skeleton.bones.map(nodeOf)))].sort((a, b) => a - b);
+    c._jointNodes = jointNodes;
+    const slot = new Map(jointNodes.map((n, i) => [n, i]));
+    c._mode_bone = spec.bonePosition;
+    c._tails = spec.bonePosition === 'tail' ? tailOffsets(jointNodes.map((i) => nodes[i]), nodes) : null;
+    // Eq. 4's constant part: the joints at rest and in each reference pose
+    const neutral = c._positions();
+    const reference = spec.referencePoses.map((r) => { c._restAll(); c._apply(r.pose, 1); return c._positions(); });
+    c._restAll();
+    c._influence = new BoneInfluence(neutral, reference);
+    c.alpha = reference.map(() => new Float64Array(jointNodes.length));
+    // the wrinkle maps, as the glb's own textures are read
+    const maps = await Promise.all(spec.referencePoses.map((r) => parser.loadImageSource(r.image, parser.textureLoader)));
+    for (const t of maps) { t.flipY = false; t.colorSpace = NoColorSpace; t.needsUpdate = true; }
+    c._maps = maps;
+    // per skeleton: the joints' curve(alpha) as a float texture the vertex shader fetches
+    c._skeletons = new Map();
+    for (const mesh of meshes) {
+      if (!c._skeletons.has(mesh.skeleton)) {
+        const bones = mesh.skeleton.bones;
+        const data = new Float32Array(4 * bones.length);
+        const tex = new DataTexture(data, bones.length, 1, RGBAFormat, FloatType);
+        tex.needsUpdate = true;
+        c._skeletons.set(mesh.skeleton, { tex, data, slots: bones.map((b) => slot.get(nodeOf(b))) });
+      }
+      c._upgrade(mesh, options);
+    }
+    c.update();
+    return c;
+  }
+
+  /** Wrinkles on (true) or off: the same frame without them. */
+  get enabled() { return this._enabled.value > 0.5; }
+  set enabled(on) { this._enabled.value = on ? 1 : 0; }
+
+  /** 'shaded' or 'influence' (each vertex's coefficient: reference pose 1 red, 2 green). */
+  get view() { return VIEWS[this._view.value]; }
+  set view(name) {
+    if (!VIEWS.includes(name)) throw new Error(`unknown view ${JSON.stringify(name)} (use one of: ${VIEWS.join(', ')})`);
+    this._view.value = VIEWS.indexOf(name);
+  }
+
+  /** Eq. 5's sum: 'paper' (every joint of the vertex counts 1) or 'weighted' (by its skin weight). */
+  get mode() { return MODES[this._mode.value]; }
+  set mode(name) {
+    if (!MODES.includes(name)) throw new Error(`unknown mode ${JSON.stringify(name)} (use one of: ${MODES.join(', ')})`);
+    this._mode.value = MODES.indexOf(name);
+  }
+
+  /** Eq. 8's 'whiteout' (the paper's) or 'rnm' (reoriented normal mapping); recompiles the materials. */
+  get blend() { return this._blend; }
+  set blend(name) {
+    if (!BLENDS.includes(name)) throw new Error(`unknown blend ${JSON.stringify(name)} (use one of: ${BLENDS.join(', ')})`);
+    this._blend = name;
+    for (const m of this._materials) m.needsUpdate = true;
+  }
+
+  /** Pose the skeleton as expression `name`, a fraction `amount` of the way from rest (0: rest). */
+  setExpression(name, amount = 1) {
+    if (!(name in this._expressionPoses)) throw new Error(`unknown expression ${JSON.stringify(name)} (the glb has: ${this.expressions.join(', ')})`);
+    this._restAll();
+    this._apply(this._expressionPoses[name], Math.min(Math.max(amount, 0), 1));
+    this.update();
+  }
+
+  /** Eq. 4 from the bones as they are now, in the head bone's frame; call it once a frame. */
+  update() {
+    this.alpha = this._influence.alpha(this._positions());
+    const curved = this.alpha.map((a) => Float64Array.from(a, this.curve));
+    for (const { tex, data, slots } of this._skeletons.values()) {
+      data.fill(0);
+      slots.forEach((s, i) => { for (let k = 0; k < curved.length; k++) data[4 * i + k] = curved[k][s]; });
+      tex.needsUpdate = true;
+    }
+  }
+
+  _positions() {
+    this.root.updateMatrixWorld(true);
+    const worlds = new Float64Array(16 * this._jointNodes.length);
+    this._jointNodes.forEach((n, i) => worlds.set(this._nodes[n].matrixWorld.elements, 16 * i));
+    return positionsInHead(worlds, this._head.matrixWorld.elements, this._mode_bone, this._tails);
+  }
+
+  _restAll() {
+    this._nodes.forEach((n, i) => {
+      const r = this._rest[i];
+      if (n && r) { n.position.copy(r.position); n.quaternion.copy(r.quaternion); n.scale.copy(r.scale); }
+    });
+  }
+
+  _apply(pose, t) {
+    const q = new Quaternion(), v = new Vector3();
+    for (const p of pose) {
+      const n = this._nodes[p.node], r = this._rest[p.node];
+      if (!n) continue;
+      if (p.translation) n.position.copy(r.position).lerp(v.fromArray(p.translation), t);
+      if (p.rotation) n.quaternion.copy(r.quaternion).slerp(q.fromArray(p.rotation), t);
+      if (p.scale) n.scale.copy(r.scale).lerp(v.fromArray(p.scale), t);
+    }
+  }
+
+  _upgrade(mesh, options) {
+    const skel = this._skeletons.get(mesh.skeleton);
+    const list = Array.isArray(mesh.material) ? mesh.material : [mesh.material];
+    const upgraded = list.map((m) => {
+      if (!m || !(m.isMeshStandardMaterial || m.isMeshPhysicalMaterial)) return m;
+      if (m.userData.wrinklesSkeleton && m.userData.wrinklesSkeleton !== mesh.skeleton) m = m.clone(); // another skeleton's
+      if (m.userData.wrinklesSkeleton === mesh.skeleton) return m;
+      m.userData.wrinklesSkeleton = mesh.skeleton;
+      if (!m.normalMap) m.normalMap = flatNormalMap();
+      const uniforms = {
+        wrinklesCurved: { value: skel.tex }, wrinklesMode: this._mode, wrinklesEnabled: this._enabled, wrinklesView: this._view,
+      };
+      this._maps.forEach((t, k) => { uniforms[`wrinklesMap${k}`] = { value: t }; });
+      const poses = this._maps.length;
+      const previous = m.onBeforeCompile;
+      m.onBeforeCompile = (shader, renderer) => {
+        if (previous) previous.call(m, shader, renderer);
+        Object.assign(shader.uniforms, uniforms);
+        shader.vertexShader = shader.vertexShader
+          .replace('#include <common>', `#include <common>\n${VERTEX_PARS}`)
+          .replace('#include <skinning_vertex>', `#include <skinning_vertex>\n${VERTEX_MAIN}`);
+        shader.fragmentShader = shader.fragmentShader
+          .replace('#include <common>', `#include <common>\n${fragmentPars(poses)}`)
+          .replace('#include <normal_fragment_maps>', fragmentNormal(poses, this._blend))
+          .replace('#include <map_fragment>', `#include <map_fragment>\n${FRAGMENT_INFLUENCE}`);
+      };
+      const key = m.customProgramCacheKey.bind(m);
+      m.customProgramCacheKey = () => `${key()}|wrinkles:${poses}:${this._blend}`;
+      m.needsUpdate = true;
+      this._materials.push(m);
+      return m;
+    });
+    mesh.material = Array.isArray(mesh.material) ? upgraded : upgraded[0];
+    if (options.frustumCulled === false) mesh.frustumCulled = false;
+  }
+}
+
+/** Each joint's tail in its own frame (as wrinkles.rig.bones.tail_offsets): the mean of its child
+ * nodes' rest translations, or for a leaf a point along +Y as far as the joint is from its parent. */
+function tailOffsets(joints, nodes) {
+  const isNode = new Set(nodes.filter(Boolean));
+  const out = new Float64Array(3 * joints.length);
+  joints.forEach((j, i) => {
+    const kids = j.children.filter((k) => isNode.has(k));
+    if (kids.length) {
+      for (const k of kids) { out[3 * i] += k.position.x / kids.length; out[3 * i + 1] += k.position.y / kids.length; out[3 * i + 2] += k.position.z / kids.length; }
+    } else {
+      out[3 * i + 1] = j.position.length() || 0.01;
+    }
+  });
+  return out;
+}
