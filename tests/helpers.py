@@ -1,9 +1,13 @@
 import base64
 import contextlib
+import functools
+import http.server
 import json
 import os
 import shutil
 import subprocess
+import threading
+import urllib.parse
 from pathlib import Path
 
 import numpy as np
@@ -221,3 +225,75 @@ def open_page(browser, url: str, states: tuple = (), in_frame: str | None = None
     text = target.locator("#message").inner_text() if shown else ""
     page.close()
     return images, logs, api, text
+
+
+# ---- the three.js module's example page (js/examples/basic.html), served over localhost ----
+
+
+class _Handler(http.server.SimpleHTTPRequestHandler):
+    """js/ at the root, the test's files under /fixtures/."""
+
+    fixtures = None
+
+    def translate_path(self, path):
+        p = urllib.parse.urlparse(path).path
+        if p.startswith("/fixtures/"):
+            return str(self.fixtures / urllib.parse.unquote(p[len("/fixtures/") :]))
+        return super().translate_path(path)
+
+    def log_message(self, *args):
+        pass
+
+
+@contextlib.contextmanager
+def serve(fixtures):
+    if not (ROOT / "js" / "node_modules" / "three" / "build" / "three.module.js").exists():
+        pytest.fail("js/node_modules is missing: `make test` installs three.js (npm ci --prefix js)")
+    handler = type("H", (_Handler,), {"fixtures": fixtures})
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(handler, directory=str(ROOT / "js")))
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}"
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+def desktop_camera(glb) -> str:
+    """The camera `wrinkles render` frames the head with, as the page takes it."""
+    from wrinkles.render.camera import frame_points
+    from wrinkles.render.scene import focus_points
+    from wrinkles.rig import WrinkleRig, load_character
+    from wrinkles.rig.export import poses_from_extras
+
+    ch = load_character(glb)
+    rig = WrinkleRig.build(ch, poses_from_extras(ch))
+    cam = frame_points(focus_points(ch, rig), 1.0, 0.0, margin=1.15)
+    return json.dumps({"view": cam.view.T.reshape(-1).tolist(), "proj": cam.proj.T.reshape(-1).tolist()})
+
+
+def decode(data_url: str) -> np.ndarray:
+    import cv2
+
+    raw = base64.b64decode(data_url.split(",", 1)[1])
+    return cv2.imdecode(np.frombuffer(raw, np.uint8), cv2.IMREAD_COLOR)[..., ::-1].astype(int)
+
+
+def page_states(browser, base, glb_name, camera, states, size: int = 384):
+    """Load the example on a glb (with ``camera``: a JSON of column-major ``view`` and ``proj``); the pictures of ``states``, what the console said, the page's facts."""
+    page = browser.new_page(viewport={"width": 900, "height": 700})
+    logs = []
+    page.on("console", lambda m: logs.append(f"console {m.type}: {m.text}"))
+    page.on("pageerror", lambda e: logs.append(f"page error: {e}"))
+    page.on("requestfailed", lambda r: logs.append(f"request failed: {r.url[:100]}"))
+    q = urllib.parse.urlencode({"glb": f"/fixtures/{glb_name}", "size": size, "camera": camera})
+    page.goto(f"{base}/examples/basic.html?{q}")
+    page.wait_for_function("window.example && (example.ready || example.error)", timeout=90_000)
+    facts = page.evaluate(
+        "({error: example.error, expressions: example.expressions, animations: example.animations, wrinkles: example.hasWrinkles})"
+    )
+    images = (
+        [decode(page.evaluate(f"example.render({json.dumps(s)})")) for s in states] if facts["error"] is None else []
+    )
+    page.close()
+    return images, logs, facts

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 
@@ -70,3 +71,45 @@ def test_the_real_character_wrinkles_in_its_browser_viewer(real):
         (on, off), logs, api, message = open_page(browser, page + "?expression=smile&size=256", ({"wrinkles": False},))
     assert logs == [] and api["error"] is None and message == ""
     assert (np.abs(on - off).max(axis=2) > 8).sum() > 50  # the smile's wrinkles show
+
+
+def test_the_real_character_wrinkles_in_three_js(real, tmp_path):
+    """The real chain's glb in the three.js module's example page, with the desktop renderer's camera:
+    the smile's wrinkles show, inside the face, about where the desktop draws them; no console error."""
+    import shutil
+
+    from helpers import chromium, desktop_camera, page_states, serve
+    from wrinkles.cli import main
+
+    shutil.copy(real / "rb-smile.glb", tmp_path / "rb.glb")
+    states = [{"expression": "smile"}, {"expression": "smile", "enabled": False}]
+    with chromium() as browser, serve(tmp_path) as base:
+        (on, off), logs, facts = page_states(browser, base, "rb.glb", desktop_camera(tmp_path / "rb.glb"), states)
+    assert logs == [] and facts["error"] is None and facts["wrinkles"]
+    three = np.abs(on - off).max(axis=2) > 8
+    out = {}
+    for name, extra in (("on", []), ("off", ["--no-wrinkles"])):
+        out[name] = tmp_path / f"desk-{name}.png"
+        assert (
+            main(
+                [
+                    "render",
+                    str(tmp_path / "rb.glb"),
+                    "--size",
+                    "384",
+                    "--expression",
+                    "smile",
+                    "-q",
+                    *extra,
+                    "-o",
+                    str(out[name]),
+                ]
+            )
+            == 0
+        )
+    d_on, d_off = (read_image(out[k]).astype(int) for k in ("on", "off"))
+    desk = np.abs(d_on - d_off).max(axis=2) > 8
+    background = np.abs(d_off - d_off[0, 0]).max(axis=2) <= 2
+    assert three.sum() > 50 and (three & background).sum() < 0.02 * three.sum()
+    near = cv2.dilate(desk.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)  # two lightings, two rasterizers
+    assert (three & near).sum() > 0.6 * three.sum(), ((three & near).sum(), three.sum())

@@ -15,7 +15,9 @@
 // shadows, tone mapping and colour management stay as they are. Eq. 4 and the curve (Eq. 6, or the
 // glb's table) run on the CPU in update(), once a frame, per joint.
 
-import { DataTexture, FloatType, NoColorSpace, RGBAFormat, Vector3, Quaternion } from 'three';
+import {
+  DataTexture, FloatType, LinearFilter, LinearMipmapNearestFilter, NoColorSpace, Quaternion, RGBAFormat, RepeatWrapping, Vector3,
+} from 'three';
 
 import { BoneInfluence, makeCurve, positionsInHead } from './maths.js';
 
@@ -119,14 +121,15 @@ const VERTEX_MAIN = /* glsl */ `
 `;
 
 function fragmentPars(poses) {
-  const maps = Array.from({ length: poses }, (_, k) => `uniform sampler2D wrinklesMap${k};`).join('\n');
+  const maps = Array.from({ length: Math.ceil(poses / 2) }, (_, k) => `uniform sampler2D wrinklesMaps${k};   // poses ${2 * k + 1} and ${2 * k + 2}: x, y of each`).join('\n');
   return /* glsl */ `
 ${maps}
 uniform float wrinklesEnabled;
 uniform int wrinklesView;      // 0 shaded, 1 influence
 varying vec4 vWrinklesBeta;
-vec3 wrinklesEta( sampler2D map, vec2 uv, float w ) {
-	vec3 n = texture2D( map, uv ).xyz * 2.0 - 1.0;
+vec3 wrinklesEta( vec2 rg, float w ) {
+	vec2 xy = rg * 2.0 - 1.0;
+	vec3 n = vec3( xy, sqrt( max( 1.0 - dot( xy, xy ), 0.0 ) ) );
 	return vec3( 0.0, 0.0, 1.0 ) + w * ( n - vec3( 0.0, 0.0, 1.0 ) );   // Eq. 7
 }
 vec3 wrinklesRnm( vec3 base, vec3 detail ) {
@@ -140,9 +143,11 @@ vec3 wrinklesRnm( vec3 base, vec3 detail ) {
 function fragmentNormal(poses, blend) {
   const steps = Array.from({ length: poses }, (_, k) => {
     const w = ['x', 'y', 'z', 'w'][k];
-    return blend === 'rnm'
-      ? `\t\tmapN = wrinklesRnm( normalize( mapN ), normalize( wrinklesEta( wrinklesMap${k}, vNormalMapUv, vWrinklesBeta.${w} ) ) );`
-      : `\t\t{ vec3 e = wrinklesEta( wrinklesMap${k}, vNormalMapUv, vWrinklesBeta.${w} ); mapN = vec3( mapN.xy + e.xy, mapN.z * e.z ); }   // Eq. 8`;
+    const fetch = k % 2 === 0 ? `\t\tvec4 wt${k >> 1} = texture2D( wrinklesMaps${k >> 1}, vNormalMapUv );\n` : '';
+    const eta = `wrinklesEta( wt${k >> 1}.${k % 2 === 0 ? 'rg' : 'ba'}, vWrinklesBeta.${w} )`;
+    return fetch + (blend === 'rnm'
+      ? `\t\tmapN = wrinklesRnm( normalize( mapN ), normalize( ${eta} ) );`
+      : `\t\t{ vec3 e = ${eta}; mapN = vec3( mapN.xy + e.xy, mapN.z * e.z ); }   // Eq. 8`);
   }).join('\n');
   return /* glsl */ `
 #if defined( USE_NORMALMAP_TANGENTSPACE )
@@ -166,6 +171,33 @@ const FRAGMENT_INFLUENCE = /* glsl */ `
 		diffuseColor.rgb = vec3( 0.55 ) * ( 1.0 - min( b.x + b.y, 1.0 ) ) + vec3( b.x, b.y, 0.0 );
 	}
 `;
+
+/** The wrinkle maps two to a texture (x and y of each; z is rebuilt from the unit length), as the
+ * desktop renderer packs them: one fetch for two poses. The first map's size; RGBA8, mipmapped. */
+function packPairs(images) {
+  const w = images[0].width, h = images[0].height;
+  const canvas = typeof OffscreenCanvas !== 'undefined' ? new OffscreenCanvas(w, h) : Object.assign(document.createElement('canvas'), { width: w, height: h });
+  const ctx = canvas.getContext('2d', { willReadFrequently: true });
+  const pixels = images.map((img) => { ctx.clearRect(0, 0, w, h); ctx.drawImage(img, 0, 0, w, h); return ctx.getImageData(0, 0, w, h).data; });
+  const out = [];
+  for (let k = 0; k < pixels.length; k += 2) {
+    const data = new Uint8Array(4 * w * h).fill(128);
+    const a = pixels[k], b = pixels[k + 1];
+    for (let i = 0; i < w * h; i++) {
+      data[4 * i] = a[4 * i]; data[4 * i + 1] = a[4 * i + 1];
+      if (b) { data[4 * i + 2] = b[4 * i]; data[4 * i + 3] = b[4 * i + 1]; }
+    }
+    const t = new DataTexture(data, w, h, RGBAFormat);
+    t.colorSpace = NoColorSpace;
+    t.generateMipmaps = true;
+    t.minFilter = LinearMipmapNearestFilter; // (bilinear within the nearest level: half the texel reads of trilinear)
+    t.magFilter = LinearFilter;
+    t.wrapS = t.wrapT = RepeatWrapping;
+    t.needsUpdate = true;
+    out.push(t);
+  }
+  return out;
+}
 
 function flatNormalMap() {
   const t = new DataTexture(new Uint8Array([128, 128, 255, 255]), 1, 1, RGBAFormat);
@@ -220,8 +252,8 @@ export class WrinklesController {
     c.alpha = reference.map(() => new Float64Array(jointNodes.length));
     // the wrinkle maps, as the glb's own textures are read
     const maps = await Promise.all(spec.referencePoses.map((r) => parser.loadImageSource(r.image, parser.textureLoader)));
-    for (const t of maps) { t.flipY = false; t.colorSpace = NoColorSpace; t.needsUpdate = true; }
-    c._maps = maps;
+    c._poses = maps.length;
+    c._maps = packPairs(maps.map((t) => t.image));
     // per skeleton: the joints' curve(alpha) as a float texture the vertex shader fetches
     c._skeletons = new Map();
     for (const mesh of meshes) {
@@ -320,8 +352,8 @@ export class WrinklesController {
       const uniforms = {
         wrinklesCurved: { value: skel.tex }, wrinklesMode: this._mode, wrinklesEnabled: this._enabled, wrinklesView: this._view,
       };
-      this._maps.forEach((t, k) => { uniforms[`wrinklesMap${k}`] = { value: t }; });
-      const poses = this._maps.length;
+      this._maps.forEach((t, k) => { uniforms[`wrinklesMaps${k}`] = { value: t }; });
+      const poses = this._poses;
       const previous = m.onBeforeCompile;
       m.onBeforeCompile = (shader, renderer) => {
         if (previous) previous.call(m, shader, renderer);
