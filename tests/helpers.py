@@ -286,7 +286,7 @@ def page_states(browser, base, glb_name, camera, states, size: int = 384):
     page.on("console", lambda m: logs.append(f"console {m.type}: {m.text}"))
     page.on("pageerror", lambda e: logs.append(f"page error: {e}"))
     page.on("requestfailed", lambda r: logs.append(f"request failed: {r.url[:100]}"))
-    q = urllib.parse.urlencode({"glb": f"/fixtures/{glb_name}", "size": size, "camera": camera})
+    q = urllib.parse.urlencode({"glb": f"/fixtures/{glb_name}", "size": size, **({"camera": camera} if camera else {})})
     page.goto(f"{base}/examples/basic.html?{q}")
     page.wait_for_function("window.example && (example.ready || example.error)", timeout=90_000)
     facts = page.evaluate(

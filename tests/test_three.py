@@ -4,6 +4,7 @@ export`` writes; drawn with the desktop renderer's camera, so that the two can b
 
 from __future__ import annotations
 
+import json
 import shutil
 
 import numpy as np
@@ -87,3 +88,39 @@ def test_the_glbs_own_animation_brings_the_wrinkles_on_and_off(demo):
     start, start_off, peak, peak_off = demo[0][3:7]
     assert (np.abs(start - start_off).max(axis=2) > 8).sum() == 0
     assert (np.abs(peak - peak_off).max(axis=2) > 8).sum() > 200
+
+
+def _break_extras(src, dst, change):
+    """A copy of the glb ``src`` whose JSON chunk's ``extras.wrinkles`` went through ``change``."""
+    import struct
+
+    data = src.read_bytes()
+    n = struct.unpack_from("<I", data, 12)[0]
+    doc = json.loads(data[20 : 20 + n])
+    change(doc["extras"]["wrinkles"])
+    text = json.dumps(doc).encode()
+    text += b" " * (-len(text) % 4)
+    rest = data[20 + n :]
+    dst.write_bytes(
+        struct.pack("<4sII", b"glTF", 2, 20 + len(text) + len(rest))
+        + struct.pack("<I4s", len(text), b"JSON")
+        + text
+        + rest
+    )
+
+
+def test_a_glb_without_wrinkles_loads_as_it_is_and_malformed_extras_warn_once(browser, demo_face_exported, tmp_path):
+    """No extras.wrinkles: the plugin does nothing, userData.wrinkles is undefined. Malformed extras:
+    one console warning naming the problem, and the scene loads without wrinkles."""
+    shutil.copy(demo_face_exported[1], tmp_path / "plain.glb")  # the demo face before export
+    _break_extras(
+        demo_face_exported[2], tmp_path / "bad.glb", lambda w: w["reference_poses"][0]["wrinkle_map"].update(image=99)
+    )
+    with serve(tmp_path) as base:
+        plain, logs, facts = page_states(browser, base, "plain.glb", "", [{}])
+        assert (np.abs(plain[0] - plain[0][0, 0]).max(axis=2) > 10).mean() > 0.05
+        assert logs == [] and facts["error"] is None and facts["wrinkles"] is False
+        bad, logs, facts = page_states(browser, base, "bad.glb", "", [{}])
+    assert facts["error"] is None and facts["wrinkles"] is False
+    assert len(logs) == 1 and "warning" in logs[0] and "wrinkle_map has no valid image index" in logs[0], logs
+    assert (np.abs(bad[0] - bad[0][0, 0]).max(axis=2) > 10).mean() > 0.05  # the face is drawn

@@ -1,0 +1,70 @@
+// Types of wrinkles-three, for editors. The module is plain ES; see docs/guide/three.md.
+import type { Object3D } from 'three';
+import type { GLTF, GLTFLoaderPlugin, GLTFParser } from 'three/addons/loaders/GLTFLoader.js';
+
+export const MAX_POSES: 4;
+export const VIEWS: readonly ['shaded', 'influence'];
+export const BLENDS: readonly ['whiteout', 'rnm'];
+export const MODES: readonly ['paper', 'weighted'];
+
+export type View = 'shaded' | 'influence';
+export type Blend = 'whiteout' | 'rnm';
+export type Mode = 'paper' | 'weighted';
+export type Curve = (x: number) => number;
+export type CurveSpec = 'theta' | 'linear' | 'smoothstep' | 'ease-in' | 'ease-out' | { x: number[]; y: number[] };
+
+export interface WrinklesPluginOptions {
+  /** Leave the skinned meshes' frustum culling on (default) or turn it off. */
+  frustumCulled?: boolean;
+}
+
+/** The GLTFLoader plugin: `loader.register((parser) => new WrinklesPlugin(parser))`. */
+export class WrinklesPlugin implements GLTFLoaderPlugin {
+  constructor(parser: GLTFParser, options?: WrinklesPluginOptions);
+  readonly name: string;
+  readonly parser: GLTFParser;
+  afterRoot(gltf: GLTF): Promise<void>;
+}
+
+/** What `gltf.userData.wrinkles` holds; undefined when the glb has no `extras.wrinkles`. */
+export class WrinklesController {
+  /** The glb's expression names. */
+  readonly expressions: string[];
+  /** The reference poses' names (at most 4), in order: pose 1 is red in the influence view, 2 green. */
+  readonly referencePoses: string[];
+  /** Eq. 4 of the last update(): per reference pose, alpha of each joint. */
+  readonly alpha: Float64Array[];
+  /** The modulation curve (Eq. 6, or the glb's table). */
+  readonly curve: Curve;
+  /** The scene the glb loaded. */
+  readonly root: Object3D;
+  /** Wrinkles on, or off (the same frame without them). */
+  enabled: boolean;
+  /** 'shaded' or 'influence' (each vertex's coefficient: reference pose 1 red, 2 green). */
+  view: View;
+  /** Eq. 5's sum: 'paper' (lambda 1) or 'weighted' (by the skin weight). */
+  mode: Mode;
+  /** Eq. 8: 'whiteout' (the paper's) or 'rnm' (reoriented normal mapping). */
+  blend: Blend;
+  /** Pose the skeleton as an expression, `amount` of the way from rest (0: rest; default 1). */
+  setExpression(name: string, amount?: number): void;
+  /** Eq. 4 from the bones as they are now, in the head bone's frame; once a frame, before rendering. */
+  update(): void;
+}
+
+/** The checked content of a glb's `extras.wrinkles`; throws an Error naming the problem. */
+export function parseExtras(extras: unknown, json: object): object;
+
+// the maths (also from 'wrinkles-three/maths')
+export function theta(x: number): number;
+export const CURVES: Record<'theta' | 'linear' | 'smoothstep' | 'ease-in' | 'ease-out', Curve>;
+export function makeCurve(spec: CurveSpec): Curve;
+export class BoneInfluence {
+  constructor(neutral: ArrayLike<number>, reference: ArrayLike<number>[]);
+  alpha(current: ArrayLike<number>): Float64Array[];
+}
+export function boneInfluence(neutral: ArrayLike<number>, current: ArrayLike<number>, reference: ArrayLike<number>[]): Float64Array[];
+export function vertexCoefficients(
+  alpha: ArrayLike<number>[], joints: ArrayLike<number>, weights: ArrayLike<number>, mode?: Mode, curve?: Curve,
+): Float64Array[];
+export function blendNormals(base: number[], maps: number[][], coefficients: number[], method?: Blend): number[];
