@@ -101,6 +101,7 @@ const VERTEX_PARS = /* glsl */ `
 uniform highp sampler2D wrinklesCurved;   // per joint of the skeleton: curve(alpha) of poses 1..4
 uniform int wrinklesMode;                 // 0 the paper's Eq. 5 (lambda 1), 1 weighted
 varying vec4 vWrinklesBeta;
+varying vec2 vWrinklesUv;                 // TEXCOORD_0 as it is: the wrinkle maps' UV space
 `;
 
 const VERTEX_MAIN = /* glsl */ `
@@ -118,6 +119,7 @@ const VERTEX_MAIN = /* glsl */ `
 		wrinklesBeta += lambda * texelFetch( wrinklesCurved, ivec2( j, 0 ), 0 );
 	}
 	vWrinklesBeta = clamp( wrinklesBeta, 0.0, 1.0 );
+	vWrinklesUv = uv;
 `;
 
 function fragmentPars(poses) {
@@ -127,6 +129,7 @@ ${maps}
 uniform float wrinklesEnabled;
 uniform int wrinklesView;      // 0 shaded, 1 influence
 varying vec4 vWrinklesBeta;
+varying vec2 vWrinklesUv;
 vec3 wrinklesEta( vec2 rg, float w ) {
 	vec2 xy = rg * 2.0 - 1.0;
 	vec3 n = vec3( xy, sqrt( max( 1.0 - dot( xy, xy ), 0.0 ) ) );
@@ -143,7 +146,7 @@ vec3 wrinklesRnm( vec3 base, vec3 detail ) {
 function fragmentNormal(poses, blend) {
   const steps = Array.from({ length: poses }, (_, k) => {
     const w = ['x', 'y', 'z', 'w'][k];
-    const fetch = k % 2 === 0 ? `\t\tvec4 wt${k >> 1} = texture2D( wrinklesMaps${k >> 1}, vNormalMapUv );\n` : '';
+    const fetch = k % 2 === 0 ? `\t\tvec4 wt${k >> 1} = texture2D( wrinklesMaps${k >> 1}, vWrinklesUv );\n` : '';
     const eta = `wrinklesEta( wt${k >> 1}.${k % 2 === 0 ? 'rg' : 'ba'}, vWrinklesBeta.${w} )`;
     return fetch + (blend === 'rnm'
       ? `\t\tmapN = wrinklesRnm( normalize( mapN ), normalize( ${eta} ) );`
