@@ -307,6 +307,42 @@ export class WrinklesController {
     this.update();
   }
 
+  /**
+   * Pose the skeleton as several expressions mixed: `{name: strength}`, each strength 0 to 1, the
+   * bones' offsets from rest added (rotations as normalised sums). Unknown names throw.
+   */
+  setExpressions(strengths) {
+    for (const name of Object.keys(strengths)) {
+      if (!(name in this._expressionPoses)) throw new Error(`unknown expression ${JSON.stringify(name)} (the glb has: ${this.expressions.join(', ')})`);
+    }
+    this._restAll();
+    const sums = new Map(); // node -> {t, q, s}
+    for (const [name, w0] of Object.entries(strengths)) {
+      const w = Math.min(Math.max(Number(w0) || 0, 0), 1);
+      if (w <= 0) continue;
+      for (const p of this._expressionPoses[name]) {
+        const r = this._rest[p.node];
+        if (!r) continue;
+        if (!sums.has(p.node)) sums.set(p.node, { t: r.position.clone(), q: r.quaternion.toArray(), s: r.scale.clone() });
+        const acc = sums.get(p.node);
+        if (p.translation) acc.t.addScaledVector(new Vector3().fromArray(p.translation).sub(r.position), w);
+        if (p.scale) acc.s.addScaledVector(new Vector3().fromArray(p.scale).sub(r.scale), w);
+        if (p.rotation) {
+          const q0 = r.quaternion.toArray();
+          const sign = p.rotation.reduce((d, v, i) => d + v * q0[i], 0) < 0 ? -1 : 1;
+          for (let i = 0; i < 4; i++) acc.q[i] += w * (sign * p.rotation[i] - q0[i]);
+        }
+      }
+    }
+    for (const [node, acc] of sums) {
+      const n = this._nodes[node];
+      n.position.copy(acc.t);
+      n.scale.copy(acc.s);
+      n.quaternion.fromArray(acc.q).normalize();
+    }
+    this.update();
+  }
+
   /** Eq. 4 from the bones as they are now, in the head bone's frame; call it once a frame. */
   update() {
     this.alpha = this._influence.alpha(this._positions());

@@ -11,11 +11,11 @@ from .common import Progress, add_character_args, add_rig_args
 HELP = "write one self-contained HTML page (WebGL2) where the character's wrinkles move under sliders"
 DESCRIPTION = """\
 Writes one HTML file that works from disk, offline, with no server: the glb (with --poses: the glb
-`wrinkles export` would write) and everything the desktop renderer uploads (vertex attributes,
-textures, the wrinkle maps packed two per layer, the skeleton, Eq. 4's constants, the curve table)
-embedded, and the page's own WebGL2 code running face.glsl's GLSL ES variant. One slider per
-expression (several can mix), wrinkles on/off, the views, the blend, orbit with the mouse, frames
-per second. URL parameters set the state, e.g. VIEWER.html?expression=smile&strength=0.5&view=influence.
+`wrinkles export` would write), three.js and the wrinkles-three module (js/, the one JavaScript
+implementation of Eq. 4-8) inlined, the camera framing the head as `wrinkles render` does. One
+slider per expression (several can mix), wrinkles on/off, the views, the blend, orbit with the
+mouse, frames per second. URL parameters set the state, e.g.
+VIEWER.html?expression=smile&strength=0.5&view=influence.
 """
 
 
@@ -51,24 +51,23 @@ def run(args) -> int:
     from pathlib import Path
 
     from ..io import atomic_write_bytes, check_output_path
-    from ..web import build_scene, viewer_html
+    from ..web import page_config, viewer_html
     from .render import load_scene
 
     out = check_output_path(args.output, extensions=[".html", ".htm"], inputs=[args.character, args.poses])
     say = Progress("web", args.quiet)
-    character, poses, rig, maps, curve = load_scene(args)
+    character, poses, rig, maps, _curve = load_scene(args)
     if not poses.reference_poses:
         raise WrinklesError("the poses have no reference poses with wrinkle maps: nothing would wrinkle")
-    expressions = {
-        name: poses.expression(name).resolve(character, f"expression {name!r}") for name in poses.expressions
-    }
-    say(f"preparing {len(character.primitives)} meshes, {len(maps)} wrinkle maps, {len(expressions)} expressions")
-    scene, notes = build_scene(character, rig, maps, curve, expressions, mode=args.mode)
+    for name in poses.expressions:  # (every expression must resolve: the glb carries them)
+        poses.expression(name).resolve(character, f"expression {name!r}")
+    say(f"preparing {len(character.primitives)} meshes, {len(maps)} wrinkle maps, {len(poses.expressions)} expressions")
+    config, notes = page_config(character, rig, mode=args.mode)
     for note in dict.fromkeys(notes):
         print(f"wrinkles web: warning: {note}", file=sys.stderr)
     glb = _glb_bytes(args, character, poses, rig)
     page = viewer_html(
-        scene, glb, args.title or Path(args.character).name, Path(args.character).with_suffix(".glb").name
+        config, glb, args.title or Path(args.character).name, Path(args.character).with_suffix(".glb").name
     )
     atomic_write_bytes(out, page.encode("utf-8"))
     say(f"wrote {out} ({len(page) / 1e6:.1f} MB); open it in a browser with WebGL2")

@@ -1,7 +1,7 @@
-"""The browser viewer: one self-contained HTML page (WebGL2) that draws a character's wrinkles with the
-desktop renderer's maths, its GLSL ES assembled from ``render/shaders/face.glsl``."""
+"""The browser viewer: one self-contained HTML page where three.js and the ``wrinkles-three`` module
+(``js/``) draw a character's wrinkles, all inlined."""
 
 from .page import viewer_html
-from .scene import build_scene
+from .scene import page_config
 
-__all__ = ["build_scene", "viewer_html"]
+__all__ = ["page_config", "viewer_html"]
