@@ -118,7 +118,7 @@ def test_no_test_module_imports_another():
 
 
 # option lists a module may spell out: a documented subset of one of choices' lists
-SUBSETS = {("src/wrinkles/web/scene.py", "WEB_VIEWS")}
+SUBSETS: set[tuple[str, str]] = set()
 
 
 def spelt_option_lists(path: Path, lists: dict[str, set[str]]) -> list[str]:

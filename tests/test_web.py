@@ -1,5 +1,6 @@
-"""`wrinkles web`: the self-contained viewer page, driven in a real headless Chromium (Debian's, by
-Playwright) on its software WebGL2 (SwiftShader), and compared with the desktop renderer."""
+"""`wrinkles web`: the self-contained viewer page (three.js and the wrinkles-three module, inlined),
+driven in a real headless Chromium (Debian's, by Playwright) on its software WebGL2 (SwiftShader),
+and compared with the desktop renderer."""
 
 import numpy as np
 import pytest
@@ -64,13 +65,10 @@ def test_surprise_wrinkles_on_the_forehead_only_and_as_the_desktop_draws_them(su
     ys = np.nonzero(web_diff)[0]
     assert np.median(ys) < top + 0.45 * (bottom - top)  # on the forehead, above the eyes
     overlap = (web_diff & desk_diff).sum() / max((web_diff | desk_diff).sum(), 1)
-    assert overlap > 0.5, overlap
-    # the same image as the desktop renderer, within what two software rasterizers differ by
-    diff = np.abs(on - d_on).max(axis=2)
-    assert diff.mean() < 1.5 and np.percentile(diff, 99) < 12, (
-        diff.mean(),
-        np.percentile(diff, 99),
-    )  # measured: 0.45, 4
+    assert overlap > 0.4, overlap  # measured 0.49: three.js's lights are not the desktop's
+    # the desktop renderer's camera: the same silhouette (three.js shades it under its own lights)
+    web_face, desk_face = np.abs(off - off[0, 0]).max(axis=2) > 2, ~background
+    assert (web_face & desk_face).sum() / (web_face | desk_face).sum() > 0.97
 
 
 def test_the_influence_view_shows_pose_1_red_where_the_desktop_does(surprise, demo_face_exported, tmp_path):

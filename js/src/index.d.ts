@@ -48,6 +48,8 @@ export class WrinklesController {
   blend: Blend;
   /** Pose the skeleton as an expression, `amount` of the way from rest (0: rest; default 1). */
   setExpression(name: string, amount?: number): void;
+  /** Pose the skeleton as several expressions mixed, `{name: strength}` (offsets from rest added). */
+  setExpressions(strengths: Record<string, number>): void;
   /** Eq. 4 from the bones as they are now, in the head bone's frame; once a frame, before rendering. */
   update(): void;
 }

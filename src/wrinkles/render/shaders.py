@@ -26,22 +26,14 @@ def declared_uniforms(name: str) -> frozenset[str]:
     return frozenset(re.findall(r"^\s*uniform\s+\w+\s+(\w+)\s*;", shader_source(name), flags=re.M))
 
 
-ES_HEADER = "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2DArray;\n"  # WebGL2's GLSL ES 3.00: the same file, its precisions stated (GL_ES is defined there)
-
-
-def assemble(name: str, stage: str, defines: dict, es: bool = False) -> str:
-    """One stage's source: ``#version``, the stage and ``defines`` as ``#define`` lines, then the file;
-    ``es``: for WebGL2 (GLSL ES 3.00), as the browser viewer compiles it."""
+def assemble(name: str, stage: str, defines: dict) -> str:
+    """One stage's source: ``#version``, the stage and ``defines`` as ``#define`` lines, then the file."""
     src = shader_source(name)
     required = set(re.findall(r"#ifndef (\w+)\s*\n#error", src))
     missing = required - set(defines)
     if missing:
         raise ValueError(f"{name}: define {sorted(missing)[0]} is required (see its #error line)")
-    head = (
-        (ES_HEADER if es else "#version 330 core\n")
-        + f"#define {stage}\n"
-        + "".join(f"#define {k} {v}\n" for k, v in defines.items())
-    )
+    head = "#version 330 core\n" + f"#define {stage}\n" + "".join(f"#define {k} {v}\n" for k, v in defines.items())
     # keep the file's line numbers in the driver's messages: the header is line 0
     return head + "#line 1\n" + src
 

@@ -65,9 +65,11 @@ def inlined_modules() -> list[dict]:
     out = []
     for name, path, imports in MODULES:
         code = IMPORT.sub(
-            lambda m, imports=imports: f"{m.group(1)}{m.group(2)}__MODULE:{imports[m.group(3)]}__{m.group(2)}"
-            if m.group(3) in imports
-            else m.group(0),
+            lambda m, imports=imports: (
+                f"{m.group(1)}{m.group(2)}__MODULE:{imports[m.group(3)]}__{m.group(2)}"
+                if m.group(3) in imports
+                else m.group(0)
+            ),
             _source(path),
         )
         out.append({"name": name, "code": base64.b64encode(code.encode("utf-8")).decode()})

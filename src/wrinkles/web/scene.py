@@ -41,7 +41,13 @@ def page_config(character, rig, mode: str = "paper") -> tuple[dict, list[str]]:
                 if note:
                     notes.append(note)
     config = {
-        "camera": {"centre": centre.tolist(), "eye": cam.eye.tolist(), "fovy": fovy, "near": dist * 0.05, "far": dist * 4},
+        "camera": {
+            "centre": centre.tolist(),
+            "eye": cam.eye.tolist(),
+            "fovy": fovy,
+            "near": dist * 0.05,
+            "far": dist * 4,
+        },
         "skin": list(PLACEHOLDER_SKIN),
         "mode": mode,
     }

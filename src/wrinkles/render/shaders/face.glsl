@@ -125,15 +125,7 @@ in float v_weight;
 out vec4 f_color;
 
 // Colours are written in linear light: the framebuffer is sRGB (GL_FRAMEBUFFER_SRGB encodes them).
-// WebGL2's canvas is not, so there the shader encodes them itself, with the same sRGB curve.
-#ifdef GL_ES
-vec3 to_srgb(vec3 c) {
-    c = clamp(c, 0.0, 1.0);
-    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
-}
-#else
 vec3 to_srgb(vec3 c) { return clamp(c, 0.0, 1.0); }
-#endif
 
 vec3 unpack_xy(vec2 rg) {
     // a two-channel tangent-space normal: z from the unit length
