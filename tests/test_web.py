@@ -113,3 +113,16 @@ def test_the_sliders_and_the_checkbox_drive_it_as_the_url_does(browser, page_fil
     page.close()
     (on, off, _), _, _, _ = surprise
     assert np.array_equal(shots[0], on) and np.array_equal(shots[1], off)
+
+
+def test_placeholder_textures_are_named_once_and_the_page_is_written(data, tmp_path, capsys):
+    """Rocketbox's glb carries 1x1 placeholder textures: `wrinkles web` names each once and writes the page."""
+    from helpers import ROCKETBOX, poses_file
+
+    poses = poses_file(tmp_path)
+    out = tmp_path / "rb.html"
+    assert main(["web", str(data(*ROCKETBOX)), "--poses", str(poses), "-q", "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    notes = [line for line in err.splitlines() if "placeholder" in line]
+    assert notes and len(notes) == len(set(notes)), err
+    assert out.stat().st_size > 1_000_000 and "__MODULE:" not in out.read_text()[:2000]

@@ -4,7 +4,7 @@ placeholder skin colour, Eq. 5's mode, and the notes to tell the user (placehold
 from __future__ import annotations
 
 from ..render.camera import frame_points
-from ..render.scene import PLACEHOLDER_SKIN, focus_points, material_params, texture_image
+from ..render.scene import FLAT_RGB, PLACEHOLDER_SKIN, WHITE_RGB, focus_points, material_params, texture_image
 
 
 def page_config(character, rig, mode: str = "paper") -> tuple[dict, list[str]]:
@@ -37,7 +37,8 @@ def page_config(character, rig, mode: str = "paper") -> tuple[dict, list[str]]:
         m = material_params(character, p)
         for index, srgb in ((m.base, True), (m.normal, False)):
             if index is not None:
-                note = texture_image(character, index, srgb, None)[1] if _small(character, index) else None
+                fallback = WHITE_RGB if srgb else FLAT_RGB
+                note = texture_image(character, index, srgb, fallback)[1] if _small(character, index) else None
                 if note:
                     notes.append(note)
     config = {
