@@ -124,3 +124,32 @@ def test_a_glb_without_wrinkles_loads_as_it_is_and_malformed_extras_warn_once(br
     assert facts["error"] is None and facts["wrinkles"] is False
     assert len(logs) == 1 and "warning" in logs[0] and "wrinkle_map has no valid image index" in logs[0], logs
     assert (np.abs(bad[0] - bad[0][0, 0]).max(axis=2) > 10).mean() > 0.05  # the face is drawn
+
+
+def test_four_reference_poses_two_to_a_texture(browser, demo_face_exported, tmp_path):
+    """Four reference poses, the third and fourth in the second packed texture: poses 1 and 4 both
+    brows-up (the forehead map), 2 and 3 both frown. The surprise then lights the forehead map twice
+    (poses 1 and 4): the page compiles, draws with no error, and its wrinkles are stronger there than
+    with two poses."""
+    d, plain, two = demo_face_exported
+    doc = json.loads((d / "poses.json").read_text())
+    brows, frown = doc["reference_poses"]
+    for key in ("wrinkle_map",):
+        brows[key], frown[key] = str(d / brows[key]), str(d / frown[key])
+    doc["reference_poses"] = [brows, frown, {**frown, "name": "frown_2"}, {**brows, "name": "brows_up_2"}]
+    (tmp_path / "poses4.json").write_text(json.dumps(doc))
+    assert (
+        main(["export", str(plain), "--poses", str(tmp_path / "poses4.json"), "-q", "-o", str(tmp_path / "four.glb")])
+        == 0
+    )
+    shutil.copy(two, tmp_path / "two.glb")
+    states = [{"expression": "surprise"}, {"expression": "surprise", "enabled": False}]
+    with serve(tmp_path) as base:
+        (on4, off4), logs4, facts4 = page_states(
+            browser, base, "four.glb", desktop_camera(tmp_path / "two.glb"), states
+        )
+        (on2, off2), _, _ = page_states(browser, base, "two.glb", desktop_camera(tmp_path / "two.glb"), states)
+    assert logs4 == [] and facts4["error"] is None and facts4["wrinkles"]
+    assert np.array_equal(off4, off2)  # the same pose, no wrinkles: the same picture
+    d4, d2 = np.abs(on4 - off4).sum(), np.abs(on2 - off2).sum()
+    assert d4 > 1.2 * d2, (d4, d2)
