@@ -18,7 +18,7 @@ from ..errors import WrinklesError
 JS = Path(__file__).resolve().parents[3] / "js"  # the repository's js/ (wrinkles-three and its node_modules)
 THREE = "node_modules/three"
 # (name, file under js/ or an asset of this package, {import specifier: module name}), in load order
-MODULES = (
+MODULES: tuple[tuple[str, str, dict[str, str]], ...] = (
     ("three-core", f"{THREE}/build/three.core.js", {}),
     ("three", f"{THREE}/build/three.module.js", {"./three.core.js": "three-core"}),
     ("buffer-geometry-utils", f"{THREE}/examples/jsm/utils/BufferGeometryUtils.js", {"three": "three"}),
@@ -64,14 +64,12 @@ def inlined_modules() -> list[dict]:
     another module written ``'__MODULE:name__'`` (the page puts the blob URLs there)."""
     out = []
     for name, path, imports in MODULES:
-        code = IMPORT.sub(
-            lambda m, imports=imports: (
-                f"{m.group(1)}{m.group(2)}__MODULE:{imports[m.group(3)]}__{m.group(2)}"
-                if m.group(3) in imports
-                else m.group(0)
-            ),
-            _source(path),
-        )
+
+        def pointed(m: re.Match, imports: dict[str, str] = imports) -> str:
+            spec = m.group(3)
+            return f"{m.group(1)}{m.group(2)}__MODULE:{imports[spec]}__{m.group(2)}" if spec in imports else m.group(0)
+
+        code = IMPORT.sub(pointed, _source(path))
         out.append({"name": name, "code": base64.b64encode(code.encode("utf-8")).decode()})
     return out
 
