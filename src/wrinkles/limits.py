@@ -9,6 +9,7 @@ MAX_FILE_BYTES = 1 << 30  # a .gltf/.glb file, or one external buffer or image i
 MAX_ACCESSOR_BYTES = 256 << 20  # one glTF accessor's elements, decoded (256 MiB)
 MAX_VERTICES = 4_000_000  # one primitive's vertices
 MAX_JOINTS = 1024  # one skin's joints
+MAX_MORPH_TARGETS = 512  # one mesh's morph targets (production faces: 52 ARKit to a few hundred)
 MAX_NODES = 100_000  # nodes in a glTF file
 MAX_HIERARCHY_DEPTH = 1000  # levels of the node tree (production rigs: under 20)
 MAX_IMAGE_PIXELS = 100_000_000  # photos, masks, maps and textures, read from the header first

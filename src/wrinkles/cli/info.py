@@ -35,7 +35,10 @@ def run(args) -> int:
         f"skins {info['skins']}, animations {info['animations']}"
     )
     for m in info["meshes"]:
-        print(f"  mesh {m['name']!r}: {m['primitives']} primitive(s), {', '.join(['POSITION'] + m['attributes'])}")
+        morphs = f", {m['morph_targets']} morph targets" if m["morph_targets"] else ""
+        print(
+            f"  mesh {m['name']!r}: {m['primitives']} primitive(s), {', '.join(['POSITION'] + m['attributes'])}{morphs}"
+        )
     for name, dur in zip(info["animation_names"], info["animation_durations"], strict=False):
         print(f"  animation {name!r}: {dur:.3f} s")
     for m in info["materials"]:

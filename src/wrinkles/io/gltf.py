@@ -37,14 +37,20 @@ class Primitive:
     weights: np.ndarray | None = None  # (V, 4) float32, the four largest, summing to 1
     material: int | None = None
     mode: int = TRIANGLES
+    # morph targets: (M, V, 3) float32 deltas per target (zeros where a target leaves the attribute out)
+    morph_positions: np.ndarray | None = None
+    morph_normals: np.ndarray | None = None
+    morph_tangents: np.ndarray | None = None
 
 
 @dataclass
 class Mesh:
-    """A glTF mesh: its name and primitives."""
+    """A glTF mesh: its name, primitives and, where it has morph targets, their names and default weights."""
 
     name: str
     primitives: list[Primitive]
+    target_names: list[str] = field(default_factory=list)  # extras.targetNames, else target0, target1, ...
+    weights: np.ndarray | None = None  # (M,) float32: the mesh's default morph weights (0 where not given)
 
 
 @dataclass
@@ -204,7 +210,60 @@ def _primitive(r: _Reader, p, path: Path) -> Primitive:
         joints = np.concatenate([s[0] for s in sets], axis=1)
         weights = np.concatenate([s[1] for s in sets], axis=1)
         prim.joints, prim.weights = top4(joints, weights)
+    _morph_targets(r, p, prim, path)
     return prim
+
+
+def _morph_targets(r: _Reader, p, prim: Primitive, path: Path) -> None:
+    """The primitive's morph targets' deltas (their counts and types checked by the validator)."""
+    targets = p.targets or []
+    if not targets:
+        return
+    n = len(prim.positions)
+    for attr, field_name in (
+        ("POSITION", "morph_positions"),
+        ("NORMAL", "morph_normals"),
+        ("TANGENT", "morph_tangents"),
+    ):
+        if all(getattr(t, attr, None) is None for t in targets):
+            continue
+        out = np.zeros((len(targets), n, 3), np.float32)
+        for k, t in enumerate(targets):
+            acc = getattr(t, attr, None)
+            if acc is not None:
+                out[k] = _finite(
+                    path, r.accessor(acc).astype(np.float32)[:, :3], f"morph target {k}'s {attr} accessor {acc}"
+                )
+        setattr(prim, field_name, out)
+
+
+def _mesh(i: int, m, primitives: list[Primitive], path: Path) -> Mesh:
+    """A mesh, with its morph targets' names (``extras.targetNames``) and default weights checked."""
+    name = m.name or f"mesh{i}"
+    count = len(m.primitives[0].targets or []) if m.primitives else 0
+    if not count:
+        return Mesh(name, primitives)
+    extras = m.extras if isinstance(m.extras, _Obj) else None
+    names = extras.targetNames if extras is not None else None
+    if names is None:
+        names = [f"target{k}" for k in range(count)]
+    elif not isinstance(names, list) or not all(isinstance(x, str) for x in names):
+        raise _bad(path, f"mesh {name!r}: extras.targetNames is not a list of names")
+    elif len(names) != count:
+        raise _bad(
+            path, f"mesh {name!r} names {len(names)} morph targets (extras.targetNames), its primitives have {count}"
+        )
+    weights = np.zeros(count, np.float32)
+    if m.weights is not None:
+        w = m.weights
+        if (
+            not isinstance(w, list)
+            or len(w) != count
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in w)
+        ):
+            raise _bad(path, f"mesh {name!r}: weights must be {count} numbers, one per morph target")
+        weights = _finite(path, np.asarray(w, np.float32), f"mesh {name!r}'s weights")
+    return Mesh(name, primitives, list(names), weights)
 
 
 def _texture(r: _Reader, tex_index: int | None, cache: dict, textures: list) -> int | None:
@@ -258,9 +317,7 @@ def load_gltf(path: str | os.PathLike, allow_outside_uris: bool = False) -> Gltf
     validate_document(doc, lambda why: _bad(path, why))
     g = _Obj({**doc, **{k: doc.get(k) or [] for k in ARRAYS}})
     r = _Reader(g, path, blob, allow_outside_uris)
-    meshes = [
-        Mesh(m.name or f"mesh{i}", [_primitive(r, p, path) for p in m.primitives or []]) for i, m in enumerate(g.meshes)
-    ]
+    meshes = [_mesh(i, m, [_primitive(r, p, path) for p in m.primitives or []], path) for i, m in enumerate(g.meshes)]
     nodes = [_node(i, n) for i, n in enumerate(g.nodes)]
     parents = np.full(len(nodes), -1, dtype=np.int64)
     for i, n in enumerate(nodes):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..limits import MAX_HIERARCHY_DEPTH, MAX_JOINTS, MAX_NODES, MAX_VERTICES
+from ..limits import MAX_HIERARCHY_DEPTH, MAX_JOINTS, MAX_MORPH_TARGETS, MAX_NODES, MAX_VERTICES
 
 COMPONENT_TYPES = (5120, 5121, 5122, 5123, 5125, 5126)
 INDEX_COMPONENT_TYPES = (5121, 5123, 5125)
@@ -180,6 +180,7 @@ def _meshes(c: _Checker) -> None:
             for name, acc in attrs.items():
                 c.index(acc, "accessors", f"{w}.attributes.{name}", optional=False)
             _attributes(c, attrs, w)
+            _targets(c, p, attrs, w, i, prims)
             c.index(p.get("indices"), "accessors", f"{w}.indices")
             if p.get("indices") is not None:
                 a = c.accessor(p["indices"])
@@ -187,6 +188,43 @@ def _meshes(c: _Checker) -> None:
                     raise c.bad(f"{w}.indices must be an unsigned SCALAR accessor")
             c.index(p.get("material"), "materials", f"{w}.material")
             c.enum(p.get("mode"), PRIMITIVE_MODES, f"{w}.mode")
+
+
+TARGET_TYPES = {"POSITION": "VEC3", "NORMAL": "VEC3", "TANGENT": "VEC3"}  # morph targets: deltas, no w
+
+
+def _targets(c: _Checker, p: dict, attrs: dict, where: str, mesh: int, prims: list) -> None:
+    """A primitive's morph targets: at most MAX_MORPH_TARGETS, as many as the mesh's other
+    primitives and its ``targetNames``, each attribute a float VEC3 accessor of the primitive's count."""
+    targets = p.get("targets")
+    if targets is None:
+        return
+    targets = _list(c, targets, f"{where}.targets")
+    if len(targets) > MAX_MORPH_TARGETS:
+        raise c.bad(
+            f"{where} has {len(targets)} morph targets, over the limit of {MAX_MORPH_TARGETS} (MAX_MORPH_TARGETS)"
+        )
+    first = c.obj(prims[0], f"meshes[{mesh}].primitives[0]")
+    if len(first.get("targets") or []) != len(targets):
+        raise c.bad(
+            f"{where} has {len(targets)} morph targets, primitive 0 of its mesh {len(first.get('targets') or [])} (they must match)"
+        )
+    count = int(c.accessor(attrs["POSITION"]).get("count") or 0) if "POSITION" in attrs else None
+    for t, target in enumerate(targets):
+        target = c.obj(target, f"{where}.targets[{t}]")
+        for name, acc in target.items():
+            w = f"{where}.targets[{t}].{name}"
+            c.index(acc, "accessors", w, optional=False)
+            a = c.accessor(acc)
+            if name in TARGET_TYPES and (
+                a.get("type") != TARGET_TYPES[name]
+                or a.get("componentType") not in (QUANTIZED if c.quantized else (FLOAT,))
+            ):
+                raise c.bad(
+                    f"{w} is {a.get('type')} of component type {a.get('componentType')}; glTF wants {TARGET_TYPES[name]} of {FLOAT}"
+                )
+            if count is not None and int(a.get("count") or 0) != count:
+                raise c.bad(f"{w} has {a.get('count')} elements, POSITION {count} (they must match)")
 
 
 def _attributes(c: _Checker, attrs: dict, where: str) -> None:

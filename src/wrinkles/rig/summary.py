@@ -50,6 +50,7 @@ def summarize(path, allow_outside_uris: bool = False) -> dict:
             {
                 "name": m.name,
                 "primitives": len(m.primitives),
+                "morph_targets": len(m.target_names),
                 "attributes": sorted(
                     {
                         a
@@ -66,6 +67,7 @@ def summarize(path, allow_outside_uris: bool = False) -> dict:
             }
             for m in d.meshes
         ],
+        "morph_targets": _morph_targets(d.meshes),
         "skin_names": [s.name for s in d.skins],
         "joint_names": [d.nodes[j].name for s in d.skins for j in s.joints],
         "animation_names": [a.name for a in d.animations],
@@ -84,3 +86,12 @@ def summarize(path, allow_outside_uris: bool = False) -> dict:
         ],
         "bounding_box": bbox,
     }
+
+
+def _morph_targets(meshes) -> dict[str, list[str]]:
+    """``{mesh name: [target names]}`` of the meshes with morph targets (a repeated name gets its index)."""
+    out: dict[str, list[str]] = {}
+    for i, m in enumerate(meshes):
+        if m.target_names:
+            out[m.name if m.name not in out else f"{m.name} (mesh {i})"] = list(m.target_names)
+    return out
