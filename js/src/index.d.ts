@@ -54,6 +54,9 @@ export class WrinklesController {
   update(): void;
 }
 
+/** Draw textures of 4x4 texels or less as a neutral skin (sRGB) and a flat normal map; how many were replaced. */
+export function replacePlaceholderTextures(root: Object3D, skin?: [number, number, number]): number;
+
 /** The checked content of a glb's `extras.wrinkles`; throws an Error naming the problem. */
 export function parseExtras(extras: unknown, json: object): object;
 

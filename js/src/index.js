@@ -16,7 +16,8 @@
 // glb's table) run on the CPU in update(), once a frame, per joint.
 
 import {
-  DataTexture, FloatType, LinearFilter, LinearMipmapNearestFilter, NoColorSpace, Quaternion, RGBAFormat, RepeatWrapping, Vector3,
+  DataTexture, FloatType, LinearFilter, LinearMipmapNearestFilter, NoColorSpace, Quaternion, RGBAFormat, RepeatWrapping,
+  SRGBColorSpace, Vector3,
 } from 'three';
 
 import { BoneInfluence, makeCurve, positionsInHead } from './maths.js';
@@ -200,6 +201,24 @@ function packPairs(images) {
     out.push(t);
   }
   return out;
+}
+
+/**
+ * Textures of 4x4 texels or less are placeholders (Rocketbox's glb carries 1x1 ones): draw them as a
+ * neutral skin (`skin`, sRGB) and a flat normal map, as `wrinkles render` does. Returns how many it
+ * replaced. The plugin never calls this: a page that wants it does.
+ */
+export function replacePlaceholderTextures(root, skin = [0.80, 0.64, 0.56]) {
+  const small = (t) => t && t.image && Math.max(t.image.width || 0, t.image.height || 0) <= 4;
+  const flat = flatNormalMap();
+  let replaced = 0;
+  root.traverse((o) => {
+    for (const m of (o.isMesh ? [].concat(o.material) : [])) {
+      if (small(m.map)) { m.map = null; m.color.setRGB(skin[0], skin[1], skin[2], SRGBColorSpace); m.needsUpdate = true; replaced++; }
+      if (small(m.normalMap)) { m.normalMap = flat; replaced++; }
+    }
+  });
+  return replaced;
 }
 
 function flatNormalMap() {

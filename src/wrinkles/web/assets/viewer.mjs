@@ -5,7 +5,7 @@
 // the state as the controls do: {strengths: {name: s}, wrinkles, view, blend, yaw, pitch, zoom}.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
-import { WrinklesPlugin, VIEWS, BLENDS } from 'wrinkles-three';
+import { WrinklesPlugin, VIEWS, BLENDS, replacePlaceholderTextures } from 'wrinkles-three';
 
 const CONFIG = JSON.parse(document.getElementById('wrinkles-config').textContent);
 const api = { ready: false, frames: 0, fps: 0, error: null, messages: [], timings: { scene: performance.now() } };
@@ -86,19 +86,6 @@ function controls(state, names) {
   canvas.onwheel = (e) => { e.preventDefault(); state.zoom = Math.min(20, Math.max(0.1, state.zoom * Math.exp(-e.deltaY * 0.001))); };
 }
 
-// textures of 4x4 texels or less are placeholders: a neutral skin and a flat normal map, as `wrinkles render` draws them
-function replacePlaceholders(root) {
-  const small = (t) => t && t.image && Math.max(t.image.width || 0, t.image.height || 0) <= 4;
-  const flat = new THREE.DataTexture(new Uint8Array([128, 128, 255, 255]), 1, 1);
-  flat.needsUpdate = true;
-  root.traverse((o) => {
-    for (const m of (o.isMesh ? [].concat(o.material) : [])) {
-      if (small(m.map)) { m.map = null; m.color.setRGB(...CONFIG.skin, THREE.SRGBColorSpace); m.needsUpdate = true; }
-      if (small(m.normalMap)) m.normalMap = flat;
-    }
-  });
-}
-
 // the camera `wrinkles render` frames the head with, turned by yaw and pitch about its centre
 function placeCamera(camera, state) {
   const c = new THREE.Vector3(...CONFIG.camera.centre);
@@ -135,7 +122,7 @@ async function main() {
   loader.register((parser) => new WrinklesPlugin(parser));
   const gltf = await loader.parseAsync(glbBytes(), '');
   scene.add(gltf.scene);
-  replacePlaceholders(gltf.scene);
+  replacePlaceholderTextures(gltf.scene, CONFIG.skin); // as the desktop renderer draws them
   const wrinkles = gltf.userData.wrinkles;
   if (!wrinkles) throw new Error('the glb carries no wrinkles (extras.wrinkles)');
   wrinkles.mode = CONFIG.mode;
