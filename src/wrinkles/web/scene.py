@@ -4,7 +4,15 @@ placeholder skin colour, Eq. 5's mode, and the notes to tell the user (placehold
 from __future__ import annotations
 
 from ..render.camera import frame_points
-from ..render.scene import FLAT_RGB, PLACEHOLDER_SKIN, WHITE_RGB, focus_points, material_params, texture_image
+from ..render.scene import (
+    FLAT_RGB,
+    PLACEHOLDER_SIZE,
+    PLACEHOLDER_SKIN,
+    WHITE_RGB,
+    focus_points,
+    material_params,
+    texture_image,
+)
 
 
 def page_config(character, rig, mode: str = "paper") -> tuple[dict, list[str]]:
@@ -56,7 +64,5 @@ def page_config(character, rig, mode: str = "paper") -> tuple[dict, list[str]]:
 
 
 def _small(character, index: int) -> bool:
-    from ..render.scene import PLACEHOLDER_SIZE
-
     img = character.textures[index].decode()
     return max(img.shape[:2]) <= PLACEHOLDER_SIZE
