@@ -120,3 +120,64 @@ def vertex_coefficients(alpha, joints, weights, mode: str = "paper", curve: Call
     (V, K) float32 in [0, 1]
     """
     return VertexCoefficients(joints, weights, mode)(alpha, curve)
+
+
+# Eq. 4 for morph targets: the region of a reference pose is where its own displacement is large.
+# Below MORPH_REGION[0] of the pose's largest displacement a vertex gets no coefficient, above
+# MORPH_REGION[1] all of it (a smoothstep between: no seam where the region ends). Chosen on a
+# scanned head (ICT FaceKit, whose sculpts move the whole face a little) and an artist's rig
+# (Rocketbox, local shapes): docs/guide/morphs.md has the table.
+MORPH_REGION = (0.1, 0.25)
+
+
+class MorphInfluence:
+    """Eq. 4 with each vertex its own bone, for faces driven by morph targets.
+
+    With ``D_vk`` vertex v's displacement in reference pose k and ``d_v`` its displacement now (both
+    from the neutral, in bind space, before skinning)::
+
+        alpha_vk = clamp(d_v . D_vk / |D_vk|^2, 0, 1),    beta_vk = curve(alpha_vk) * r_vk
+
+    where the region ``r_vk`` rises from 0 to 1 as ``|D_vk|`` goes from ``MORPH_REGION[0]`` to
+    ``MORPH_REGION[1]`` of the pose's largest ``|D_vk|`` over the character. What is kept per vertex
+    is ``a_vk = D_vk / |D_vk|^2`` and ``r_vk`` (the renderers' per-vertex attributes), so a frame
+    costs three multiply-adds per pose and vertex. Dot products and their ratio do not change under
+    the rigid motion (and uniform scale) from bind space to the head bone's frame.
+
+    Parameters
+    ----------
+    reference : (K, V, 3) float
+        Every vertex's displacement in each reference pose.
+    region : (float, float)
+        Where the region starts and where it is whole, as fractions of the pose's largest displacement.
+    """
+
+    def __init__(self, reference, region: tuple[float, float] = MORPH_REGION):
+        ref = np.asarray(reference, dtype=np.float64)
+        len2 = np.einsum("kvc,kvc->kv", ref, ref)
+        top = np.sqrt(len2.max(axis=1, initial=0.0))[:, None]  # (K, 1)
+        rel = np.sqrt(len2) / np.where(top > 0, top, 1.0)
+        lo, hi = region
+        x = np.clip((rel - lo) / (hi - lo), 0.0, 1.0)
+        self.region = np.where(top > 0, x * x * (3.0 - 2.0 * x), 0.0)  # (K, V)
+        ok = self.region > 0
+        self.a = ref * np.where(ok, 1.0 / np.where(ok, len2, 1.0), 0.0)[..., None]  # (K, V, 3)
+
+    def alpha(self, displacement) -> np.ndarray:
+        """Eq. 4 per vertex for the current displacement ``(V, 3)`` (None: nothing moves): ``(V, K)``."""
+        if displacement is None:
+            return np.zeros((self.a.shape[1], self.a.shape[0]))
+        d = np.asarray(displacement, dtype=np.float64)
+        return np.clip(np.einsum("vc,kvc->vk", d, self.a), 0.0, 1.0)
+
+    def __call__(self, displacement, curve: Callable = theta) -> np.ndarray:
+        """The morph coefficients ``(V, K)`` float32: ``curve(alpha) * region``."""
+        return (np.asarray(curve(self.alpha(displacement)), np.float64) * self.region.T).astype(np.float32)
+
+
+def combine(bones: np.ndarray, morphs: np.ndarray) -> np.ndarray:
+    """A vertex's coefficient on a rig with bones and morph targets: the larger of the bone term
+    (Eq. 5) and the morph term (:class:`MorphInfluence`): a pose reached by either part shows
+    whole, and one whose bones and morph targets both move is not counted twice (a sum would show
+    it whole halfway there)."""
+    return np.maximum(bones, morphs)

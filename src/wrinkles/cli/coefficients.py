@@ -31,7 +31,16 @@ def add_parser(sub) -> None:
     out = p.add_mutually_exclusive_group()
     out.add_argument("--json", action="store_true", help="print JSON")
     out.add_argument(
-        "-o", "--output", metavar="OUT.npy", help="write alpha as a (K, J) float32 array, J in the skin's joint order"
+        "-o",
+        "--output",
+        metavar="OUT.npy",
+        help="write alpha as a (K, J) float32 array, J in the skin's joint order; with --per-vertex, the "
+        "coefficients (V, K), V in the file's order of meshes, primitives and vertices (as info counts them)",
+    )
+    p.add_argument(
+        "--per-vertex",
+        action="store_true",
+        help="-o writes every vertex's coefficient for each reference pose (bones and morph targets) instead of alpha",
     )
     p.set_defaults(run=run)
 
@@ -47,6 +56,8 @@ def run(args) -> int:
         raise WrinklesError("--animation needs --time T (seconds)")
     if args.animation is None and args.time is not None:
         raise WrinklesError("--time goes with --animation")
+    if args.per_vertex and not args.output:
+        raise WrinklesError("--per-vertex goes with -o BETA.npy")
     out = None
     if args.output:
         out = check_output_path(args.output, extensions=[".npy"], inputs=[args.character, args.poses, args.pose])
@@ -82,15 +93,17 @@ def run(args) -> int:
                     n: round(float(alpha[k, j]), 6) for n, j in zip(names, joints, strict=False) if alpha[k, j] > 0
                 },
                 "vertices_above_0.1": int(reached[k]),
+                "morphs": rig.reference_local[k].morph_weights(),
             }
             for k, name in enumerate(rig.reference_names)
         ],
     }
     if out is not None:
+        arr = rig.file_order(coef) if args.per_vertex else alpha[:, joints].astype(np.float32)
         buf = io.BytesIO()
-        np.save(buf, alpha[:, joints].astype(np.float32))
+        np.save(buf, arr)
         atomic_write_bytes(out, buf.getvalue())
-        Progress("coefficients")(f"wrote alpha {alpha[:, joints].shape} to {out}")
+        Progress("coefficients")(f"wrote {'coefficients' if args.per_vertex else 'alpha'} {arr.shape} to {out}")
     elif args.json:
         print(json.dumps(json_safe(result), indent=2, allow_nan=False))
     else:
@@ -100,5 +113,7 @@ def run(args) -> int:
         for r in result["reference_poses"]:
             top = sorted(r["alpha"].items(), key=lambda kv: -kv[1])[:8]
             shown = ", ".join(f"{n} {v:.3f}" for n, v in top) or "no bone moved toward it"
+            if rig.morph is not None:
+                shown += f"; morph targets: {', '.join(r['morphs']) or 'none'}"
             print(f"  {r['name']}: {r['vertices_above_0.1']} vertices above {THRESHOLD}; alpha: {shown}")
     return 0

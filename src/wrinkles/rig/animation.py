@@ -46,9 +46,27 @@ def sample_animation(animation: Animation, t: float, base: Pose) -> Pose:
     """The pose at time ``t``: ``base`` with every channel of the animation applied."""
     pose = base.copy()
     for ch in animation.channels:
+        if ch.path == "weights":
+            _sample_weights(pose, ch, t)
+            continue
         if ch.path not in ("translation", "rotation", "scale") or ch.node >= len(pose.translation):
             continue
         v = sample_channel(ch, t)
         getattr(pose, ch.path)[ch.node] = v
         pose.use_rest_matrix[ch.node] = False
     return pose
+
+
+def _sample_weights(pose: Pose, ch: Channel, t: float) -> None:
+    """A ``weights`` channel: the morph weights of the node's mesh (ignored on a node with none)."""
+    sk = pose.skeleton
+    mesh = sk.node_meshes.get(ch.node) if ch.node < len(sk.names) else None
+    if mesh is None or mesh not in sk.morph_names:
+        return
+    n = len(sk.morph_names[mesh])
+    v = sample_channel(ch, t)
+    if v.shape[-1] != n:
+        raise WrinklesError(
+            f"a weights animation of node {ch.node} has {v.shape[-1]} values per key; its mesh has {n} morph targets"
+        )
+    pose.morphs[mesh] = np.asarray(v, np.float64).copy()

@@ -36,6 +36,44 @@ class SkinnedPrimitive:
     tangents: np.ndarray | None = None
     uvs: np.ndarray | None = None
     material: int | None = None
+    mesh_index: int = -1  # the glTF mesh and its primitive this one comes from
+    prim_index: int = 0
+    # morph targets: (M, V, 3) deltas (None: the mesh has none, or none of this attribute)
+    morph_positions: np.ndarray | None = None
+    morph_normals: np.ndarray | None = None
+    morph_tangents: np.ndarray | None = None
+
+    def morph_weights(self, pose: Pose) -> np.ndarray | None:
+        """This primitive's morph weights ``(M,)`` in ``pose`` (None without morph targets)."""
+        if self.morph_positions is None and self.morph_normals is None:
+            return None
+        w = pose.morphs.get(self.mesh_index)
+        m = len(self.morph_positions if self.morph_positions is not None else self.morph_normals)
+        return np.zeros(m) if w is None else w
+
+    def displacement(self, weights: np.ndarray | None, which: str = "positions") -> np.ndarray | None:
+        """The morph targets' ``sum_m w_m delta_m`` of positions, normals or tangents, ``(V, 3)``,
+        over the non-zero weights only (None when nothing moves)."""
+        deltas = getattr(self, f"morph_{which}")
+        if weights is None or deltas is None:
+            return None
+        nz = np.flatnonzero(weights)
+        if not len(nz):
+            return None
+        return np.einsum("m,mvc->vc", np.asarray(weights, np.float64)[nz], deltas[nz].astype(np.float64))
+
+    def morphed(self, pose: Pose) -> tuple[np.ndarray, np.ndarray | None]:
+        """Bind-space positions and normals with the pose's morph weights applied (glTF's order:
+        morph targets first, then skinning); the normals renormalised."""
+        w = self.morph_weights(pose)
+        d = self.displacement(w)
+        pos = self.positions if d is None else self.positions + d
+        dn = self.displacement(w, "normals")
+        nrm = self.normals
+        if dn is not None and nrm is not None:
+            nrm = nrm + dn
+            nrm = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
+        return pos, nrm
 
 
 @dataclass
@@ -70,10 +108,18 @@ class Character:
         """The skeleton pose of an animation at ``time`` seconds."""
         return sample_animation(self.animation(animation), float(time), self.skeleton.rest_pose())
 
+    @property
+    def has_morphs(self) -> bool:
+        """Whether some drawn primitive has morph targets."""
+        return any(p.morph_positions is not None or p.morph_normals is not None for p in self.primitives)
+
     def require_skin(self) -> Character:
-        """This character, or a :class:`WrinklesError` when it has no skinned mesh."""
+        """This character, or a :class:`WrinklesError` when it has nothing to drive: no skinned
+        mesh and no mesh with morph targets."""
         if not self.primitives:
-            raise WrinklesError(f"{self.path.name} has no skinned mesh (no skin with joints and weights)")
+            raise WrinklesError(
+                f"{self.path.name} has no skinned mesh (no skin with joints and weights) and no morph targets"
+            )
         return self
 
     def find_head(self, name: str | None = None) -> int:
@@ -130,7 +176,11 @@ class Character:
         """Linear blend skinning of every skinned primitive, ``(V, 3)`` each, in world space."""
         world = pose.world()
         mats = {i: self.skin_matrices(world, i) for i in {p.skin for p in self.primitives}}
-        return [lbs(p.positions, p.joints, p.weights, mats[p.skin]) for p in self.primitives]
+        return [lbs(p.morphed(pose)[0], p.joints, p.weights, mats[p.skin]) for p in self.primitives]
+
+    def morph_displacements(self, pose: Pose) -> list[np.ndarray | None]:
+        """Each primitive's bind-space displacement by the pose's morph weights (None: none)."""
+        return [p.displacement(p.morph_weights(pose)) for p in self.primitives]
 
     def all_joints_weights(self) -> tuple[np.ndarray, np.ndarray]:
         """Node joints and weights of every skinned vertex, concatenated over the primitives."""
@@ -156,10 +206,13 @@ def lbs(positions: np.ndarray, joints: np.ndarray, weights: np.ndarray, matrices
     return transform_points(blended, positions)
 
 
-def load_character(path: str | os.PathLike, allow_outside_uris: bool = False, static_meshes: bool = False) -> Character:
-    """Read a glTF character. Meshes without a skin are left out of :attr:`Character.primitives`,
-    unless ``static_meshes``: then each gets a skin of its own node alone (weight 1, identity bind),
-    so it is drawn where the node places it (a scanned head with no skeleton, for one).
+def load_character(
+    path: str | os.PathLike, allow_outside_uris: bool = False, static_meshes: bool | None = None
+) -> Character:
+    """Read a glTF character. A mesh without a skin is kept when ``static_meshes`` is true, and by
+    default (None) when it has morph targets; it then gets a
+    skin of its own node alone (weight 1, identity bind), so it is drawn where the node places it
+    (a scanned head with sculpted expressions and no skeleton, for one).
 
     ``allow_outside_uris``: read external files outside the asset's folder (trusted assets only).
 
@@ -169,59 +222,71 @@ def load_character(path: str | os.PathLike, allow_outside_uris: bool = False, st
         A ``.gltf`` or ``.glb``.
     allow_outside_uris : bool
         Read external files outside the asset's folder.
-    static_meshes : bool
-        Keep meshes without a skin, each skinned to its own node.
+    static_meshes : bool or None
+        Keep meshes without a skin, each skinned to its own node (None: those with morph targets).
 
     Returns
     -------
     Character
-        The skinned primitives, the skeleton, skins, animations, materials and textures.
+        The skinned primitives, the skeleton (with the morph targets' names and default weights),
+        skins, animations, materials and textures.
 
     Raises
     ------
     WrinklesError
-        A bad file, or no skinned mesh to draw.
+        A bad file.
     """
     data = load_gltf(path, allow_outside_uris)
     skeleton = Skeleton.from_nodes(data.nodes, data.parents)
-    prims = []
+    for ni, node in enumerate(data.nodes):
+        if node.mesh is not None:
+            skeleton.node_meshes[ni] = node.mesh
+    for mi, m in enumerate(data.meshes):
+        if m.target_names:
+            skeleton.morph_names[mi] = list(m.target_names)
+            skeleton.morph_defaults[mi] = np.asarray(m.weights, np.float64)
+    prims: list[SkinnedPrimitive] = []
     skins = list(data.skins)
     for ni, node in enumerate(data.nodes):
-        if node.mesh is not None and node.skin is None and static_meshes:
-            skins.append(Skin(f"static {node.name}", np.array([ni]), np.eye(4)[None], None))
-            for p in data.meshes[node.mesh].primitives:
-                one = np.zeros((len(p.positions), 4), np.int64)
-                w = np.zeros((len(p.positions), 4), np.float32)
-                w[:, 0] = 1.0
-                prims.append(
-                    SkinnedPrimitive(data.meshes[node.mesh].name, ni, len(skins) - 1, p.positions, p.triangles, one, w,
-                                     np.full((len(p.positions), 4), ni), p.normals, p.tangents, p.uvs, p.material)
-                )  # fmt: skip
-        if node.mesh is None or node.skin is None:
+        if node.mesh is None:
+            continue
+        mesh = data.meshes[node.mesh]
+        if node.skin is None:
+            keep = static_meshes if static_meshes is not None else bool(mesh.target_names)
+            if keep:
+                skins.append(Skin(f"static {node.name}", np.array([ni]), np.eye(4)[None], None))
+                prims += [_static_primitive(mesh, node.mesh, k, p, ni, len(skins) - 1) for k, p in enumerate(mesh.primitives)]
             continue
         skin = data.skins[node.skin]
-        for p in data.meshes[node.mesh].primitives:
+        for k, p in enumerate(mesh.primitives):
             if p.joints is None or p.weights is None:
                 continue
-            if p.joints.size and p.joints.max() >= len(skin.joints):
-                raise WrinklesError(
-                    f"glTF file {str(data.path)!r}: a vertex names joint {int(p.joints.max())}, "
-                    f"the skin has {len(skin.joints)}"
-                )
+            _check_skin_data(data.path, p, len(skin.joints))
             prims.append(
                 SkinnedPrimitive(
-                    mesh=data.meshes[node.mesh].name,
-                    node=ni,
-                    skin=node.skin,
-                    positions=p.positions,
-                    triangles=p.triangles,
-                    joints=p.joints,
-                    weights=p.weights,
-                    node_joints=skin.joints[p.joints],
-                    normals=p.normals,
-                    tangents=p.tangents,
-                    uvs=p.uvs,
-                    material=p.material,
+                    mesh=mesh.name, node=ni, skin=node.skin, positions=p.positions, triangles=p.triangles,
+                    joints=p.joints, weights=p.weights, node_joints=skin.joints[p.joints], normals=p.normals,
+                    tangents=p.tangents, uvs=p.uvs, material=p.material, mesh_index=node.mesh, prim_index=k,
+                    morph_positions=p.morph_positions, morph_normals=p.morph_normals, morph_tangents=p.morph_tangents,
                 )
-            )
+            )  # fmt: skip
     return Character(Path(path), skeleton, skins, prims, data.animations, data.materials, data.textures, data)
+
+
+def _static_primitive(mesh, mesh_index: int, k: int, p, node: int, skin: int) -> SkinnedPrimitive:
+    """An unskinned primitive, skinned to its own node alone (weight 1)."""
+    n = len(p.positions)
+    w = np.zeros((n, 4), np.float32)
+    w[:, 0] = 1.0
+    return SkinnedPrimitive(
+        mesh.name, node, skin, p.positions, p.triangles, np.zeros((n, 4), np.int64), w, np.full((n, 4), node),
+        p.normals, p.tangents, p.uvs, p.material, mesh_index, k, p.morph_positions, p.morph_normals, p.morph_tangents,
+    )  # fmt: skip
+
+
+def _check_skin_data(path, p, joint_count: int) -> None:
+    """A skinned primitive's joints must name joints of its skin."""
+    if p.joints.size and p.joints.max() >= joint_count:
+        raise WrinklesError(
+            f"glTF file {str(path)!r}: a vertex names joint {int(p.joints.max())}, the skin has {joint_count}"
+        )

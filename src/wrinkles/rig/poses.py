@@ -1,5 +1,5 @@
-"""Poses files: the head bone, the reference poses (a skeleton pose plus its wrinkle map) and the
-named expressions, in JSON. The format is documented in docs/reference/formats.md."""
+"""Poses files: the head bone, the reference poses (a skeleton pose and morph weights, plus its
+wrinkle map) and the named expressions, in JSON. The format is documented in docs/reference/formats.md."""
 
 from __future__ import annotations
 
@@ -24,6 +24,12 @@ class PoseSpec:
     joints: dict = field(default_factory=dict)
     animation: str | None = None
     time: float = 0.0
+    morphs: dict[str, float] = field(default_factory=dict)  # morph target name -> weight
+
+    @property
+    def empty(self) -> bool:
+        """Whether it gives no pose at all (no joint, no morph weight, no animation)."""
+        return not self.joints and not self.morphs and self.animation is None
 
     def resolve(self, character, where: str):
         """The :class:`~wrinkles.rig.skeleton.Pose` this spec means on ``character``."""
@@ -42,6 +48,11 @@ class PoseSpec:
                     pose.rotation[i] if r is None else np.asarray(r, np.float64), axis_angle_quat(axis, deg)
                 )
             pose.set(i, translation=t, rotation=r, scale=s)
+        for name, w in self.morphs.items():
+            try:
+                pose.set_morph(name, w)
+            except WrinklesError as e:
+                raise WrinklesError(f"{where}: {e}") from None
         return pose
 
 
@@ -93,6 +104,22 @@ def _vector(path, where, v, n, what="poses file") -> list[float]:
     return [float(x) for x in v]
 
 
+MORPH_WEIGHT_RANGE = (-1.0, 2.0)  # a weight outside it is a mistake, not an exaggeration
+
+
+def _morphs(path: Path, where: str, obj, what: str) -> dict[str, float]:
+    """``{"morphs": {target name: weight}}``: names checked against the character on resolving."""
+    if not isinstance(obj, dict):
+        raise _bad(path, f"{where}: 'morphs' must map morph target names to weights", what)
+    out = {}
+    lo, hi = MORPH_WEIGHT_RANGE
+    for name, w in obj.items():
+        if not isinstance(w, (int, float)) or isinstance(w, bool) or not np.isfinite(w) or not lo <= w <= hi:
+            raise _bad(path, f"{where}: morph {name!r} needs a weight between {lo:g} and {hi:g}", what)
+        out[name] = float(w)
+    return out
+
+
 def parse_pose_spec(path: Path, where: str, obj, what: str = "poses file") -> PoseSpec:
     """Parse ``{"pose": {joint: {...}}}`` or ``{"animation": name, "time": t}`` (or a bare joint map).
 
@@ -123,9 +150,11 @@ def parse_pose_spec(path: Path, where: str, obj, what: str = "poses file") -> Po
         joints = obj.get("pose", {})
     else:
         spec = PoseSpec()
-        joints = obj.get("pose", obj if not ({"name", "wrinkle_map"} & set(obj)) else {})
+        bare = not ({"name", "wrinkle_map", "morphs", "pose"} & set(obj))
+        joints = obj.get("pose", obj if bare else {})
     if not isinstance(joints, dict):
         raise _bad(path, f"{where}: 'pose' must map joint names to transforms", what)
+    spec.morphs = _morphs(path, where, obj.get("morphs", {}), what)
     for name, tr in joints.items():
         w = f"{where}, joint {name!r}"
         if not isinstance(tr, dict) or not tr:
@@ -188,14 +217,14 @@ def load_poses(path: str | os.PathLike, *, check_maps: bool = True) -> PosesFile
             raise _bad(path, f"{where} needs a 'name'")
         where = f"reference pose {r['name']!r}"
         if "wrinkle_map" not in r:
-            if k == 0 and not ({"pose", "animation"} & set(r)):
+            if k == 0 and not ({"pose", "animation", "morphs"} & set(r)):
                 continue  # pose 0: the rest pose, no map
             raise _bad(path, f"{where} has no 'wrinkle_map'")
         if not isinstance(r["wrinkle_map"], str):
             raise _bad(path, f"{where}: 'wrinkle_map' must be a path")
         spec = parse_pose_spec(path, where, r)
-        if not spec.joints and spec.animation is None:
-            raise _bad(path, f"{where} gives no skeleton pose ('pose' or 'animation')")
+        if spec.empty:
+            raise _bad(path, f"{where} gives no pose ('pose', 'morphs' or 'animation')")
         refs.append(ReferencePose(r["name"], (path.parent / r["wrinkle_map"]), spec))
     if len(refs) > MAX_REFERENCE_POSES:
         raise _bad(path, f"{len(refs)} reference poses; at most {MAX_REFERENCE_POSES} besides the rest pose")

@@ -71,6 +71,11 @@ class Skeleton:
     rest_matrix: np.ndarray  # (N, 4, 4) the rest local transforms as given
     matrix_only: np.ndarray  # (N,) bool: given as a matrix that TRS cannot reproduce
     levels: list[np.ndarray] = field(default_factory=list)  # node indices by depth
+    # morph targets, by glTF mesh index: their names and the mesh's default weights (a rest pose
+    # starts from these); empty for a character without morph targets
+    morph_names: dict[int, list[str]] = field(default_factory=dict)
+    morph_defaults: dict[int, np.ndarray] = field(default_factory=dict)
+    node_meshes: dict[int, int] = field(default_factory=dict)  # node index -> its glTF mesh index
 
     def __post_init__(self):
         if not self.levels:
@@ -119,7 +124,12 @@ class Skeleton:
             self.rest_rotation.copy(),
             self.rest_scale.copy(),
             self.matrix_only.copy(),
+            {m: w.astype(np.float64) for m, w in self.morph_defaults.items()},
         )
+
+    def morph_target_names(self) -> list[str]:
+        """Every morph target name of the character, once each, in mesh then target order."""
+        return list(dict.fromkeys(n for names in self.morph_names.values() for n in names))
 
     def _plan(self):
         """Index arrays for :meth:`world`: the jumps over the inner nodes, then the leaves.
@@ -178,12 +188,40 @@ class Pose:
     rotation: np.ndarray  # (N, 4) unit quaternions (normalise what you write here directly)
     scale: np.ndarray  # (N, 3)
     use_rest_matrix: np.ndarray  # (N,) bool
+    morphs: dict[int, np.ndarray] = field(default_factory=dict)  # glTF mesh index -> (M,) morph weights
 
     def copy(self) -> Pose:
         """An independent copy of this pose."""
         return Pose(
-            self.skeleton, self.translation.copy(), self.rotation.copy(), self.scale.copy(), self.use_rest_matrix.copy()
-        )
+            self.skeleton, self.translation.copy(), self.rotation.copy(), self.scale.copy(), self.use_rest_matrix.copy(),
+            {m: w.copy() for m, w in self.morphs.items()},
+        )  # fmt: skip
+
+    def set_morph(self, name: str, weight: float) -> Pose:
+        """Set the weight of the morph target ``name`` in every mesh that has one so named; returns self.
+
+        A :class:`WrinklesError` naming it when no mesh has such a target.
+        """
+        found = False
+        for mesh, names in self.skeleton.morph_names.items():
+            for k, n in enumerate(names):
+                if n == name:
+                    self.morphs.setdefault(mesh, self.skeleton.morph_defaults[mesh].astype(np.float64))[k] = weight
+                    found = True
+        if not found:
+            have = self.skeleton.morph_target_names()
+            shown = ", ".join(have[:6]) + (f", ... ({len(have)} in all)" if len(have) > 6 else "")
+            raise WrinklesError(f"no morph target named {name!r} (the character has: {shown or 'none'})")
+        return self
+
+    def morph_weights(self) -> dict[str, float]:
+        """The non-zero morph weights by target name (a name shared by meshes: its largest weight)."""
+        out: dict[str, float] = {}
+        for mesh, w in self.morphs.items():
+            for n, v in zip(self.skeleton.morph_names.get(mesh, []), w.tolist(), strict=False):
+                if v != 0.0 and abs(v) > abs(out.get(n, 0.0)):
+                    out[n] = float(v)
+        return out
 
     def set(self, joint: int | str, translation=None, rotation=None, scale=None) -> Pose:
         """Set a joint's local transform components (others keep their value); returns self."""
@@ -224,6 +262,10 @@ def mix_poses(a: Pose, b: Pose, t: float) -> Pose:
     out.scale = (1 - t) * a.scale + t * b.scale
     out.rotation = slerp(a.rotation, b.rotation, np.full(len(a.rotation), float(t)))
     out.use_rest_matrix = a.use_rest_matrix & b.use_rest_matrix
+    for m in set(a.morphs) | set(b.morphs):
+        wa = a.morphs.get(m, b.morphs.get(m))
+        wb = b.morphs.get(m, wa)
+        out.morphs[m] = (1 - t) * wa + t * wb
     return out
 
 

@@ -1,5 +1,6 @@
 """A character with its reference poses: per frame, forward kinematics and Eq. 4 on the CPU;
-Eq. 5 per vertex (here in NumPy, the reference for the GPU path)."""
+Eq. 5 per vertex (here in NumPy, the reference for the GPU path); for morph targets, Eq. 4 per
+vertex (:class:`~wrinkles.animate.MorphInfluence`), combined with the bones' term."""
 
 from __future__ import annotations
 
@@ -7,7 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..animate import BoneInfluence, VertexCoefficients, theta
+from ..animate import BoneInfluence, MorphInfluence, VertexCoefficients, combine, theta
+from ..errors import WrinklesError
 from .bones import bone_positions, tail_offsets
 from .character import Character
 from .poses import PosesFile
@@ -49,13 +51,15 @@ class WrinkleRig:
     neutral_positions: np.ndarray  # (N, 3) in the head frame
     reference_positions: np.ndarray  # (K, N, 3)
     tails: np.ndarray | None = field(default=None, repr=False)
+    morph: MorphInfluence | None = field(default=None, repr=False)
+    neutral_displacement: list = field(default_factory=list, repr=False)
 
     @classmethod
     def build(
         cls, character: Character, poses: PosesFile, head_bone: str | None = None, bone_position: str | None = None
     ) -> WrinkleRig:
         """The rig of ``character`` for the reference poses of ``poses`` (Eq. 4 terms precomputed)."""
-        head = character.find_head(head_bone or poses.head_bone)
+        head = _head(character, head_bone or poses.head_bone)
         mode = bone_position or poses.bone_position
         tails = tail_offsets(character.skeleton) if mode == "tail" else None
         rest = character.skeleton.rest_pose()
@@ -66,7 +70,24 @@ class WrinkleRig:
             if refs
             else np.zeros((0, *neutral.shape))
         )
-        return cls(character, poses, head, mode, [r.name for r in poses.reference_poses], refs, neutral, ref_pos, tails)
+        rig = cls(character, poses, head, mode, [r.name for r in poses.reference_poses], refs, neutral, ref_pos, tails)
+        rig.neutral_displacement = character.morph_displacements(rest)
+        if any(not _same_morphs(p, rest) for p in refs):
+            rig.morph = MorphInfluence(np.stack([rig.displacement(p) for p in refs]))
+        return rig
+
+    def displacement(self, pose: Pose) -> np.ndarray:
+        """Every vertex's morph displacement from the neutral (all primitives, concatenated), ``(V, 3)``."""
+        now = self.character.morph_displacements(pose)
+        parts = []
+        for p, d, d0 in zip(self.character.primitives, now, self.neutral_displacement, strict=True):
+            x = np.zeros((len(p.positions), 3))
+            if d is not None:
+                x += d
+            if d0 is not None:
+                x -= d0
+            parts.append(x)
+        return np.concatenate(parts) if parts else np.zeros((0, 3))
 
     def positions(self, pose: Pose) -> np.ndarray:
         """Every node's bone position in the head bone's frame for ``pose``, ``(N, 3)``."""
@@ -81,7 +102,49 @@ class WrinkleRig:
         return self._influence(self.positions(pose))
 
     def coefficients(self, pose: Pose, mode: str = "paper", curve=theta) -> np.ndarray:
-        """Eq. 5 for every skinned vertex (all primitives, concatenated), ``(V, K)``."""
+        """Eq. 5 for every skinned vertex (all primitives, concatenated), ``(V, K)``; on a rig
+        whose reference poses set morph weights, combined with the morph term (:func:`combine`)."""
         if mode not in self._vc:
             self._vc[mode] = VertexCoefficients(*self.character.all_joints_weights(), mode=mode)
-        return self._vc[mode](self.alpha(pose), curve)
+        beta = self._vc[mode](self.alpha(pose), curve)
+        if self.morph is not None:
+            beta = combine(beta, self.morph(self.displacement(pose), curve))
+        return beta
+
+    def file_order(self, per_vertex: np.ndarray) -> np.ndarray:
+        """Per-vertex rows ``(V, ...)`` of the drawn primitives laid out in the file's order: every
+        glTF mesh, then its primitives, then their vertices (as ``info`` counts them); zeros for
+        a primitive not drawn (a mesh with no skin and no morph target), float32."""
+        data = self.character.data
+        starts = np.cumsum([0] + [len(p.positions) for p in self.character.primitives])
+        drawn = {}
+        for i, p in enumerate(self.character.primitives):
+            drawn.setdefault((p.mesh_index, p.prim_index), i)
+        rows = []
+        for mi, m in enumerate(data.meshes):
+            for k, q in enumerate(m.primitives):
+                i = drawn.get((mi, k))
+                if i is None:
+                    rows.append(np.zeros((len(q.positions), *per_vertex.shape[1:]), np.float32))
+                else:
+                    rows.append(per_vertex[starts[i] : starts[i + 1]].astype(np.float32))
+        return np.concatenate(rows) if rows else np.zeros((0, *per_vertex.shape[1:]), np.float32)
+
+    def morph_coefficients(self, pose: Pose, curve=theta) -> np.ndarray | None:
+        """The morph term alone, ``(V, K)`` (None when no reference pose sets morph weights)."""
+        return None if self.morph is None else self.morph(self.displacement(pose), curve)
+
+
+def _same_morphs(a: Pose, b: Pose) -> bool:
+    keys = set(a.morphs) | set(b.morphs)
+    return all(m in a.morphs and m in b.morphs and np.array_equal(a.morphs[m], b.morphs[m]) for m in keys)
+
+
+def _head(character: Character, name: str | None) -> int:
+    """The head bone; on a face with morph targets and no head bone, its first mesh node."""
+    try:
+        return character.find_head(name)
+    except WrinklesError:
+        if name is not None or not character.has_morphs:
+            raise
+        return int(character.primitives[0].node)
