@@ -129,3 +129,38 @@ def _translate(x, y, z):
     m = np.eye(4)
     m[:3, 3] = [x, y, z]
     return m
+
+
+def _sparse(b, count, index, value):
+    """A VEC3 float accessor of ``count`` zeros but element ``index``, stored sparse."""
+    iv = b.view(np.array([index], np.uint16).tobytes())
+    vv = b.view(np.asarray(value, np.float32).tobytes())
+    b.doc["accessors"].append(
+        {"componentType": FLOAT, "count": count, "type": "VEC3",
+         "sparse": {"count": 1, "indices": {"bufferView": iv, "componentType": USHORT}, "values": {"bufferView": vv}}}
+    )  # fmt: skip
+    return len(b.doc["accessors"]) - 1
+
+
+def strip_with_morphs(names=("smile", "frown"), weights=(0.25, 0.0)):
+    """The two-bone strip (6 vertices) with two morph targets: ``smile`` moves vertex 5 up by 0.5 (sparse)
+    and turns its normals; ``frown`` moves every vertex along -z by 0.1."""
+    b = two_bone_strip()
+    prim = b.doc["meshes"][0]["primitives"][0]
+    smile_pos = _sparse(b, 6, 5, [0.0, 0.5, 0.0])
+    smile_nrm = b.accessor(np.tile([0.0, 0.1, 0.0], (6, 1)).astype(np.float32))
+    frown_pos = b.accessor(np.tile([0.0, 0.0, -0.1], (6, 1)).astype(np.float32))
+    prim["targets"] = [{"POSITION": smile_pos, "NORMAL": smile_nrm}, {"POSITION": frown_pos}]
+    mesh = b.doc["meshes"][0]
+    if weights is not None:
+        mesh["weights"] = list(weights)
+    if names is not None:
+        mesh["extras"] = {"targetNames": list(names)}
+    # an animation of the weights: smile 0 -> 1 over 1 s
+    times = b.accessor(np.array([0.0, 1.0], np.float32), minmax=True)
+    values = b.accessor(np.array([0.0, 0.0, 1.0, 0.0], np.float32))
+    b.doc["animations"] = [
+        {"name": "smile", "samplers": [{"input": times, "output": values}],
+         "channels": [{"sampler": 0, "target": {"node": 2, "path": "weights"}}]}
+    ]  # fmt: skip
+    return b

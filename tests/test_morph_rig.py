@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
+from gltf_builder import strip_with_morphs
 from helpers import BROWS, one_line_error
-from test_morphs import strip_with_morphs
 from wrinkles.animate import MORPH_REGION, MorphInfluence, theta
 from wrinkles.cli import main
 from wrinkles.io.normalmaps import write_normal_map

@@ -7,46 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from gltf_builder import FLOAT, USHORT, two_bone_strip
+from gltf_builder import FLOAT, strip_with_morphs, two_bone_strip
 from helpers import one_line_error
 from wrinkles.cli import main
 from wrinkles.io.gltf import load_gltf
 from wrinkles.limits import MAX_MORPH_TARGETS
-
-
-def _sparse(b, count, index, value):
-    """A VEC3 float accessor of ``count`` zeros but element ``index``, stored sparse."""
-    iv = b.view(np.array([index], np.uint16).tobytes())
-    vv = b.view(np.asarray(value, np.float32).tobytes())
-    b.doc["accessors"].append(
-        {"componentType": FLOAT, "count": count, "type": "VEC3",
-         "sparse": {"count": 1, "indices": {"bufferView": iv, "componentType": USHORT}, "values": {"bufferView": vv}}}
-    )  # fmt: skip
-    return len(b.doc["accessors"]) - 1
-
-
-def strip_with_morphs(names=("smile", "frown"), weights=(0.25, 0.0)):
-    """The two-bone strip (6 vertices) with two morph targets: ``smile`` moves vertex 5 up by 0.5 (sparse)
-    and turns its normals; ``frown`` moves every vertex along -z by 0.1."""
-    b = two_bone_strip()
-    prim = b.doc["meshes"][0]["primitives"][0]
-    smile_pos = _sparse(b, 6, 5, [0.0, 0.5, 0.0])
-    smile_nrm = b.accessor(np.tile([0.0, 0.1, 0.0], (6, 1)).astype(np.float32))
-    frown_pos = b.accessor(np.tile([0.0, 0.0, -0.1], (6, 1)).astype(np.float32))
-    prim["targets"] = [{"POSITION": smile_pos, "NORMAL": smile_nrm}, {"POSITION": frown_pos}]
-    mesh = b.doc["meshes"][0]
-    if weights is not None:
-        mesh["weights"] = list(weights)
-    if names is not None:
-        mesh["extras"] = {"targetNames": list(names)}
-    # an animation of the weights: smile 0 -> 1 over 1 s
-    times = b.accessor(np.array([0.0, 1.0], np.float32), minmax=True)
-    values = b.accessor(np.array([0.0, 0.0, 1.0, 0.0], np.float32))
-    b.doc["animations"] = [
-        {"name": "smile", "samplers": [{"input": times, "output": values}],
-         "channels": [{"sampler": 0, "target": {"node": 2, "path": "weights"}}]}
-    ]  # fmt: skip
-    return b
 
 
 def test_the_deltas_names_weights_and_weight_animations_are_read(tmp_path):
