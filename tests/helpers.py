@@ -60,13 +60,14 @@ def transform_feedback(renderer, pose) -> list[tuple[np.ndarray, np.ndarray]]:
     raw = shaders.program(ctx, R.SHADER, defines, varyings=("v_world", "v_beta"), fragment=False)
     prog = R.Program(raw, R.UNIFORMS)
     prog.set(u_mode=R.choices.COEFFICIENT_MODES.index(renderer.mode), u_view_proj=np.eye(4, dtype="f4").tobytes())
-    prog.set(u_curve=R.UNITS["u_curve"], u_weight_joint=-1, u_point_grid=0)
+    prog.set(**R.UNITS, u_weight_joint=-1, u_point_grid=0)
     world, alpha = pose.world(), renderer.alpha(pose)
     renderer.bind_shared()
     renderer.fbo.use()  # a complete framebuffer must be bound, even with rasterization discarded
     out = []
     for d in renderer.draws:
         renderer.upload(world, alpha, d.prim.skin)
+        prog.set(**renderer.bind_morphs(d, pose))
         buf = ctx.buffer(reserve=d.count * 7 * 4)
         vao = ctx.vertex_array(raw, d.content(raw))
         vao.transform(buf, moderngl.POINTS, vertices=d.count)
@@ -104,6 +105,7 @@ def coefficient_points(renderer, pose, k: int) -> list[np.ndarray]:
         ctx.disable(moderngl.DEPTH_TEST)
         fbo.clear(0, 0, 0, 1)
         renderer.upload(world, alpha, d.prim.skin)
+        prog.set(**renderer.bind_morphs(d, pose))
         vao = ctx.vertex_array(prog.prog, d.content(prog.prog))
         vao.render(moderngl.POINTS, vertices=n)
         vao.release()

@@ -19,6 +19,15 @@ FACIAL = ("rocketbox_face_rig", "Female_Adult_01_facial.glb")
 ICT = ("ict_facekit", "ict_face_morphs.glb")
 
 
+@pytest.fixture(scope="module")
+def ctx():
+    from wrinkles.render import offscreen_context
+
+    c = offscreen_context()
+    yield c
+    c.release()
+
+
 def _flat(tmp_path):
     flat = np.zeros((8, 8, 3), np.float32)
     flat[..., 2] = 1
@@ -76,7 +85,10 @@ def test_ict_head_morph_poses_wrinkle_their_own_areas_only(tmp_path, data):
     poses = load_poses(
         _poses(
             tmp_path,
-            [{"name": "brows", "morphs": {"browInnerUp_L": 1, "browInnerUp_R": 1}}, {"name": "jaw", "morphs": {"jawOpen": 1}}],
+            [
+                {"name": "brows", "morphs": {"browInnerUp_L": 1, "browInnerUp_R": 1}},
+                {"name": "jaw", "morphs": {"jawOpen": 1}},
+            ],
             {"jaw": {"morphs": {"jawOpen": 0.7}}, "brows": {"morphs": {"browInnerUp_L": 1, "browInnerUp_R": 1}}},
         )
     )
@@ -118,11 +130,17 @@ def test_bones_only_morphs_only_and_both_on_the_rocketbox_facial_rig(tmp_path, d
 def test_a_reference_pose_naming_an_unknown_target_is_refused(tmp_path, data, capsys):
     f = data(*ICT)
     p = _poses(tmp_path, [{"name": "x", "morphs": {"browInnerUp_L": 1}}], {"bad": {"morphs": {"smirk": 1}}})
-    one_line_error(capsys, ["coefficients", str(f), "--poses", str(p), "--expression", "bad"], "no morph target named 'smirk'")
+    one_line_error(
+        capsys, ["coefficients", str(f), "--poses", str(p), "--expression", "bad"], "no morph target named 'smirk'"
+    )
     p = _poses(tmp_path, [{"name": "x", "morphs": {"grin": 1}}], {"e": {"morphs": {"jawOpen": 1}}})
-    one_line_error(capsys, ["coefficients", str(f), "--poses", str(p), "--expression", "e"], "no morph target named 'grin'")
+    one_line_error(
+        capsys, ["coefficients", str(f), "--poses", str(p), "--expression", "e"], "no morph target named 'grin'"
+    )
     p = _poses(tmp_path, [{"name": "x", "morphs": {"jawOpen": "1"}}])
-    one_line_error(capsys, ["coefficients", str(f), "--poses", str(p), "--expression", "e"], "morph 'jawOpen' needs a weight")
+    one_line_error(
+        capsys, ["coefficients", str(f), "--poses", str(p), "--expression", "e"], "morph 'jawOpen' needs a weight"
+    )
 
 
 def test_coefficients_per_vertex_writes_every_vertex_in_the_files_order(tmp_path, data, capsys):
@@ -143,7 +161,11 @@ def test_coefficients_per_vertex_writes_every_vertex_in_the_files_order(tmp_path
     doc = json.loads(capsys.readouterr().out)
     assert doc["reference_poses"][0]["vertices_above_0.1"] == int((expected[:, 0] > 0.1).sum()) > 1000
     assert doc["reference_poses"][0]["morphs"] == {"jawOpen": 1.0}
-    one_line_error(capsys, ["coefficients", str(f), "--poses", str(p), "--expression", "jaw", "--per-vertex"], "--per-vertex goes with -o")
+    one_line_error(
+        capsys,
+        ["coefficients", str(f), "--poses", str(p), "--expression", "jaw", "--per-vertex"],
+        "--per-vertex goes with -o",
+    )
 
 
 def test_per_vertex_rows_follow_the_files_meshes_not_the_node_order(tmp_path, data):
@@ -161,3 +183,38 @@ def test_per_vertex_rows_follow_the_files_meshes_not_the_node_order(tmp_path, da
             block = rows[start : start + len(q.positions)]
             assert np.all(block == (drawn[0] if drawn else 0))
             start += len(q.positions)
+
+
+@pytest.mark.parametrize("which", ["ten", "all"])
+def test_gpu_deformation_and_coefficients_match_the_numpy_reference(tmp_path, data, ctx, which):
+    from helpers import transform_feedback
+    from wrinkles.render import Renderer
+
+    ch = load_character(data(*FACIAL))
+    names = ch.skeleton.morph_target_names()
+    assert len(names) == 175
+    smile = {"AK_44_MouthSmileLeft": 1.0, "AK_45_MouthSmileRight": 1.0}
+    brows = {b: {"offset": [0.008, 0, 0]} for b in BROWS}
+    poses = load_poses(_poses(tmp_path, [{"name": "smile", "morphs": smile}, {"name": "brows", "pose": brows}]))
+    rig = WrinkleRig.build(ch, poses)
+    pose = ch.skeleton.rest_pose()
+    rng = np.random.default_rng(7)
+    chosen = rng.choice(names, 10, replace=False) if which == "ten" else names
+    for n in chosen:
+        pose.set_morph(str(n), float(rng.uniform(0.1, 0.6)))
+    pose.set_morph("AK_44_MouthSmileLeft", 0.7).set_morph("AK_45_MouthSmileRight", 0.5)
+    for b in BROWS[:2]:
+        pose.set(b, translation=pose.translation[ch.skeleton.index(b)] + [0.005, 0, 0])
+    flat = np.dstack([np.zeros((8, 8, 2)), np.ones((8, 8))])
+    with ctx, Renderer(ctx, ch, rig, [flat, flat], size=(64, 64)) as r:
+        got = transform_feedback(r, pose)
+        assert ctx.error == "GL_NO_ERROR"
+    want_pos = ch.skinned_positions(pose)
+    want_beta = rig.coefficients(pose)
+    start = 0
+    for (pos, beta), wp, p in zip(got, want_pos, ch.primitives, strict=True):
+        n = len(p.positions)
+        assert np.abs(pos - wp).max() < 2e-6  # metres: the float32 sum of up to 175 deltas
+        assert np.abs(beta[:, :2] - want_beta[start : start + n]).max() < 2e-3  # the 256-entry curve table
+        start += n
+    assert want_beta[:, 0].max() > 0.4 and want_beta[:, 1].max() > 0.3  # both terms at work

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from gltf_builder import FLOAT, strip_with_morphs, two_bone_strip
+from gltf_builder import strip_with_morphs
 from helpers import one_line_error
 from wrinkles.cli import main
 from wrinkles.io.gltf import load_gltf

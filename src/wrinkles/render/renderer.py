@@ -18,10 +18,11 @@ import numpy as np
 
 from .. import choices
 from ..animate import bake, theta
-from ..errors import ShaderError, WrinklesError
+from ..errors import WrinklesError
 from ..limits import MAX_TEXTURE_SIZE
 from . import shaders
 from .camera import Camera, frame_points
+from .morphs import MORPH_ATTRIBUTES, MORPH_WIDTH, MorphDeltas, morph_attributes
 from .scene import (
     ATTRIBUTES,
     BLENDS,
@@ -40,6 +41,7 @@ from .scene import (
     rgba8,
     texture_image,
 )
+from .shaders import BLOCKS, Program
 
 GL_SRGB8_ALPHA8 = 0x8C43
 GL_FRAMEBUFFER_SRGB = 0x8DB9
@@ -47,63 +49,22 @@ GL_FRAMEBUFFER_SRGB = 0x8DB9
 # Every uniform the renderer sets, and which sampler unit each texture is bound to. A program
 # variant whose active uniforms are not all here, or a name here that face.glsl does not declare,
 # is refused when the program is built (ShaderError): a misspelt name cannot render silently wrong.
-UNITS = {"u_curve": 2, "u_base_color": 3, "u_normal_map": 4, "u_wrinkles": 5}
+UNITS = {"u_curve": 2, "u_base_color": 3, "u_normal_map": 4, "u_wrinkles": 5, "u_morph_deltas": 6, "u_morph_list": 7}
 FRAME_UNIFORMS = (
     "u_view_proj", "u_mode", "u_point_grid", "u_viewport", "u_view_pose", "u_beta_override", "u_eye",
     "u_key_dir", "u_fill_dir", "u_key_color", "u_fill_color", "u_ambient", "u_specular",
 )  # fmt: skip
-DRAW_UNIFORMS = ("u_weight_joint", "u_base_factor", "u_normal_scale")
+DRAW_UNIFORMS = (
+    "u_weight_joint", "u_base_factor", "u_normal_scale", "u_morph_count", "u_morph_stride", "u_morph_vertices",
+)  # fmt: skip
 UNIFORMS = frozenset(FRAME_UNIFORMS + DRAW_UNIFORMS + tuple(UNITS))
-BLOCKS = {"Joints": 0, "Alphas": 1}  # uniform blocks and their binding points
-
-
-class Program:
-    """A compiled program variant whose uniforms were checked once, when it was built.
-
-    Every active uniform must be one the renderer sets (``settable``) and every settable name must
-    be declared in the shader file; :meth:`set` then refuses any other name. A declared uniform
-    the driver dropped from this variant (unused there) is skipped.
-    """
-
-    def __init__(self, prog, settable: frozenset[str], shader: str = SHADER):
-        import moderngl
-
-        self.prog = prog
-        self.active = frozenset(n for n in prog if isinstance(prog[n], moderngl.Uniform))
-        unset = self.active - settable
-        if unset:
-            raise ShaderError(
-                f"{shader}: uniform {sorted(unset)[0]} is declared and used but the renderer never sets it"
-            )
-        undeclared = settable - shaders.declared_uniforms(shader)
-        if undeclared:
-            raise ShaderError(f"{shader}: the renderer sets {sorted(undeclared)[0]}, which the shader does not declare")
-        self.settable = settable
-        for block, binding in BLOCKS.items():
-            if prog.get(block, None) is not None:
-                prog[block].binding = binding
-
-    def set(self, **values: Any) -> None:
-        """Set uniforms by name; bytes are written raw (matrices), anything else as a value."""
-        for name, value in values.items():
-            if name not in self.settable:
-                raise ValueError(f"uniform {name!r} is not one the renderer sets")
-            if name in self.active:
-                member = self.prog[name]
-                if isinstance(value, bytes):
-                    member.write(value)
-                else:
-                    member.value = value
-
-    def release(self) -> None:
-        """Free the GL program."""
-        self.prog.release()
 
 
 @dataclass
 class DrawItem:
     """One primitive on the GPU: its vertex buffers, index buffer, material textures and factors."""
 
+    index: int  # in character.primitives
     prim: Any  # SkinnedPrimitive
     buffers: list[tuple[Any, str, str]]  # (buffer, format, attribute name)
     ibo: Any
@@ -210,7 +171,10 @@ class Renderer:
         maps = list(wrinkle_maps or [])
         self.n_poses = self._check(character, rig, maps, mode)
         self.mode = mode
-        self.defines = {"MAX_JOINTS": MAX_JOINTS, "MAX_POSES": MAX_POSES, "NUM_POSES": self.n_poses}
+        self.defines = {
+            "MAX_JOINTS": MAX_JOINTS, "MAX_POSES": MAX_POSES, "NUM_POSES": self.n_poses,
+            "MORPHS": int(character.has_morphs), "MORPH_WIDTH": MORPH_WIDTH,
+        }  # fmt: skip
         self._programs: dict[tuple[int, bool, int], Program] = {}
         self._textures: dict = {}
         self._targets: list = []
@@ -221,7 +185,8 @@ class Renderer:
         self.curve_tex = self._curve_texture(curve)
         self.wrinkle_tex = self._wrinkle_texture(maps)
         self.prog = self.program(View("shaded"), True, "whiteout")
-        self.draws = [self._primitive(p) for p in character.primitives if len(p.triangles)]
+        self.morphs = MorphDeltas(ctx, int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 4096) or 4096))
+        self.draws = [self._primitive(i, p) for i, p in enumerate(character.primitives) if len(p.triangles)]
         if not self.draws:
             raise WrinklesError(f"{character.path.name} has no triangles to draw (only points or lines)")
         self.resize(size)
@@ -287,14 +252,18 @@ class Renderer:
             self._textures[key] = _texture_rgba(self.ctx, rgba8(img), srgb, self.anisotropy, self.trilinear)
         return self._textures[key]
 
-    def _primitive(self, p) -> DrawItem:
+    def _primitive(self, index: int, p) -> DrawItem:
         ctx = self.ctx
         a = primitive_arrays(self.character, p)
         bufs = [(ctx.buffer(a[name].tobytes()), fmt, name) for name, fmt in ATTRIBUTES.items()]
+        if self.defines["MORPHS"]:
+            self.morphs.add(index, p)
+            extra = morph_attributes(self.rig, index, len(p.positions))
+            bufs += [(ctx.buffer(extra[n].tobytes()), f, n) for n, f in MORPH_ATTRIBUTES.items()]
         ibo = ctx.buffer(a["indices"].tobytes())
         m = material_params(self.character, p, self.plain_color)
         return DrawItem(
-            p, bufs, ibo, self._texture(m.base, True, WHITE_RGB), self._texture(m.normal, False, FLAT_RGB),
+            index, p, bufs, ibo, self._texture(m.base, True, WHITE_RGB), self._texture(m.normal, False, FLAT_RGB),
             m.factor, m.normal_scale, m.double_sided,
         )  # fmt: skip
 
@@ -361,7 +330,7 @@ class Renderer:
         for tex in self._textures.values():
             tex.release()
         self._textures.clear()
-        for obj in (self.ubo_joints, self.ubo_alpha, self.curve_tex, self.wrinkle_tex):
+        for obj in (self.ubo_joints, self.ubo_alpha, self.curve_tex, self.wrinkle_tex, self.morphs):
             obj.release()
         self.size = (0, 0)
 
@@ -404,6 +373,10 @@ class Renderer:
         self.ubo_alpha.bind_to_uniform_block(BLOCKS["Alphas"])
         self.curve_tex.use(UNITS["u_curve"])
         self.wrinkle_tex.use(UNITS["u_wrinkles"])
+
+    def bind_morphs(self, d: DrawItem, pose) -> dict:
+        """Bind a primitive's morph deltas and the pose's non-zero weights; the uniforms to set."""
+        return self.morphs.bind(d.index, d.prim, pose, (UNITS["u_morph_deltas"], UNITS["u_morph_list"]))
 
     def frame_uniforms(self, prog: Program, view: View, beta_override=None) -> None:
         """The camera, lights, mode and view uniforms of one frame."""
@@ -463,6 +436,7 @@ class Renderer:
                 u_weight_joint=self.weight_joint(view, d.prim.skin),
                 u_base_factor=d.factor,
                 u_normal_scale=d.normal_scale,
+                **self.bind_morphs(d, pose),
             )
             d.base.use(UNITS["u_base_color"])
             d.normal.use(UNITS["u_normal_map"])

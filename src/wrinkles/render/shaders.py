@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 from functools import cache
 from importlib import resources
+from typing import Any
 
 from ..errors import ShaderError
 
@@ -51,3 +52,49 @@ def program(ctx, name: str, defines: dict, varyings: tuple[str, ...] = (), fragm
     except moderngl.Error as e:
         text = str(e).strip()
         raise ShaderError(f"shader {name} does not compile: {text.splitlines()[-1] if text else e}") from None
+
+
+BLOCKS = {"Joints": 0, "Alphas": 1}  # uniform blocks of face.glsl and their binding points
+
+
+class Program:
+    """A compiled program variant whose uniforms were checked once, when it was built.
+
+    Every active uniform must be one the renderer sets (``settable``) and every settable name must
+    be declared in the shader file; :meth:`set` then refuses any other name. A declared uniform
+    the driver dropped from this variant (unused there) is skipped.
+    """
+
+    def __init__(self, prog, settable: frozenset[str], shader: str = "face.glsl"):
+        import moderngl
+
+        self.prog = prog
+        self.active = frozenset(n for n in prog if isinstance(prog[n], moderngl.Uniform))
+        unset = self.active - settable
+        if unset:
+            raise ShaderError(
+                f"{shader}: uniform {sorted(unset)[0]} is declared and used but the renderer never sets it"
+            )
+        undeclared = settable - declared_uniforms(shader)
+        if undeclared:
+            raise ShaderError(f"{shader}: the renderer sets {sorted(undeclared)[0]}, which the shader does not declare")
+        self.settable = settable
+        for block, binding in BLOCKS.items():
+            if prog.get(block, None) is not None:
+                prog[block].binding = binding
+
+    def set(self, **values: Any) -> None:
+        """Set uniforms by name; bytes are written raw (matrices), anything else as a value."""
+        for name, value in values.items():
+            if name not in self.settable:
+                raise ValueError(f"uniform {name!r} is not one the renderer sets")
+            if name in self.active:
+                member = self.prog[name]
+                if isinstance(value, bytes):
+                    member.write(value)
+                else:
+                    member.value = value
+
+    def release(self) -> None:
+        """Free the GL program."""
+        self.prog.release()

@@ -48,8 +48,9 @@ class SkinnedPrimitive:
         if self.morph_positions is None and self.morph_normals is None:
             return None
         w = pose.morphs.get(self.mesh_index)
-        m = len(self.morph_positions if self.morph_positions is not None else self.morph_normals)
-        return np.zeros(m) if w is None else w
+        deltas = self.morph_positions if self.morph_positions is not None else self.morph_normals
+        assert deltas is not None
+        return np.zeros(len(deltas)) if w is None else w
 
     def displacement(self, weights: np.ndarray | None, which: str = "positions") -> np.ndarray | None:
         """The morph targets' ``sum_m w_m delta_m`` of positions, normals or tangents, ``(V, 3)``,
@@ -255,7 +256,9 @@ def load_character(
             keep = static_meshes if static_meshes is not None else bool(mesh.target_names)
             if keep:
                 skins.append(Skin(f"static {node.name}", np.array([ni]), np.eye(4)[None], None))
-                prims += [_static_primitive(mesh, node.mesh, k, p, ni, len(skins) - 1) for k, p in enumerate(mesh.primitives)]
+                prims += [
+                    _static_primitive(mesh, node.mesh, k, p, ni, len(skins) - 1) for k, p in enumerate(mesh.primitives)
+                ]
             continue
         skin = data.skins[node.skin]
         for k, p in enumerate(mesh.primitives):

@@ -263,8 +263,8 @@ def mix_poses(a: Pose, b: Pose, t: float) -> Pose:
     out.rotation = slerp(a.rotation, b.rotation, np.full(len(a.rotation), float(t)))
     out.use_rest_matrix = a.use_rest_matrix & b.use_rest_matrix
     for m in set(a.morphs) | set(b.morphs):
-        wa = a.morphs.get(m, b.morphs.get(m))
-        wb = b.morphs.get(m, wa)
+        wa = a.morphs[m] if m in a.morphs else b.morphs[m]
+        wb = b.morphs[m] if m in b.morphs else wa
         out.morphs[m] = (1 - t) * wa + t * wb
     return out
 

@@ -117,16 +117,16 @@ class WrinkleRig:
         a primitive not drawn (a mesh with no skin and no morph target), float32."""
         data = self.character.data
         starts = np.cumsum([0] + [len(p.positions) for p in self.character.primitives])
-        drawn = {}
+        drawn: dict[tuple[int, int], int] = {}
         for i, p in enumerate(self.character.primitives):
             drawn.setdefault((p.mesh_index, p.prim_index), i)
         rows = []
         for mi, m in enumerate(data.meshes):
             for k, q in enumerate(m.primitives):
-                i = drawn.get((mi, k))
-                if i is None:
+                if (mi, k) not in drawn:
                     rows.append(np.zeros((len(q.positions), *per_vertex.shape[1:]), np.float32))
                 else:
+                    i = drawn[(mi, k)]
                     rows.append(per_vertex[starts[i] : starts[i + 1]].astype(np.float32))
         return np.concatenate(rows) if rows else np.zeros((0, *per_vertex.shape[1:]), np.float32)
 

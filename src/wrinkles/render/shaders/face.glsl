@@ -1,6 +1,7 @@
-// The face program: linear blend skinning and Eq. 5 per vertex; Eq. 7-8 per fragment.
-// Sections are selected with VERTEX_SHADER / FRAGMENT_SHADER; MAX_JOINTS and MAX_POSES come from
-// the loader (render/shaders.py), which refuses to build without them.
+// The face program: morph targets, linear blend skinning and Eq. 5 per vertex (with Eq. 4 for
+// morphs); Eq. 7-8 per fragment. Sections are selected with VERTEX_SHADER / FRAGMENT_SHADER;
+// MAX_JOINTS, MAX_POSES, NUM_POSES and MORPHS come from the loader (render/shaders.py), which
+// refuses to build without them.
 // Mirrors wrinkles.animate (theta via the curve table, vertex_coefficients, blend_normals) and
 // wrinkles.rig.character.lbs; tests hold the two together.
 
@@ -12,6 +13,9 @@
 #endif
 #ifndef NUM_POSES
 #error NUM_POSES must be defined
+#endif
+#ifndef MORPHS
+#error MORPHS must be defined
 #endif
 
 #if defined VERTEX_SHADER
@@ -32,6 +36,23 @@ in vec4 in_tangent;
 in vec2 in_uv;
 in ivec4 in_joints;
 in vec4 in_weights;
+
+#if MORPHS
+// Morph targets (render/morphs.py): deltas of slot s, vertex v, attribute c at texel (s * V + v) * stride + c
+// of a MORPH_WIDTH-wide RGBA32F texture; the frame's non-zero weights as (slot, weight) texels.
+uniform sampler2D u_morph_deltas;
+uniform sampler2D u_morph_list;
+uniform int u_morph_count;
+uniform int u_morph_stride;
+uniform int u_morph_vertices;
+in mat4 in_morph_ref;   // column k: a_vk = D_vk / |D_vk|^2 (xyz) and the region r_vk (w), Eq. 4 for morphs
+in vec4 in_morph_zero;  // d0_v . a_vk: the neutral's displacement (its default weights)
+
+vec3 morph_delta(int slot, int c) {
+    int i = (slot * u_morph_vertices + gl_VertexID) * u_morph_stride + c;
+    return texelFetch(u_morph_deltas, ivec2(i % MORPH_WIDTH, i / MORPH_WIDTH), 0).xyz;
+}
+#endif
 
 out vec3 v_world;
 out vec3 v_normal;
@@ -54,13 +75,28 @@ vec4 curve4(vec4 a) {
 }
 
 void main() {
+    vec3 position = in_position;
+    vec3 normal = in_normal;
+    vec3 tangent = in_tangent.xyz;
+#if MORPHS
+    // glTF's order: the morph targets in use (non-zero weights only), then skinning
+    vec3 d = vec3(0.0);
+    for (int i = 0; i < u_morph_count; ++i) {
+        vec2 e = texelFetch(u_morph_list, ivec2(i, 0), 0).rg;
+        int slot = int(e.x);
+        d += e.y * morph_delta(slot, 0);
+        normal += e.y * morph_delta(slot, 1);
+        if (u_morph_stride > 2) tangent += e.y * morph_delta(slot, 2);
+    }
+    position += d;
+#endif
     mat4 skin = in_weights.x * u_joints[in_joints.x] + in_weights.y * u_joints[in_joints.y]
               + in_weights.z * u_joints[in_joints.z] + in_weights.w * u_joints[in_joints.w];
-    vec4 world = skin * vec4(in_position, 1.0);
+    vec4 world = skin * vec4(position, 1.0);
     mat3 m = mat3(skin);
     v_world = world.xyz;
-    v_normal = m * in_normal;
-    v_tangent = vec4(m * in_tangent.xyz, in_tangent.w);
+    v_normal = m * normal;
+    v_tangent = vec4(m * tangent, in_tangent.w);
     v_uv = in_uv;
 
     // Eq. 5: beta_k = clamp(sum over the vertex's joints of lambda * theta(alpha_kj), 0, 1)
@@ -79,6 +115,13 @@ void main() {
         beta += lambda * curve4(u_alpha[j]);
     }
     v_beta = clamp(beta, 0.0, 1.0);
+#if MORPHS
+    // Eq. 4 per vertex for morphs, eased, within the pose's region; the larger of it and the bones' term
+    vec4 am = clamp(vec4(dot(d, in_morph_ref[0].xyz), dot(d, in_morph_ref[1].xyz), dot(d, in_morph_ref[2].xyz),
+                         dot(d, in_morph_ref[3].xyz)) - in_morph_zero, 0.0, 1.0);
+    vec4 region = vec4(in_morph_ref[0].w, in_morph_ref[1].w, in_morph_ref[2].w, in_morph_ref[3].w);
+    v_beta = max(v_beta, curve4(am) * region);
+#endif
     v_weight = wsel;
 
     if (u_point_grid == 1) {
