@@ -110,9 +110,54 @@ def _fixtures(exported) -> dict:
     return out
 
 
-def test_the_modules_maths_is_the_python_librarys(demo_face_exported, tmp_path):
+def _morph_fixtures(glb, tmp_path) -> list[dict]:
+    """Eq. 4 for morphs on the ICT head (its attributes and coefficients), a spread of vertices."""
+    from wrinkles.io.normalmaps import write_normal_map
+    from wrinkles.render.morphs import morph_attributes
+    from wrinkles.rig import WrinkleRig, load_character, load_poses
+
+    flat = np.dstack([np.zeros((4, 4, 2)), np.ones((4, 4))])
+    write_normal_map(tmp_path / "flat.png", flat)
+    refs = [{"name": "brows", "wrinkle_map": "flat.png", "morphs": {"browInnerUp_L": 1, "browInnerUp_R": 0.8}},
+            {"name": "jaw", "wrinkle_map": "flat.png", "morphs": {"jawOpen": 1}}]  # fmt: skip
+    doc = {"reference_poses": refs, "expressions": {"a": {"morphs": {"jawOpen": 0.6, "browInnerUp_L": 0.3}}}}
+    (tmp_path / "morph-poses.json").write_text(json.dumps(doc))
+    ch = load_character(glb)
+    poses = load_poses(tmp_path / "morph-poses.json")
+    rig = WrinkleRig.build(ch, poses)
+    pose = poses.expression("a").resolve(ch, "a")
+    assert rig.morph is not None
+    reference = np.stack([rig.displacement(p) for p in rig.reference_local])
+    tops = np.linalg.norm(reference, axis=2).max(axis=1)
+    now = np.concatenate([d if d is not None else np.zeros((len(p.positions), 3))
+                          for p, d in zip(ch.primitives, ch.morph_displacements(pose), strict=True)])  # fmt: skip
+    beta = rig.morph_coefficients(pose)
+    out = []
+    start = 0
+    for i, p in enumerate(ch.primitives[:2]):
+        n = len(p.positions)
+        sel = np.linspace(0, n - 1, 300).astype(int)
+        attrs = morph_attributes(rig, i, n)
+        out.append(
+            {
+                "name": f"ICT primitive {i}",
+                "reference": [r[start + sel].reshape(-1).tolist() for r in reference],
+                "tops": tops.tolist(),
+                "neutral": None,
+                "ref": attrs["in_morph_ref"][sel].astype(np.float64).reshape(-1).tolist(),
+                "zero": attrs["in_morph_zero"][sel].astype(np.float64).reshape(-1).tolist(),
+                "displacement": now[start + sel].reshape(-1).tolist(),
+                "expected": beta[start + sel].T.astype(np.float64).tolist(),
+            }
+        )
+        start += n
+    return out
+
+
+def test_the_modules_maths_is_the_python_librarys(demo_face_exported, tmp_path, data):
     _node_or_skip()
     fixtures = _fixtures(demo_face_exported[2])
+    fixtures["morphs"] = _morph_fixtures(data("ict_facekit", "ict_face_morphs.glb"), tmp_path)
     assert len(fixtures["coefficients"]) >= 6 and len(fixtures["alpha"]) >= 6  # expressions that move bones
     path = tmp_path / "fixtures.json"
     path.write_text(json.dumps(fixtures))

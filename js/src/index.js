@@ -16,13 +16,16 @@
 // glb's table) run on the CPU in update(), once a frame, per joint.
 
 import {
-  DataTexture, FloatType, LinearFilter, LinearMipmapNearestFilter, NoColorSpace, Quaternion, RGBAFormat, RepeatWrapping,
-  SRGBColorSpace, Vector3,
+  BufferAttribute, DataTexture, FloatType, LinearFilter, LinearMipmapNearestFilter, NearestFilter, NoColorSpace, Quaternion,
+  RGBAFormat, RepeatWrapping, SRGBColorSpace, Vector3,
 } from 'three';
 
-import { BoneInfluence, makeCurve, positionsInHead } from './maths.js';
+import { BoneInfluence, makeCurve, morphAttributes, positionsInHead } from './maths.js';
 
-export { BoneInfluence, CURVES, blendNormals, boneInfluence, makeCurve, theta, vertexCoefficients } from './maths.js';
+export {
+  BoneInfluence, CURVES, MORPH_REGION, blendNormals, boneInfluence, makeCurve, morphAttributes, morphCoefficients, theta,
+  vertexCoefficients,
+} from './maths.js';
 
 export const MAX_POSES = 4;
 export const VIEWS = ['shaded', 'influence'];
@@ -67,10 +70,19 @@ function parsePose(obj, where, json) {
   });
 }
 
-/** The checked content of `extras.wrinkles` (version 1); throws an Error naming the problem. */
+function parseMorphs(obj, where) {
+  if (obj === undefined) return {};
+  if (!obj || typeof obj !== 'object' || Array.isArray(obj)) throw new Error(`extras.wrinkles: ${where}.morphs is not an object`);
+  for (const [name, w] of Object.entries(obj)) {
+    if (typeof w !== 'number' || !Number.isFinite(w)) throw new Error(`extras.wrinkles: ${where}.morphs[${JSON.stringify(name)}] is not a number`);
+  }
+  return { ...obj };
+}
+
+/** The checked content of `extras.wrinkles` (version 2, or 1 without morphs); throws an Error naming the problem. */
 export function parseExtras(extras, json) {
   if (!extras || typeof extras !== 'object') throw new Error('extras.wrinkles is not an object');
-  if (extras.version !== 1) throw new Error(`extras.wrinkles: version ${JSON.stringify(extras.version)} is not 1`);
+  if (extras.version !== 1 && extras.version !== 2) throw new Error(`extras.wrinkles: version ${JSON.stringify(extras.version)} is not 1 or 2`);
   const nodes = (json.nodes || []).length, images = (json.images || []).length;
   const head = extras.head_bone;
   if (!head || !isIndex(head.node, nodes)) throw new Error('extras.wrinkles: head_bone has no valid node index');
@@ -84,14 +96,15 @@ export function parseExtras(extras, json) {
     const where = `reference_poses[${k}]`;
     if (!r || typeof r !== 'object' || typeof r.name !== 'string') throw new Error(`extras.wrinkles: ${where} has no name`);
     if (!r.wrinkle_map || !isIndex(r.wrinkle_map.image, images)) throw new Error(`extras.wrinkles: ${where}.wrinkle_map has no valid image index`);
-    return { name: r.name, image: r.wrinkle_map.image, pose: parsePose(r.pose, where, json) };
+    return { name: r.name, image: r.wrinkle_map.image, pose: parsePose(r.pose, where, json), morphs: parseMorphs(r.morphs, where) };
   });
   const exprs = extras.expressions === undefined ? {} : extras.expressions;
   if (!exprs || typeof exprs !== 'object' || Array.isArray(exprs)) throw new Error('extras.wrinkles: expressions is not an object');
   const expressions = {};
   for (const [name, e] of Object.entries(exprs)) {
     if (!e || typeof e !== 'object') throw new Error(`extras.wrinkles: expressions[${JSON.stringify(name)}] is not an object`);
-    expressions[name] = parsePose(e.pose, `expressions[${JSON.stringify(name)}]`, json);
+    const where = `expressions[${JSON.stringify(name)}]`;
+    expressions[name] = { pose: parsePose(e.pose, where, json), morphs: parseMorphs(e.morphs, where) };
   }
   return { head: head.node, bonePosition, curve, referencePoses, expressions };
 }
@@ -105,9 +118,31 @@ varying vec4 vWrinklesBeta;
 varying vec2 vWrinklesUv;                 // TEXCOORD_0 as it is: the wrinkle maps' UV space
 `;
 
+// Eq. 4 for morph targets (wrinkles.animate.MorphInfluence): each vertex its own bone. The
+// displacement is three.js's own, whoever sets the influences (an expression, an animation, a
+// face tracker), taken after its morph chunk and before skinning.
+const MORPH_PARS = /* glsl */ `
+#define WRINKLES_MORPHS 1
+attribute mat4 wrinklesMorphRef;    // column k: a_vk = D_vk / |D_vk|^2 (xyz), the region r_vk (w)
+attribute vec4 wrinklesMorphZero;   // d0_v . a_vk (the rest pose's own displacement)
+uniform highp sampler2D wrinklesCurveTable;   // 256 x 1: the curve at x = i / 255 (red)
+float wrinklesCurve( float a ) {
+	float x = clamp( a, 0.0, 1.0 ) * 255.0;
+	int i = min( int( x ), 254 );
+	return mix( texelFetch( wrinklesCurveTable, ivec2( i, 0 ), 0 ).r, texelFetch( wrinklesCurveTable, ivec2( i + 1, 0 ), 0 ).r, x - float( i ) );
+}
+`;
+
+const MORPH_DISPLACEMENT = /* glsl */ `
+#ifdef WRINKLES_MORPHS
+	vec3 wrinklesD = transformed - position;
+#endif
+`;
+
 const VERTEX_MAIN = /* glsl */ `
 	// Eq. 5: beta_k = clamp(sum over the vertex's joints of lambda * curve(alpha_kj), 0, 1)
 	vec4 wrinklesBeta = vec4( 0.0 );
+#ifdef USE_SKINNING
 	for ( int s = 0; s < 4; s ++ ) {
 		float w = skinWeight[ s ];
 		if ( w <= 0.0 ) continue;
@@ -119,7 +154,17 @@ const VERTEX_MAIN = /* glsl */ `
 		float lambda = wrinklesMode == 0 ? ( repeated ? 0.0 : 1.0 ) : w;
 		wrinklesBeta += lambda * texelFetch( wrinklesCurved, ivec2( j, 0 ), 0 );
 	}
+#endif
 	vWrinklesBeta = clamp( wrinklesBeta, 0.0, 1.0 );
+#ifdef WRINKLES_MORPHS
+	{   // the larger of the bones' term and the morphs' (wrinkles.animate.combine)
+		vec4 am = clamp( vec4( dot( wrinklesD, wrinklesMorphRef[ 0 ].xyz ), dot( wrinklesD, wrinklesMorphRef[ 1 ].xyz ),
+			dot( wrinklesD, wrinklesMorphRef[ 2 ].xyz ), dot( wrinklesD, wrinklesMorphRef[ 3 ].xyz ) ) - wrinklesMorphZero, 0.0, 1.0 );
+		vec4 region = vec4( wrinklesMorphRef[ 0 ].w, wrinklesMorphRef[ 1 ].w, wrinklesMorphRef[ 2 ].w, wrinklesMorphRef[ 3 ].w );
+		vec4 curved = vec4( wrinklesCurve( am.x ), wrinklesCurve( am.y ), wrinklesCurve( am.z ), wrinklesCurve( am.w ) );
+		vWrinklesBeta = max( vWrinklesBeta, curved * region );
+	}
+#endif
 	vWrinklesUv = uv;
 `;
 
@@ -221,6 +266,16 @@ export function replacePlaceholderTextures(root, skin = [0.80, 0.64, 0.56]) {
   return replaced;
 }
 
+/** The curve sampled at x = i / 255, as the desktop renderer bakes it (the morph term's table). */
+function curveTable(curve) {
+  const data = new Float32Array(4 * 256);
+  for (let i = 0; i < 256; i++) data[4 * i] = curve(i / 255);
+  const t = new DataTexture(data, 256, 1, RGBAFormat, FloatType);
+  t.minFilter = t.magFilter = NearestFilter;
+  t.needsUpdate = true;
+  return t;
+}
+
 function flatNormalMap() {
   const t = new DataTexture(new Uint8Array([128, 128, 255, 255]), 1, 1, RGBAFormat);
   t.colorSpace = NoColorSpace;
@@ -252,10 +307,13 @@ export class WrinklesController {
     c._nodes = nodes;
     c._head = nodes[spec.head];
     c._rest = nodes.map((n) => n && { position: n.position.clone(), quaternion: n.quaternion.clone(), scale: n.scale.clone() });
-    // the joints of every skinned mesh, by node index
-    const meshes = [];
-    gltf.scene.traverse((o) => { if (o.isSkinnedMesh) meshes.push(o); });
-    if (!meshes.length) throw new Error('no skinned mesh to wrinkle');
+    // the joints of every skinned mesh, by node index; the meshes with morph targets
+    const meshes = [], morphed = [];
+    gltf.scene.traverse((o) => {
+      if (o.isSkinnedMesh) meshes.push(o);
+      if (o.isMesh && o.morphTargetDictionary && o.geometry.morphAttributes.position) morphed.push(o);
+    });
+    if (!meshes.length && !morphed.length) throw new Error('no skinned mesh and no morph targets to wrinkle');
     const nodeOf = (bone) => {
       const a = parser.associations.get(bone);
       if (!a || a.nodes === undefined) throw new Error(`bone ${bone.name} is not a glTF node`);
@@ -269,8 +327,11 @@ export class WrinklesController {
     // Eq. 4's constant part: the joints at rest and in each reference pose
     const neutral = c._positions();
     const reference = spec.referencePoses.map((r) => { c._restAll(); c._apply(r.pose, 1); return c._positions(); });
+    c._morphMeshes = morphed.map((mesh) => ({ mesh, rest: Array.from(mesh.morphTargetInfluences) }));
     c._restAll();
     c._influence = new BoneInfluence(neutral, reference);
+    c._morphs = spec.referencePoses.some((r) => Object.keys(r.morphs).length > 0) && morphed.length > 0;
+    if (c._morphs) c._morphAttributes(spec.referencePoses);
     c.alpha = reference.map(() => new Float64Array(jointNodes.length));
     // the wrinkle maps, as the glb's own textures are read
     const maps = await Promise.all(spec.referencePoses.map((r) => parser.loadImageSource(r.image, parser.textureLoader)));
@@ -278,6 +339,8 @@ export class WrinklesController {
     c._maps = packPairs(maps.map((t) => t.image));
     // per skeleton: the joints' curve(alpha) as a float texture the vertex shader fetches
     c._skeletons = new Map();
+    c._curveTable = curveTable(c.curve);
+    const upgraded = new Set();
     for (const mesh of meshes) {
       if (!c._skeletons.has(mesh.skeleton)) {
         const bones = mesh.skeleton.bones;
@@ -287,9 +350,45 @@ export class WrinklesController {
         c._skeletons.set(mesh.skeleton, { tex, data, slots: bones.map((b) => slot.get(nodeOf(b))) });
       }
       c._upgrade(mesh, options);
+      upgraded.add(mesh);
     }
+    for (const { mesh } of c._morphMeshes) if (!upgraded.has(mesh)) c._upgrade(mesh, options);
     c.update();
     return c;
+  }
+
+  /** Eq. 4 for morphs, its constant part: every morph mesh's per-vertex attributes (maths.js). */
+  _morphAttributes(refs) {
+    const per = this._morphMeshes.map(({ mesh, rest }) => {
+      const targets = mesh.geometry.morphAttributes.position, dict = mesh.morphTargetDictionary;
+      const n = mesh.geometry.attributes.position.count;
+      const sum = (weights) => {
+        const d = new Float64Array(3 * n);
+        weights.forEach((w, m) => {
+          if (!w) return;
+          const t = targets[m];
+          for (let i = 0; i < n; i++) { d[3 * i] += w * t.getX(i); d[3 * i + 1] += w * t.getY(i); d[3 * i + 2] += w * t.getZ(i); }
+        });
+        return d;
+      };
+      const reference = refs.map((r) => {
+        const w = rest.map(() => 0);
+        for (const [name, value] of Object.entries(r.morphs)) if (name in dict) w[dict[name]] = value - rest[dict[name]];
+        return sum(w);
+      });
+      return { mesh, reference, neutral: rest.some((w) => w) ? sum(rest) : null };
+    });
+    const tops = refs.map((_, k) => Math.max(0, ...per.map(({ reference }) => {
+      let top = 0;
+      const d = reference[k];
+      for (let i = 0; i < d.length; i += 3) top = Math.max(top, Math.hypot(d[i], d[i + 1], d[i + 2]));
+      return top;
+    })));
+    for (const { mesh, reference, neutral } of per) {
+      const { ref, zero } = morphAttributes(reference, tops, neutral);
+      mesh.geometry.setAttribute('wrinklesMorphRef', new BufferAttribute(ref, 16));
+      mesh.geometry.setAttribute('wrinklesMorphZero', new BufferAttribute(zero, 4));
+    }
   }
 
   /** Wrinkles on (true) or off: the same frame without them. */
@@ -318,12 +417,24 @@ export class WrinklesController {
     for (const m of this._materials) m.needsUpdate = true;
   }
 
-  /** Pose the skeleton as expression `name`, a fraction `amount` of the way from rest (0: rest). */
+  /** Pose the skeleton and the morph targets as expression `name`, a fraction `amount` of the way from rest (0: rest). */
   setExpression(name, amount = 1) {
     if (!(name in this._expressionPoses)) throw new Error(`unknown expression ${JSON.stringify(name)} (the glb has: ${this.expressions.join(', ')})`);
     this._restAll();
-    this._apply(this._expressionPoses[name], Math.min(Math.max(amount, 0), 1));
+    const t = Math.min(Math.max(amount, 0), 1);
+    this._apply(this._expressionPoses[name].pose, t);
+    this._applyMorphs(this._expressionPoses[name].morphs, t);
     this.update();
+  }
+
+  /** Add `t` times an expression's morph weights (their offsets from rest) to the meshes' influences. */
+  _applyMorphs(morphs, t) {
+    for (const { mesh, rest } of this._morphMeshes) {
+      for (const [name, w] of Object.entries(morphs)) {
+        const i = mesh.morphTargetDictionary[name];
+        if (i !== undefined) mesh.morphTargetInfluences[i] += t * (w - rest[i]);
+      }
+    }
   }
 
   /**
@@ -339,7 +450,8 @@ export class WrinklesController {
     for (const [name, w0] of Object.entries(strengths)) {
       const w = Math.min(Math.max(Number(w0) || 0, 0), 1);
       if (w <= 0) continue;
-      for (const p of this._expressionPoses[name]) {
+      this._applyMorphs(this._expressionPoses[name].morphs, w);
+      for (const p of this._expressionPoses[name].pose) {
         const r = this._rest[p.node];
         if (!r) continue;
         if (!sums.has(p.node)) sums.set(p.node, { t: r.position.clone(), q: r.quaternion.toArray(), s: r.scale.clone() });
@@ -385,6 +497,7 @@ export class WrinklesController {
       const r = this._rest[i];
       if (n && r) { n.position.copy(r.position); n.quaternion.copy(r.quaternion); n.scale.copy(r.scale); }
     });
+    for (const { mesh, rest } of this._morphMeshes || []) rest.forEach((w, i) => { mesh.morphTargetInfluences[i] = w; });
   }
 
   _apply(pose, t) {
@@ -399,7 +512,7 @@ export class WrinklesController {
   }
 
   _upgrade(mesh, options) {
-    const skel = this._skeletons.get(mesh.skeleton);
+    const skel = this._skeletons.get(mesh.skeleton) || { tex: this._curveTable };  // (no skin: the bones' term is compiled out)
     const list = Array.isArray(mesh.material) ? mesh.material : [mesh.material];
     const upgraded = list.map((m) => {
       if (!m || !(m.isMeshStandardMaterial || m.isMeshPhysicalMaterial)) return m;
@@ -409,15 +522,17 @@ export class WrinklesController {
       if (!m.normalMap) m.normalMap = flatNormalMap();
       const uniforms = {
         wrinklesCurved: { value: skel.tex }, wrinklesMode: this._mode, wrinklesEnabled: this._enabled, wrinklesView: this._view,
+        wrinklesCurveTable: { value: this._curveTable },
       };
       this._maps.forEach((t, k) => { uniforms[`wrinklesMaps${k}`] = { value: t }; });
-      const poses = this._poses;
+      const poses = this._poses, morphs = this._morphs;
       const previous = m.onBeforeCompile;
       m.onBeforeCompile = (shader, renderer) => {
         if (previous) previous.call(m, shader, renderer);
         Object.assign(shader.uniforms, uniforms);
         shader.vertexShader = shader.vertexShader
-          .replace('#include <common>', `#include <common>\n${VERTEX_PARS}`)
+          .replace('#include <common>', `#include <common>\n${VERTEX_PARS}${morphs ? MORPH_PARS : ''}`)
+          .replace('#include <morphtarget_vertex>', `#include <morphtarget_vertex>\n${MORPH_DISPLACEMENT}`)
           .replace('#include <skinning_vertex>', `#include <skinning_vertex>\n${VERTEX_MAIN}`);
         shader.fragmentShader = shader.fragmentShader
           .replace('#include <common>', `#include <common>\n${fragmentPars(poses)}`)
@@ -425,7 +540,7 @@ export class WrinklesController {
           .replace('#include <map_fragment>', `#include <map_fragment>\n${FRAGMENT_INFLUENCE}`);
       };
       const key = m.customProgramCacheKey.bind(m);
-      m.customProgramCacheKey = () => `${key()}|wrinkles:${poses}:${this._blend}`;
+      m.customProgramCacheKey = () => `${key()}|wrinkles:${poses}:${this._blend}:${morphs ? 'morphs' : ''}`;
       m.needsUpdate = true;
       this._materials.push(m);
       return m;

@@ -191,3 +191,45 @@ export function blendNormals(base, maps, coefficients, method = 'whiteout') {
   for (const e of etas) out = rnm(out, unit(e));
   return out;
 }
+
+/** Where a reference pose's region starts and where it is whole, as fractions of its largest
+ * displacement (the Python library's MORPH_REGION). */
+export const MORPH_REGION = [0.1, 0.25];
+
+/**
+ * Eq. 4 for morph targets, its constant part, for one mesh (as wrinkles.animate.MorphInfluence and
+ * wrinkles.render.morphs.morph_attributes): `reference[k]` is every vertex's displacement in
+ * reference pose k (V * 3), `tops[k]` the pose's largest displacement over the whole character,
+ * `neutral` the displacement at rest (or null). Returns `ref` (V * 16: per pose k, a_vk = D_vk /
+ * |D_vk|^2 and the region r_vk) and `zero` (V * 4: d0_v . a_vk), the vertex shader's attributes.
+ */
+export function morphAttributes(reference, tops, neutral = null, region = MORPH_REGION) {
+  const v = reference.length ? reference[0].length / 3 : 0;
+  const ref = new Float32Array(16 * v), zero = new Float32Array(4 * v);
+  const [lo, hi] = region;
+  reference.forEach((d, k) => {
+    for (let i = 0; i < v; i++) {
+      const x = d[3 * i], y = d[3 * i + 1], z = d[3 * i + 2];
+      const len2 = x * x + y * y + z * z;
+      const t = tops[k] > 0 ? clip01((Math.sqrt(len2) / tops[k] - lo) / (hi - lo)) : 0;
+      const r = t * t * (3 - 2 * t);
+      if (r <= 0) continue;
+      const o = 16 * i + 4 * k;
+      ref[o] = x / len2; ref[o + 1] = y / len2; ref[o + 2] = z / len2; ref[o + 3] = r;
+      if (neutral) zero[4 * i + k] = (neutral[3 * i] * x + neutral[3 * i + 1] * y + neutral[3 * i + 2] * z) / len2;
+    }
+  });
+  return { ref, zero };
+}
+
+/** The morph term the vertex shader computes from morphAttributes: `curve(clamp(d . a - zero)) * r`
+ * per vertex and pose, for the displacement `d` (V * 3) from the undeformed mesh; (K, V). */
+export function morphCoefficients(attributes, d, poses, curve = theta) {
+  const v = d.length / 3;
+  return Array.from({ length: poses }, (_, k) => Float64Array.from({ length: v }, (_, i) => {
+    const o = 16 * i + 4 * k;
+    const a = attributes.ref;
+    const x = d[3 * i] * a[o] + d[3 * i + 1] * a[o + 1] + d[3 * i + 2] * a[o + 2] - attributes.zero[4 * i + k];
+    return curve(clip01(x)) * a[o + 3];
+  }));
+}

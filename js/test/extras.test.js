@@ -29,7 +29,8 @@ test('a sampled curve table travels', () => {
 });
 
 for (const [what, change, words] of [
-  ['another version', (e) => { e.version = 2; }, /version 2 is not 1/],
+  ['another version', (e) => { e.version = 3; }, /version 3 is not 1 or 2/],
+  ['a morph weight that is not a number', (e) => { e.version = 2; e.expressions.surprise.morphs = { jawOpen: 'wide' }; }, /morphs\["jawOpen"\] is not a number/],
   ['no head bone', (e) => { delete e.head_bone; }, /head_bone/],
   ['a head bone past the nodes', (e) => { e.head_bone.node = 10; }, /head_bone/],
   ['an unknown bone position', (e) => { e.bone_position = 'middle'; }, /bone_position/],
@@ -47,3 +48,14 @@ for (const [what, change, words] of [
     assert.throws(() => parseExtras(e, json), words);
   });
 }
+
+test('version 2 carries morph weights by name, for reference poses and expressions', () => {
+  const e = good();
+  e.version = 2;
+  e.reference_poses[0].morphs = { jawOpen: 1 };
+  e.expressions.surprise.morphs = { jawOpen: 0.5, browInnerUp_L: 0.25 };
+  const spec = parseExtras(e, json);
+  assert.deepEqual(spec.referencePoses[0].morphs, { jawOpen: 1 });
+  assert.deepEqual(spec.expressions.surprise.morphs, { jawOpen: 0.5, browInnerUp_L: 0.25 });
+  assert.deepEqual(parseExtras(good(), json).expressions.surprise.morphs, {});
+});

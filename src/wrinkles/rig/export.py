@@ -2,18 +2,21 @@
 poses, expressions, head bone, bone-position mode and curve in ``extras.wrinkles`` of the glTF
 root; each expression also a glTF animation (rest, expression, rest over 1 s).
 
-The ``extras.wrinkles`` schema (version 1)::
+The ``extras.wrinkles`` schema (version 2; version 1 had no ``morphs`` and is still read)::
 
-    {"version": 1,
+    {"version": 2,
      "head_bone": {"node": N, "name": "..."},
      "bone_position": "origin" | "tail",
      "curve": "theta" | {"x": [...], "y": [...]},
      "reference_poses": [{"name": "...", "wrinkle_map": {"image": I},
-                          "pose": {"<bone name>": {"node": N, "translation": [3], "rotation": [4], "scale": [3]}}}],
-     "expressions": {"<name>": {"pose": {...as above...}, "animation": A}}}
+                          "pose": {"<bone name>": {"node": N, "translation": [3], "rotation": [4], "scale": [3]}},
+                          "morphs": {"<morph target name>": weight}}],
+     "expressions": {"<name>": {"pose": {...as above...}, "morphs": {...}, "animation": A}}}
 
 Poses are absolute local transforms (rest values where a bone is not named); ``node`` is the
-bone's node index, checked against its name on reading.
+bone's node index, checked against its name on reading. ``morphs`` holds the weights that differ
+from the meshes' defaults, by target name; each expression's animation moves them too (a
+``weights`` channel per mesh node with morph targets).
 """
 
 from __future__ import annotations
@@ -26,9 +29,10 @@ import numpy as np
 from ..io.gltf_container import COMPONENT_DTYPES, _bad, _Obj, _read_document, _Reader
 from ..io.gltf_validate import ARRAYS, validate_document
 from ..io.gltf_write import glb_container
-from .poses import PosesFile, PoseSpec, ReferencePose
+from .poses import PosesFile, PoseSpec, ReferencePose, parse_morphs
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+READ_VERSIONS = (1, 2)
 ANIMATION_SECONDS = 1.0
 
 
@@ -75,8 +79,32 @@ def _pose_doc(pose, rest, names: list[str]) -> dict:
     return out
 
 
+def _morph_doc(pose, rest) -> dict[str, float]:
+    """The morph weights of ``pose`` that differ from the rest pose's, by target name."""
+    out = {}
+    for mesh, names in pose.skeleton.morph_names.items():
+        now, base = pose.morphs.get(mesh, rest.morphs[mesh]), rest.morphs[mesh]
+        for k, n in enumerate(names):
+            if now[k] != base[k]:
+                out[n] = float(now[k])
+    return out
+
+
+def _weight_channels(doc: dict, b: _Bin, pose, rest, times: int, channels: list, samplers: list) -> None:
+    """A ``weights`` channel (rest, pose, rest) for every mesh node whose morph weights the pose moves."""
+    sk = pose.skeleton
+    for node, mesh in sk.node_meshes.items():
+        if mesh not in sk.morph_names or np.array_equal(pose.morphs.get(mesh, rest.morphs[mesh]), rest.morphs[mesh]):
+            continue
+        values = np.concatenate([rest.morphs[mesh], pose.morphs[mesh], rest.morphs[mesh]]).astype(np.float32)
+        samplers.append({"input": times, "output": _accessor(doc, b, values[:, None], 5126, "SCALAR")})
+        channels.append({"sampler": len(samplers) - 1, "target": {"node": int(node), "path": "weights"}})
+
+
 def _animation(doc: dict, b: _Bin, name: str, pose, rest, times: int) -> int:
-    channels, samplers = [], []
+    channels: list = []
+    samplers: list = []
+    _weight_channels(doc, b, pose, rest, times, channels, samplers)
     for j in range(len(pose.translation)):
         for path, a, r in (("translation", pose.translation, rest.translation), ("rotation", pose.rotation, rest.rotation),
                            ("scale", pose.scale, rest.scale)):  # fmt: skip
@@ -190,15 +218,19 @@ def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, map
             {"bufferView": _view(doc, b, png), "mimeType": "image/png", "name": f"wrinkles {ref.name}"}
         )
         refs.append(
-            {"name": ref.name, "wrinkle_map": {"image": len(doc["images"]) - 1}, "pose": _pose_doc(local, rest, names)}
-        )
+            {"name": ref.name, "wrinkle_map": {"image": len(doc["images"]) - 1}, "pose": _pose_doc(local, rest, names),
+             "morphs": _morph_doc(local, rest)}
+        )  # fmt: skip
     times = _accessor(
         doc, b, np.array([[0.0], [ANIMATION_SECONDS / 2], [ANIMATION_SECONDS]]), 5126, "SCALAR", minmax=True
     )
     exprs = {}
     for name, spec in poses.expressions.items():
         pose = spec.resolve(ch, f"expression {name!r}")
-        exprs[name] = {"pose": _pose_doc(pose, rest, names), "animation": _animation(doc, b, name, pose, rest, times)}
+        exprs[name] = {
+            "pose": _pose_doc(pose, rest, names), "morphs": _morph_doc(pose, rest),
+            "animation": _animation(doc, b, name, pose, rest, times),
+        }  # fmt: skip
     curve = curve_spec if not curve_spec.lower().endswith(".json") else json.loads(Path(curve_spec).read_text())
     doc.setdefault("extras", {})
     if not isinstance(doc["extras"], dict):
@@ -235,11 +267,11 @@ def poses_from_extras(character) -> PosesFile | None:
     if w is None:
         return None
     path = character.path
-    if not isinstance(w, dict) or w.get("version") != SCHEMA_VERSION:
-        raise _bad(path, f"extras.wrinkles is not version {SCHEMA_VERSION} of the wrinkles schema")
+    if not isinstance(w, dict) or w.get("version") not in READ_VERSIONS:
+        raise _bad(path, f"extras.wrinkles is not version {SCHEMA_VERSION} (or 1) of the wrinkles schema")
     names = character.skeleton.names
 
-    def spec(pose: dict, where: str) -> PoseSpec:
+    def spec(pose: dict, where: str, morphs=None) -> PoseSpec:
         joints = {}
         for name, t in (pose or {}).items():
             if (
@@ -250,16 +282,19 @@ def poses_from_extras(character) -> PosesFile | None:
             ):
                 raise _bad(path, f"extras.wrinkles: {where}: bone {name!r} does not match its node index")
             joints[name] = {k: t[k] for k in ("translation", "rotation", "scale") if k in t}
-        return PoseSpec(joints=joints)
+        return PoseSpec(joints=joints, morphs=parse_morphs(path, f"extras.wrinkles: {where}", morphs or {}, "glTF file"))
 
     refs = []
     for r in w.get("reference_poses", []):
         img = r.get("wrinkle_map", {}).get("image")
         if not isinstance(img, int) or img not in character.data.image_bytes:
             raise _bad(path, f"extras.wrinkles: reference pose {r.get('name')!r} names no embedded image")
-        refs.append(ReferencePose(str(r["name"]), path, spec(r.get("pose", {}), f"reference pose {r['name']!r}"),
+        where = f"reference pose {r['name']!r}"
+        refs.append(ReferencePose(str(r["name"]), path, spec(r.get("pose", {}), where, r.get("morphs")),
                                   image=character.data.image_bytes[img]))  # fmt: skip
-    exprs = {str(n): spec(e.get("pose", {}), f"expression {n!r}") for n, e in w.get("expressions", {}).items()}
+    exprs = {
+        str(n): spec(e.get("pose", {}), f"expression {n!r}", e.get("morphs")) for n, e in w.get("expressions", {}).items()
+    }
     head = w.get("head_bone", {}).get("name")
     return PosesFile(path, head, str(w.get("bone_position", "origin")), refs, exprs)
 

@@ -107,7 +107,7 @@ def _vector(path, where, v, n, what="poses file") -> list[float]:
 MORPH_WEIGHT_RANGE = (-1.0, 2.0)  # a weight outside it is a mistake, not an exaggeration
 
 
-def _morphs(path: Path, where: str, obj, what: str) -> dict[str, float]:
+def parse_morphs(path: Path, where: str, obj, what: str) -> dict[str, float]:
     """``{"morphs": {target name: weight}}``: names checked against the character on resolving."""
     if not isinstance(obj, dict):
         raise _bad(path, f"{where}: 'morphs' must map morph target names to weights", what)
@@ -154,7 +154,7 @@ def parse_pose_spec(path: Path, where: str, obj, what: str = "poses file") -> Po
         joints = obj.get("pose", obj if bare else {})
     if not isinstance(joints, dict):
         raise _bad(path, f"{where}: 'pose' must map joint names to transforms", what)
-    spec.morphs = _morphs(path, where, obj.get("morphs", {}), what)
+    spec.morphs = parse_morphs(path, where, obj.get("morphs", {}), what)
     for name, tr in joints.items():
         w = f"{where}, joint {name!r}"
         if not isinstance(tr, dict) or not tr:
