@@ -46,16 +46,17 @@ export class WrinklesController {
   mode: Mode;
   /** Eq. 8: 'whiteout' (the paper's) or 'rnm' (reoriented normal mapping). */
   blend: Blend;
-  /** Pose the skeleton as an expression, `amount` of the way from rest (0: rest; default 1). */
+  /** Pose the skeleton and the morph weights as an expression, `amount` of the way from rest (0: rest; default 1). */
   setExpression(name: string, amount?: number): void;
-  /** Pose the skeleton as several expressions mixed, `{name: strength}` (offsets from rest added). */
+  /** Pose the skeleton and the morph weights as several expressions mixed, `{name: strength}` (offsets from rest added). */
   setExpressions(strengths: Record<string, number>): void;
   /** Eq. 4 from the bones as they are now, in the head bone's frame; once a frame, before rendering. */
   update(): void;
 }
 
-/** Draw textures of 4x4 texels or less as a neutral skin (sRGB) and a flat normal map; how many were replaced. */
-export function replacePlaceholderTextures(root: Object3D, skin?: [number, number, number]): number;
+/** Draw textures of 4x4 texels or less as a neutral skin (sRGB) and a flat normal map (with
+ * `untextured`, plain white materials too); how many were replaced. */
+export function replacePlaceholderTextures(root: Object3D, skin?: [number, number, number], options?: { untextured?: boolean }): number;
 
 /** The checked content of a glb's `extras.wrinkles`; throws an Error naming the problem. */
 export function parseExtras(extras: unknown, json: object): object;
@@ -71,5 +72,15 @@ export class BoneInfluence {
 export function boneInfluence(neutral: ArrayLike<number>, current: ArrayLike<number>, reference: ArrayLike<number>[]): Float64Array[];
 export function vertexCoefficients(
   alpha: ArrayLike<number>[], joints: ArrayLike<number>, weights: ArrayLike<number>, mode?: Mode, curve?: Curve,
+): Float64Array[];
+/** Where a morph reference pose's region starts and is whole, as fractions of its largest displacement. */
+export const MORPH_REGION: readonly [number, number];
+/** Eq. 4 for morphs, its constant part, as the vertex shader's attributes (V * 16 and V * 4). */
+export function morphAttributes(
+  reference: ArrayLike<number>[], tops: number[], neutral?: ArrayLike<number> | null, region?: readonly [number, number],
+): { ref: Float32Array; zero: Float32Array };
+/** The morph term per pose and vertex for a displacement (V * 3) from the undeformed mesh. */
+export function morphCoefficients(
+  attributes: { ref: Float32Array; zero: Float32Array }, displacement: ArrayLike<number>, poses: number, curve?: Curve,
 ): Float64Array[];
 export function blendNormals(base: number[], maps: number[][], coefficients: number[], method?: Blend): number[];

@@ -250,16 +250,18 @@ function packPairs(images) {
 
 /**
  * Textures of 4x4 texels or less are placeholders (Rocketbox's glb carries 1x1 ones): draw them as a
- * neutral skin (`skin`, sRGB) and a flat normal map, as `wrinkles render` does. Returns how many it
+ * neutral skin (`skin`, sRGB) and a flat normal map, as `wrinkles render` does; with `untextured`
+ * (a glb with no real texture, a bare scanned head), plain white materials too. Returns how many it
  * replaced. The plugin never calls this: a page that wants it does.
  */
-export function replacePlaceholderTextures(root, skin = [0.80, 0.64, 0.56]) {
+export function replacePlaceholderTextures(root, skin = [0.80, 0.64, 0.56], { untextured = false } = {}) {
   const small = (t) => t && t.image && Math.max(t.image.width || 0, t.image.height || 0) <= 4;
+  const white = (m) => !m.map && m.color && m.color.r === 1 && m.color.g === 1 && m.color.b === 1;
   const flat = flatNormalMap();
   let replaced = 0;
   root.traverse((o) => {
     for (const m of (o.isMesh ? [].concat(o.material) : [])) {
-      if (small(m.map)) { m.map = null; m.color.setRGB(skin[0], skin[1], skin[2], SRGBColorSpace); m.needsUpdate = true; replaced++; }
+      if (small(m.map) || (untextured && white(m))) { m.map = null; m.color.setRGB(skin[0], skin[1], skin[2], SRGBColorSpace); m.needsUpdate = true; replaced++; }
       if (small(m.normalMap)) { m.normalMap = flat; replaced++; }
     }
   });

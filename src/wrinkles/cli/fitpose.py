@@ -8,14 +8,18 @@ import json
 from ..errors import WrinklesError
 from .common import Progress
 
-HELP = "fit the facial bones' pose to the landmark motion between a neutral and an expression photo"
+HELP = "fit the facial bones' pose and morph weights to the landmark motion between a neutral and an expression photo"
 DESCRIPTION = """\
 The photo landmarks' displacement from neutral to expression, scaled into model units through the
 landmarks' rest positions (`wrinkles uv-landmarks`), is matched by the facial bones' local
 translations (and, for a jaw, rotation) under linear blend skinning, by regularised least squares,
 together with a similarity of the whole face (the head's own motion between the shots). The bones
-are the head's descendants that weight the face, eyeballs left out (--bones to choose). Writes {"pose": {bone:
-{"offset": [...], "rotate": [...]}}}, a poses-file pose block.
+are the head's descendants that weight the face, eyeballs left out (--bones to choose). On a rig
+with morph targets their weights, each in [0, 1], are fitted with the bones in the same bounded
+least squares (exact columns: a target moves the landmarks linearly); by default the ARKit shapes
+where the rig has them (any prefix), else every target, eye-look, tongue and viseme shapes left
+out, and of these the ones that move the landmarks (--morphs to choose). Writes {"pose": {bone:
+{"offset": [...], "rotate": [...]}}, "morphs": {target: weight}}, a poses-file pose block.
 
 Give the photos too (--neutral-photo, --expression-photo) when the landmarks were detected: a
 face-mesh detector's points slide over the skin between expressions, by as much as the expression
@@ -33,9 +37,7 @@ def add_parser(sub) -> None:
     p.add_argument("--uv-landmarks", required=True, metavar="UVLM.json", help="the character's UV landmarks")
     p.add_argument("--neutral", required=True, metavar="N_LM", help="the neutral photo's landmarks (pixels)")
     p.add_argument("--expression", required=True, metavar="E_LM", help="the expression photo's landmarks (pixels)")
-    p.add_argument(
-        "--bones", metavar="LIST", help="comma-separated bone names (default: the face's bones below the head)"
-    )
+    add_fit_args(p)
     p.add_argument(
         "--neutral-photo", metavar="N.jpg", help="the neutral photo: track the landmarks (with --expression-photo)"
     )
@@ -53,6 +55,7 @@ def run(args) -> int:
     from ..io import atomic_write_bytes, check_output_path, read_landmark_file
     from ..rig import load_character
     from ..rig.fitting import fit_pose
+    from ..rig.wrinkle_rig import head_of
 
     if (args.neutral_photo is None) != (args.expression_photo is None):
         raise WrinklesError("give both --neutral-photo and --expression-photo, or neither")
@@ -75,21 +78,60 @@ def run(args) -> int:
     ch = load_character(args.character).require_skin()
     uv = read_uv_landmarks(args.uv_landmarks)
     n, e = read_landmark_file(args.neutral).points, read_landmark_file(args.expression).points
-    bones = [b.strip() for b in args.bones.split(",") if b.strip()] if args.bones else None
-    for b in bones or []:
-        if b not in ch.skeleton.names:
-            raise WrinklesError(f"--bones: {args.character!r} has no bone {b!r}")
+    bones, morphs = fit_choice(args, ch)
     if args.neutral_photo:
         e = _tracked(args, n, e, say)
-    fit = fit_pose(ch, uv.uv, n, e, ch.find_head(args.head_bone), bones)
-    atomic_write_bytes(out, (json.dumps({"pose": fit.pose}, indent=1) + "\n").encode())
-    say(
-        f"wrote {out}: {len(fit.bones)} bones from {fit.landmarks} landmarks, {fit.residual:.0%} of the motion unexplained"
-    )
+    fit = fit_pose(ch, uv.uv, n, e, head_of(ch, args.head_bone), bones, morphs)
+    atomic_write_bytes(out, (json.dumps(pose_block(fit), indent=1) + "\n").encode())
+    say(f"wrote {out}: {fit_summary(fit)}")
     if prev is not None:
         write_fit_preview(prev, ch, fit)
         say(f"wrote {prev}")
     return 0
+
+
+def add_fit_args(p) -> None:
+    """--bones and --morphs (fit-pose and poses)."""
+    p.add_argument(
+        "--bones", metavar="LIST", help="comma-separated bone names, or none (default: the face's bones below the head)"
+    )
+    p.add_argument(
+        "--morphs",
+        metavar="LIST",
+        help="comma-separated morph target names or glob patterns (AK_*), or none (default: the ARKit shapes, "
+        "else all, eye-look, tongue and viseme shapes left out; those that move the landmarks)",
+    )
+
+
+def fit_choice(args, ch) -> tuple[list[str] | None, list[str]]:
+    """The bones (None: the default) and morph targets a fit uses, from --bones and --morphs."""
+    from ..rig.morph_fit import choose_targets
+
+    bones = None
+    if args.bones and args.bones.strip().lower() == "none":
+        bones = []
+    elif args.bones:
+        bones = [b.strip() for b in args.bones.split(",") if b.strip()]
+    for b in bones or []:
+        if b not in ch.skeleton.names:
+            raise WrinklesError(f"--bones: {args.character!r} has no bone {b!r}")
+    names = ch.skeleton.morph_target_names()
+    if args.morphs and not names and args.morphs.strip().lower() != "none":
+        raise WrinklesError(f"--morphs: {args.character!r} has no morph targets")
+    return bones, choose_targets(names, args.morphs) if names else []
+
+
+def pose_block(fit) -> dict:
+    """A fit as a poses file's pose block: ``{"pose": ..., "morphs": ...}`` (no morphs: no key)."""
+    return {"pose": fit.pose, **({"morphs": fit.morphs} if fit.targets else {})}
+
+
+def fit_summary(fit) -> str:
+    """How the fit went, in one line."""
+    parts = [f"{len(fit.bones)} bones"] if fit.bones else []
+    if fit.targets:
+        parts.append(f"{len(fit.morphs)} of {len(fit.targets)} morph targets")
+    return f"{' and '.join(parts)} from {fit.landmarks} landmarks, {fit.residual:.0%} of the motion unexplained"
 
 
 def _tracked(args, n, e, say):
@@ -112,7 +154,7 @@ def write_fit_preview(path, character, fit) -> None:
     from ..render.fitpreview import fit_preview
     from ..rig.poses import parse_pose_spec
 
-    pose = parse_pose_spec(path.parent, "fit", {"pose": fit.pose}).resolve(character, "fit")
+    pose = parse_pose_spec(path.parent, "fit", pose_block(fit)).resolve(character, "fit")
     ctx = offscreen_context()
     try:
         image = fit_preview(ctx, character, fit, pose)

@@ -8,8 +8,9 @@ from pathlib import Path
 
 from ..errors import WrinklesError
 from .common import Progress
+from .fitpose import add_fit_args, fit_choice, fit_summary, pose_block
 
-HELP = "acquire, adapt and fit a reference pose for each photo pair, into a poses file with its maps"
+HELP = "acquire, adapt and fit a reference pose (bones, morph weights) for each photo pair, into a poses file with its maps"
 DESCRIPTION = """\
 For each --pair NAME NEUTRAL EXPRESSION: acquire the wrinkle map with automatic landmarks, adapt it
 into the character's UV space by its UV landmarks, and fit the reference pose to the landmarks'
@@ -28,6 +29,7 @@ def add_parser(sub) -> None:
     p.add_argument("--pair", nargs=3, action="append", required=True, metavar=("NAME", "NEUTRAL", "EXPRESSION"),
                    help="a reference pose's name and its photo pair (repeat for several, at most 4)")  # fmt: skip
     p.add_argument("--head-bone", metavar="NAME", help="the head bone (default: found by name)")
+    add_fit_args(p)
     p.add_argument("-o", "--output", required=True, metavar="POSES.json", help="the poses file to write")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     p.set_defaults(run=run)
@@ -53,6 +55,7 @@ def run(args) -> int:
     from ..landmarks.track import track_landmarks
     from ..rig import load_character
     from ..rig.fitting import fit_pose
+    from ..rig.wrinkle_rig import head_of
     from .adapt import _character
 
     names = [p[0] for p in args.pair]
@@ -65,7 +68,8 @@ def run(args) -> int:
     maps_out = [check_output_path(out.parent / f"{n}.png", extensions=[".png"], inputs=photos) for n in names]
     say = Progress("poses", args.quiet)
     ch = load_character(args.character).require_skin()
-    head = ch.find_head(args.head_bone)
+    head = head_of(ch, args.head_bone)
+    bones, morphs = fit_choice(args, ch)
     uvlm = read_uv_landmarks(args.uv_landmarks)
     uvs, tris, tex = _character(args.character)
     size = tex or (2048, 2048)
@@ -81,11 +85,15 @@ def run(args) -> int:
         img_n, img_e = read_image(neutral, what="neutral photo"), read_image(expression, what="expression photo")
         tracked = track_landmarks(img_n, img_e, res.landmarks_neutral, res.landmarks_expression)
         say(f"{name}: {int(tracked.tracked.sum())} of {len(tracked.tracked)} landmarks tracked by optical flow")
-        fit = fit_pose(ch, uvlm.uv, res.landmarks_neutral, tracked.points, head)
-        say(f"{name}: pose fitted on {len(fit.bones)} bones, {fit.residual:.0%} of the landmark motion unexplained")
-        refs.append({"name": name, "wrinkle_map": map_path.name, "pose": fit.pose})
-        exprs[name] = {"pose": fit.pose}
-        exprs[f"{name}_half"] = {"pose": _half(fit.pose)}
+        fit = fit_pose(ch, uvlm.uv, res.landmarks_neutral, tracked.points, head, bones, morphs)
+        say(f"{name}: pose fitted on {fit_summary(fit)}")
+        block = pose_block(fit)
+        refs.append({"name": name, "wrinkle_map": map_path.name, **block})
+        exprs[name] = block
+        exprs[f"{name}_half"] = {
+            "pose": _half(fit.pose),
+            **({"morphs": {k: v / 2 for k, v in fit.morphs.items()}} if fit.targets else {}),
+        }
     doc = {"head_bone": ch.skeleton.names[head], "reference_poses": refs, "expressions": exprs}
     atomic_write_bytes(out, (json.dumps(doc, indent=1) + "\n").encode())
     say(f"wrote {out} and {', '.join(Path(m).name for m in maps_out)}")

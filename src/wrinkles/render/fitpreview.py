@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from .renderer import Renderer
-from .uvlandmarks import SKIN, has_real_texture, project
+from .scene import has_real_texture
+from .uvlandmarks import SKIN, project
 
 WANTED = (80, 220, 90)  # the photos' motion, less the head's
 FITTED = (255, 90, 60)  # what the fitted bones do

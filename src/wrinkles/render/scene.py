@@ -16,6 +16,7 @@ from .. import choices
 from ..errors import WrinklesError
 from ..limits import MAX_TEXTURE_SIZE
 from ..rig.skeleton import descendants
+from ..conventions import srgb_to_linear
 from .geometry import tangents_from_uvs, vertex_normals
 
 SHADER = "face.glsl"  # the one shader file both renderers draw with
@@ -162,12 +163,35 @@ class MaterialParams:
     double_sided: bool
 
 
+def has_real_texture(character) -> bool:
+    """Any texture larger than ``PLACEHOLDER_SIZE`` texels on a side (Rocketbox's are 1x1)."""
+    from ..io.images import open_image
+
+    for t in character.textures:
+        im = open_image(t.data, "texture", decode=False)
+        if im.width > PLACEHOLDER_SIZE or im.height > PLACEHOLDER_SIZE:
+            return True
+    return False
+
+
+def untextured_white(character, p) -> bool:
+    """A primitive of a character with no real texture whose material is plain white (or missing):
+    drawn in the neutral skin, as a placeholder texture is (a scanned or sculpted head, bare)."""
+    mats = character.materials
+    mat = mats[p.material] if p.material is not None and p.material < len(mats) else None
+    white = mat is None or (mat.base_color_texture is None and np.allclose(mat.base_color_factor[:3], 1.0))
+    return white and not has_real_texture(character)
+
+
 def material_params(character, p, plain_color=None) -> MaterialParams:
-    """A primitive's material as drawn; ``plain_color`` replaces the base colour (its normal map kept)."""
+    """A primitive's material as drawn; ``plain_color`` replaces the base colour (its normal map kept).
+    A plain white material of a character with no real texture is drawn in the neutral skin."""
     mats = character.materials
     mat = mats[p.material] if p.material is not None and p.material < len(mats) else None
     factor = tuple(float(v) for v in (mat.base_color_factor if mat else (1, 1, 1, 1)))
     base = mat.base_color_texture if mat else None
+    if plain_color is None and untextured_white(character, p):
+        plain_color = tuple(float(c) for c in srgb_to_linear(np.array(PLACEHOLDER_SKIN)))
     if plain_color is not None:
         base, factor = None, (*plain_color, 1.0)
     return MaterialParams(

@@ -15,10 +15,10 @@ from ..errors import WrinklesError
 from . import shaders
 from .camera import Camera
 from .renderer import Renderer
+from .scene import has_real_texture
 
 SKIN = (0.62, 0.42, 0.33)  # linear RGB of a plain skin, for characters without a real texture
 RENDER_SIZE = 1024
-PLACEHOLDER = 4  # textures this small or smaller (on both sides) are placeholders
 
 
 @dataclass
@@ -30,17 +30,6 @@ class UVLandmarkResult:
     image: np.ndarray  # (H, W, 3) uint8: the render the face mesh was detected on
     points: np.ndarray  # (478, 2) the detected landmarks on the render, pixels
     plain: bool  # rendered with a plain skin colour (no real texture)
-
-
-def has_real_texture(character) -> bool:
-    """Any texture larger than ``PLACEHOLDER`` texels on a side (Rocketbox's are 1x1)."""
-    from ..io.images import open_image
-
-    for t in character.textures:
-        im = open_image(t.data, "texture", decode=False)
-        if im.width > PLACEHOLDER or im.height > PLACEHOLDER:
-            return True
-    return False
 
 
 def project(camera: Camera, points: np.ndarray, size: tuple[int, int]) -> np.ndarray:

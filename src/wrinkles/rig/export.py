@@ -282,7 +282,9 @@ def poses_from_extras(character) -> PosesFile | None:
             ):
                 raise _bad(path, f"extras.wrinkles: {where}: bone {name!r} does not match its node index")
             joints[name] = {k: t[k] for k in ("translation", "rotation", "scale") if k in t}
-        return PoseSpec(joints=joints, morphs=parse_morphs(path, f"extras.wrinkles: {where}", morphs or {}, "glTF file"))
+        return PoseSpec(
+            joints=joints, morphs=parse_morphs(path, f"extras.wrinkles: {where}", morphs or {}, "glTF file")
+        )
 
     refs = []
     for r in w.get("reference_poses", []):
@@ -293,7 +295,8 @@ def poses_from_extras(character) -> PosesFile | None:
         refs.append(ReferencePose(str(r["name"]), path, spec(r.get("pose", {}), where, r.get("morphs")),
                                   image=character.data.image_bytes[img]))  # fmt: skip
     exprs = {
-        str(n): spec(e.get("pose", {}), f"expression {n!r}", e.get("morphs")) for n, e in w.get("expressions", {}).items()
+        str(n): spec(e.get("pose", {}), f"expression {n!r}", e.get("morphs"))
+        for n, e in w.get("expressions", {}).items()
     }
     head = w.get("head_bone", {}).get("name")
     return PosesFile(path, head, str(w.get("bone_position", "origin")), refs, exprs)

@@ -1,5 +1,6 @@
 """Reference poses fitted from photos (beyond the paper): the facial bones' local translations (and a
-jaw's rotation) whose linear blend skinning moves the mesh at the landmarks as the photos show.
+jaw's rotation), and the morph targets' weights, whose deformation moves the mesh at the landmarks
+as the photos show.
 
 Convention: photo landmarks in pixels (x right, y down); the character faces +Z with +Y up, so the
 photo's image plane is its XY plane with y flipped. Offsets are in each bone's parent frame, as the
@@ -14,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import WrinklesError
+from .morph_fit import MORPH_RIDGE, box_ridge
 from .skeleton import descendants
 from .transforms import axis_angle_quat, quat_multiply
 
@@ -34,6 +36,8 @@ class PoseFit:
     fitted: np.ndarray  # (N, 2) what the fitted pose gives there
     rest_points: np.ndarray  # (N, 3) the landmarks on the character at rest, model units
     notes: list[str] = field(default_factory=list)
+    morphs: dict = field(default_factory=dict)  # fitted morph weights by target name (the non-zero ones)
+    targets: list[str] = field(default_factory=list)  # the morph targets the fit could use
 
     @property
     def residual(self) -> float:
@@ -146,7 +150,21 @@ def _jacobian(character, chosen: list[int], verts, bary, prim: int, p0: np.ndarr
 HEAD_ITERATIONS = 4  # the head's similarity is removed exactly, then the fit redone, this many times
 
 
-def _solve_with_head_motion(jac: np.ndarray, rest: np.ndarray, moved: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _morph_columns(character, targets: list[str], verts, bary, prim: int, p0: np.ndarray) -> np.ndarray:
+    """The landmarks' image-plane motion per unit of each target's weight (exact: morphs are linear), ``(2N, M)``."""
+    rest = character.skeleton.rest_pose()
+    cols = []
+    for name in targets:
+        pose = rest.copy()
+        w = pose.morph_weights().get(name, 0.0)
+        pose.set_morph(name, w + 1.0)
+        cols.append((_sample(character, pose, verts, bary, prim) - p0)[:, :2].ravel())
+    return np.stack(cols, axis=1) if cols else np.zeros((2 * len(p0), 0))
+
+
+def _solve_with_head_motion(
+    jac: np.ndarray, rest: np.ndarray, moved: np.ndarray, morphs: int = 0, bounds: tuple | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The bone parameters ``x`` with ``jac @ x ~ moved - rest`` once the head's own motion between the
     shots (a similarity of the face in the image plane, unregularised) is taken out, and the motion
     left to the bones ``(N, 2)``.
@@ -163,20 +181,34 @@ def _solve_with_head_motion(jac: np.ndarray, rest: np.ndarray, moved: np.ndarray
     )
     full = np.concatenate([jac, head], axis=1)
     n = jac.shape[1]
-    lam = RIDGE * float(np.trace(jac.T @ jac)) / n
-    lhs = full.T @ full + np.diag([lam] * n + [0.0] * 4)
+    ridge = np.zeros(n + 4)
+    for block, rel in ((slice(0, n - morphs), RIDGE), (slice(n - morphs, n), MORPH_RIDGE)):  # bones, morph weights
+        part = jac[:, block]
+        if part.shape[1]:
+            ridge[block] = rel * float(np.trace(part.T @ part)) / part.shape[1]
+    lhs = full.T @ full + np.diag(ridge)
+    lo = np.full(n + 4, -np.inf)
+    hi = np.full(n + 4, np.inf)
+    if bounds is not None:  # the morph weights' box
+        lo[n - morphs : n], hi[n - morphs : n] = bounds
+
+    def solve(q):
+        if bounds is None:
+            return np.linalg.solve(lhs, full.T @ (q - rest).ravel())
+        return box_ridge(full, (q - rest).ravel(), ridge, lo, hi)
+
     q = np.asarray(moved, np.float64).copy()
     for _ in range(HEAD_ITERATIONS):
-        sol = np.linalg.solve(lhs, full.T @ (q - rest).ravel())
+        sol = solve(q)
         a, b, tx, ty = sol[n:]
         turn = np.array([[1 + a, -b], [b, 1 + a]])
         q = m + (q - m - (tx, ty)) @ np.linalg.inv(turn).T  # the head's similarity undone
-    sol = np.linalg.solve(lhs, full.T @ (q - rest).ravel())
+    sol = solve(q)
     return sol[:n], (q - rest).reshape(-1, 2) - (head @ sol[n:]).reshape(-1, 2)
 
 
 def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expression: np.ndarray, head: int,
-             bones: list[str] | None = None) -> PoseFit:  # fmt: skip
+             bones: list[str] | None = None, morphs: list[str] | None = None) -> PoseFit:  # fmt: skip
     """Fit the facial bones to the landmark motion from ``neutral`` to ``expression`` (photo pixels).
 
     ``positions_uv``: the landmarks' UV positions on the character (``wrinkles uv-landmarks``), NaN
@@ -201,7 +233,11 @@ def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expressio
     head : int
         The head bone's joint index.
     bones : list of str, optional
-        The bones to fit (default: the head's facial bones).
+        The bones to fit (default: the head's facial bones; ``[]``: none).
+    morphs : list of str, optional
+        The morph targets to fit, each weight in [0, 1] (default: none; :mod:`.morph_fit` chooses
+        the CLI's default). Their columns are exact (a target moves the landmarks linearly) and the
+        weights are found with the bones' in one bounded, ridge-regularised least squares.
 
     Returns
     -------
@@ -228,11 +264,42 @@ def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expressio
     chosen = (
         face_bones(character, head, verts[ok], prim) if bones is None else [character.skeleton.index(b) for b in bones]
     )
-    if not chosen:
-        raise WrinklesError("no facial bones below the head weight the landmarks (give --bones)")
-    jac, params = _jacobian(character, chosen, verts[ok], bary[ok], prim, p0)
-    x, target = _solve_with_head_motion(jac, p0[:, :2], p0[:, :2] + moved)
-    fitted = (jac @ x).reshape(-1, 2)
+    jac, params = (
+        _jacobian(character, chosen, verts[ok], bary[ok], prim, p0) if chosen else (np.zeros((2 * len(p0), 0)), [])
+    )
+    targets, jm = _moving_targets(character, list(morphs or []), verts[ok], bary[ok], prim, p0)
+    if not chosen and not targets:
+        raise WrinklesError(
+            "no facial bones below the head and no morph target move the landmarks (give --bones or --morphs)"
+        )
+    rest_w = np.array([rest.morph_weights().get(t, 0.0) for t in targets])
+    bounds = (-rest_w, 1.0 - rest_w) if targets else None
+    full = np.concatenate([jac, jm], axis=1)
+    x, target = _solve_with_head_motion(full, p0[:, :2], p0[:, :2] + moved, len(targets), bounds)
+    fitted = (full @ x).reshape(-1, 2)
+    weights = {t: round(float(w0 + v), 5) for t, w0, v in zip(targets, rest_w, x[len(params) :], strict=True)}
+    pose_doc = _pose_doc(names, params, x[: len(params)])
+    fit = PoseFit(pose_doc, [names[j] for j in chosen], int(ok.sum()), target, fitted, p0)
+    fit.morphs = {t: w for t, w in weights.items() if abs(w) >= 1e-4}
+    fit.targets = targets
+    return fit
+
+
+def _moving_targets(character, targets: list[str], verts, bary, prim: int, p0) -> tuple[list[str], np.ndarray]:
+    """The targets among ``targets`` that move the landmarks (a column of at least ``MOVES`` of the
+    largest), and their columns."""
+    from .morph_fit import MOVES
+
+    jm = _morph_columns(character, targets, verts, bary, prim, p0)
+    if not targets:
+        return [], jm
+    norms = np.linalg.norm(jm, axis=0)
+    keep = norms >= MOVES * max(float(norms.max()), 1e-30)
+    return [t for t, k in zip(targets, keep, strict=True) if k], jm[:, keep]
+
+
+def _pose_doc(names: list[str], params: list, x: np.ndarray) -> dict:
+    """The fitted bone parameters as a poses file's joint transforms (offsets, and rotate for a jaw)."""
     pose_doc: dict = {}
     for (j, kind, a), v in zip(params, x, strict=True):
         entry = pose_doc.setdefault(names[j], {})
@@ -245,4 +312,4 @@ def fit_pose(character, positions_uv: np.ndarray, neutral: np.ndarray, expressio
         if rot is not None and np.linalg.norm(rot) > 1e-9:
             deg = float(np.linalg.norm(rot))
             entry["rotate"] = [*(round(float(c), 7) for c in rot / deg), round(deg, 5)]
-    return PoseFit(pose_doc, [names[j] for j in chosen], int(ok.sum()), target, fitted, p0)
+    return pose_doc

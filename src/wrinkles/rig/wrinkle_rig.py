@@ -59,7 +59,7 @@ class WrinkleRig:
         cls, character: Character, poses: PosesFile, head_bone: str | None = None, bone_position: str | None = None
     ) -> WrinkleRig:
         """The rig of ``character`` for the reference poses of ``poses`` (Eq. 4 terms precomputed)."""
-        head = _head(character, head_bone or poses.head_bone)
+        head = head_of(character, head_bone or poses.head_bone)
         mode = bone_position or poses.bone_position
         tails = tail_offsets(character.skeleton) if mode == "tail" else None
         rest = character.skeleton.rest_pose()
@@ -140,8 +140,20 @@ def _same_morphs(a: Pose, b: Pose) -> bool:
     return all(m in a.morphs and m in b.morphs and np.array_equal(a.morphs[m], b.morphs[m]) for m in keys)
 
 
-def _head(character: Character, name: str | None) -> int:
-    """The head bone; on a face with morph targets and no head bone, its first mesh node."""
+def head_of(character: Character, name: str | None) -> int:
+    """The head bone; on a face with morph targets and no head bone, its first mesh node.
+
+    Parameters
+    ----------
+    character : Character
+    name : str or None
+        The head bone's name (None: found by name, :meth:`Character.find_head`).
+
+    Returns
+    -------
+    int
+        The node index Eq. 4's positions are taken relative to.
+    """
     try:
         return character.find_head(name)
     except WrinklesError:

@@ -10,6 +10,7 @@ from ..render.scene import (
     PLACEHOLDER_SKIN,
     WHITE_RGB,
     focus_points,
+    has_real_texture,
     material_params,
     texture_image,
 )
@@ -58,8 +59,11 @@ def page_config(character, rig, mode: str = "paper") -> tuple[dict, list[str]]:
             "far": dist * 4,
         },
         "skin": list(PLACEHOLDER_SKIN),
+        "untextured": not has_real_texture(character),
         "mode": mode,
     }
+    if config["untextured"]:
+        notes.append(f"{character.path.name} has no real texture; its plain white materials are drawn in a neutral skin")
     return config, list(dict.fromkeys(notes))
 
 

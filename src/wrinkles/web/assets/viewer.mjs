@@ -122,7 +122,7 @@ async function main() {
   loader.register((parser) => new WrinklesPlugin(parser));
   const gltf = await loader.parseAsync(glbBytes(), '');
   scene.add(gltf.scene);
-  replacePlaceholderTextures(gltf.scene, CONFIG.skin); // as the desktop renderer draws them
+  replacePlaceholderTextures(gltf.scene, CONFIG.skin, { untextured: CONFIG.untextured }); // as the desktop renderer draws them
   const wrinkles = gltf.userData.wrinkles;
   if (!wrinkles) throw new Error('the glb carries no wrinkles (extras.wrinkles)');
   wrinkles.mode = CONFIG.mode;
