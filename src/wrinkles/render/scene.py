@@ -13,10 +13,10 @@ import cv2
 import numpy as np
 
 from .. import choices
+from ..conventions import srgb_to_linear
 from ..errors import WrinklesError
 from ..limits import MAX_TEXTURE_SIZE
 from ..rig.skeleton import descendants
-from ..conventions import srgb_to_linear
 from .geometry import tangents_from_uvs, vertex_normals
 
 SHADER = "face.glsl"  # the one shader file both renderers draw with
