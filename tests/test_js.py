@@ -111,9 +111,10 @@ def _fixtures(exported) -> dict:
 
 
 def _morph_fixtures(glb, tmp_path) -> list[dict]:
-    """Eq. 4 for morphs on the ICT head (its attributes and coefficients), a spread of vertices."""
+    """Eq. 4 for morphs on the ICT head: each primitive's coefficients ``c_kuv``, regions and morph
+    term for an expression, from the targets' deltas (a spread of vertices for the term)."""
     from wrinkles.io.normalmaps import write_normal_map
-    from wrinkles.render.morphs import morph_attributes
+    from wrinkles.render.morphs import morph_attributes, pack_coefficients
     from wrinkles.rig import WrinkleRig, load_character, load_poses
 
     flat = np.dstack([np.zeros((4, 4, 2)), np.ones((4, 4))])
@@ -127,27 +128,29 @@ def _morph_fixtures(glb, tmp_path) -> list[dict]:
     rig = WrinkleRig.build(ch, poses)
     pose = poses.expression("a").resolve(ch, "a")
     assert rig.morph is not None
-    reference = np.stack([rig.displacement(p) for p in rig.reference_local])
-    tops = np.linalg.norm(reference, axis=2).max(axis=1)
-    now = np.concatenate([d if d is not None else np.zeros((len(p.positions), 3))
-                          for p, d in zip(ch.primitives, ch.morph_displacements(pose), strict=True)])  # fmt: skip
+    names = ch.skeleton.morph_names[0]
+    tops = np.linalg.norm(np.einsum("ku,uvc->kvc", rig.morph.reference, rig.target_deltas()), axis=2).max(axis=1)
     beta = rig.morph_coefficients(pose)
-    out = []
-    start = 0
+    out, start = [], 0
     for i, p in enumerate(ch.primitives[:2]):
         n = len(p.positions)
-        sel = np.linspace(0, n - 1, 300).astype(int)
-        attrs = morph_attributes(rig, i, n)
+        # the module's axis U is the mesh's every target, the rig's the used ones: map them
+        used = {m: u for u, (_, m) in enumerate(rig.morph_targets)}
+        reference = [[float(rig.morph.reference[k, used[m]]) if m in used else 0.0 for m in range(len(names))]
+                     for k in range(len(refs))]  # fmt: skip
+        coef = pack_coefficients(rig, i, n, 16384)
+        assert coef is not None
         out.append(
             {
                 "name": f"ICT primitive {i}",
-                "reference": [r[start + sel].reshape(-1).tolist() for r in reference],
+                "deltas": [p.morph_positions[m].astype(np.float64).reshape(-1).tolist() for m in range(len(names))],
+                "reference": reference,
                 "tops": tops.tolist(),
-                "neutral": None,
-                "ref": attrs["in_morph_ref"][sel].astype(np.float64).reshape(-1).tolist(),
-                "zero": attrs["in_morph_zero"][sel].astype(np.float64).reshape(-1).tolist(),
-                "displacement": now[start + sel].reshape(-1).tolist(),
-                "expected": beta[start + sel].T.astype(np.float64).tolist(),
+                "pairs": [[k, rig.morph_targets[u][1]] for k, u in coef.pairs],
+                "c": coef.texels.reshape(-1)[: len(coef.pairs) * n].astype(np.float64).tolist(),
+                "region": morph_attributes(rig, i, n)["in_morph_region"].astype(np.float64).reshape(-1).tolist(),
+                "offsets": [float(pose.morphs[0][m] - ch.skeleton.morph_defaults[0][m]) for m in range(len(names))],
+                "expected": beta[start : start + n].T.astype(np.float64).tolist(),
             }
         )
         start += n

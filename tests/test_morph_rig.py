@@ -64,19 +64,26 @@ def test_an_animation_of_weights_poses_the_morphs(tmp_path):
     assert np.allclose(ch.pose_at("smile", 2.0).morphs[0], [1.0, 0.0])
 
 
-def test_morph_influence_is_the_projection_on_the_reference_displacement_within_its_region():
+def test_morph_influence_counts_each_poses_own_targets_projected_on_its_displacement_within_its_region():
     rng = np.random.default_rng(3)
-    ref = rng.normal(size=(2, 50, 3))
-    ref[0, :10] *= 1e-3  # a few vertices the pose hardly moves: outside its region
-    m = MorphInfluence(ref)
-    assert np.allclose(m.alpha(ref[0])[10:, 0], 1.0)  # at the reference pose: 1
-    assert np.allclose(m.alpha(0.5 * ref[1])[:, 1], 0.5)  # halfway: one half (Eq. 4 is linear)
-    assert np.allclose(m.alpha(-ref[0])[:, 0], 0.0)  # the other way: clamped
-    assert np.allclose(m(ref[0])[:10, 0], 0.0)  # outside the region: no coefficient
-    top = np.linalg.norm(ref[1], axis=1).max()
-    rel = np.linalg.norm(ref[1], axis=1) / top
+    deltas = rng.normal(size=(3, 50, 3))
+    deltas[:2, :10] *= 1e-3  # a few vertices pose 0 hardly moves: outside its region
+    deltas[2] = deltas[0]  # target 2 moves the mesh exactly as target 0 does, but pose 0 does not use it
+    reference = np.array([[1.0, 0.5, 0.0], [0.0, 0.0, 1.0]])
+    m = MorphInfluence(deltas, reference)
+    inside = m.region[0] > 0
+    assert inside[10:].mean() > 0.9 and not inside[:10].any()
+    assert np.allclose(m.alpha(reference[0])[inside, 0], 1.0)  # at the reference pose: 1
+    assert np.allclose(m.alpha(0.5 * reference[0])[inside, 0], 0.5)  # halfway: one half (linear in the weights)
+    assert np.allclose(m.alpha(-reference[0])[:, 0], 0.0)  # the other way: clamped
+    assert np.allclose(
+        m.alpha([0.0, 0.0, 1.0])[:, 0], 0.0
+    )  # another pose's target: nothing, as a bone it does not move
+    assert np.allclose(m(reference[0])[:10, 0], 0.0)  # outside the region: no coefficient
+    own = np.linalg.norm(deltas[2], axis=1)
+    rel = own / own.max()
     assert np.all(m.region[1][rel >= MORPH_REGION[1]] == 1.0) and np.all(m.region[1][rel <= MORPH_REGION[0]] == 0)
-    assert np.allclose(m(0.5 * ref[1])[:, 1], theta(0.5) * m.region[1], atol=1e-6)
+    assert np.allclose(m(0.5 * reference[1])[:, 1], theta(0.5) * m.region[1], atol=1e-6)
 
 
 def test_ict_head_morph_poses_wrinkle_their_own_areas_only(tmp_path, data):
@@ -214,7 +221,7 @@ def test_gpu_deformation_and_coefficients_match_the_numpy_reference(tmp_path, da
     start = 0
     for (pos, beta), wp, p in zip(got, want_pos, ch.primitives, strict=True):
         n = len(p.positions)
-        assert np.abs(pos - wp).max() < 2e-6  # metres: the float32 sum of up to 175 deltas
+        assert np.abs(pos - wp).max() < 5e-6  # metres, at 1.5 m from the origin: the float32 sum of 175 deltas
         assert np.abs(beta[:, :2] - want_beta[start : start + n]).max() < 2e-3  # the 256-entry curve table
         start += n
     assert want_beta[:, 0].max() > 0.4 and want_beta[:, 1].max() > 0.3  # both terms at work

@@ -20,12 +20,14 @@ import {
   RGBAFormat, RepeatWrapping, SRGBColorSpace, Vector3,
 } from 'three';
 
-import { BoneInfluence, makeCurve, morphAttributes, positionsInHead } from './maths.js';
+import { BoneInfluence, largest, makeCurve, morphReference, morphTerm, positionsInHead } from './maths.js';
 
 export {
-  BoneInfluence, CURVES, MORPH_REGION, blendNormals, boneInfluence, makeCurve, morphAttributes, morphCoefficients, theta,
+  BoneInfluence, CURVES, MORPH_REGION, blendNormals, boneInfluence, makeCurve, morphCoefficients, morphTerm, theta,
   vertexCoefficients,
 } from './maths.js';
+
+const MORPH_WIDTH = 4096;   // texels a row of the coefficient texture, as the desktop renderer's
 
 export const MAX_POSES = 4;
 export const VIEWS = ['shaded', 'influence'];
@@ -118,25 +120,22 @@ varying vec4 vWrinklesBeta;
 varying vec2 vWrinklesUv;                 // TEXCOORD_0 as it is: the wrinkle maps' UV space
 `;
 
-// Eq. 4 for morph targets (wrinkles.animate.MorphInfluence): each vertex its own bone. The
-// displacement is three.js's own, whoever sets the influences (an expression, an animation, a
-// face tracker), taken after its morph chunk and before skinning.
+// Eq. 4 for morph targets (wrinkles.animate.MorphInfluence): each vertex its own bone, each
+// reference pose counting its own targets. update() lists the weights three.js holds now, whoever
+// set them (an expression, an animation, a face tracker).
 const MORPH_PARS = /* glsl */ `
 #define WRINKLES_MORPHS 1
-attribute mat4 wrinklesMorphRef;    // column k: a_vk = D_vk / |D_vk|^2 (xyz), the region r_vk (w)
-attribute vec4 wrinklesMorphZero;   // d0_v . a_vk (the rest pose's own displacement)
+attribute vec4 wrinklesMorphRegion;   // r_vk of each reference pose
+uniform highp sampler2D wrinklesMorphCoef;   // c_kuv of slot s = (k, u) at texel s * V + v (red)
+uniform highp sampler2D wrinklesMorphList;   // the frame's (slot, weight, k) of the used targets' weights
+uniform int wrinklesMorphCount;
+uniform int wrinklesMorphVertices;
 uniform highp sampler2D wrinklesCurveTable;   // 256 x 1: the curve at x = i / 255 (red)
 float wrinklesCurve( float a ) {
 	float x = clamp( a, 0.0, 1.0 ) * 255.0;
 	int i = min( int( x ), 254 );
 	return mix( texelFetch( wrinklesCurveTable, ivec2( i, 0 ), 0 ).r, texelFetch( wrinklesCurveTable, ivec2( i + 1, 0 ), 0 ).r, x - float( i ) );
 }
-`;
-
-const MORPH_DISPLACEMENT = /* glsl */ `
-#ifdef WRINKLES_MORPHS
-	vec3 wrinklesD = transformed - position;
-#endif
 `;
 
 const VERTEX_MAIN = /* glsl */ `
@@ -158,11 +157,15 @@ const VERTEX_MAIN = /* glsl */ `
 	vWrinklesBeta = clamp( wrinklesBeta, 0.0, 1.0 );
 #ifdef WRINKLES_MORPHS
 	{   // the larger of the bones' term and the morphs' (wrinkles.animate.combine)
-		vec4 am = clamp( vec4( dot( wrinklesD, wrinklesMorphRef[ 0 ].xyz ), dot( wrinklesD, wrinklesMorphRef[ 1 ].xyz ),
-			dot( wrinklesD, wrinklesMorphRef[ 2 ].xyz ), dot( wrinklesD, wrinklesMorphRef[ 3 ].xyz ) ) - wrinklesMorphZero, 0.0, 1.0 );
-		vec4 region = vec4( wrinklesMorphRef[ 0 ].w, wrinklesMorphRef[ 1 ].w, wrinklesMorphRef[ 2 ].w, wrinklesMorphRef[ 3 ].w );
+		vec4 am = vec4( 0.0 );
+		for ( int i = 0; i < wrinklesMorphCount; i ++ ) {
+			vec4 e = texelFetch( wrinklesMorphList, ivec2( i, 0 ), 0 );
+			int t = int( e.x ) * wrinklesMorphVertices + gl_VertexID;
+			am[ int( e.z ) ] += e.y * texelFetch( wrinklesMorphCoef, ivec2( t % ${MORPH_WIDTH}, t / ${MORPH_WIDTH} ), 0 ).r;
+		}
+		am = clamp( am, 0.0, 1.0 );
 		vec4 curved = vec4( wrinklesCurve( am.x ), wrinklesCurve( am.y ), wrinklesCurve( am.z ), wrinklesCurve( am.w ) );
-		vWrinklesBeta = max( vWrinklesBeta, curved * region );
+		vWrinklesBeta = max( vWrinklesBeta, curved * wrinklesMorphRegion );
 	}
 #endif
 	vWrinklesUv = uv;
@@ -268,14 +271,19 @@ export function replacePlaceholderTextures(root, skin = [0.80, 0.64, 0.56], { un
   return replaced;
 }
 
+/** A float RGBA texture read with texelFetch. */
+function floatTexture(data, w, h) {
+  const t = new DataTexture(data, w, h, RGBAFormat, FloatType);
+  t.minFilter = t.magFilter = NearestFilter;
+  t.needsUpdate = true;
+  return t;
+}
+
 /** The curve sampled at x = i / 255, as the desktop renderer bakes it (the morph term's table). */
 function curveTable(curve) {
   const data = new Float32Array(4 * 256);
   for (let i = 0; i < 256; i++) data[4 * i] = curve(i / 255);
-  const t = new DataTexture(data, 256, 1, RGBAFormat, FloatType);
-  t.minFilter = t.magFilter = NearestFilter;
-  t.needsUpdate = true;
-  return t;
+  return floatTexture(data, 256, 1);
 }
 
 function flatNormalMap() {
@@ -329,11 +337,11 @@ export class WrinklesController {
     // Eq. 4's constant part: the joints at rest and in each reference pose
     const neutral = c._positions();
     const reference = spec.referencePoses.map((r) => { c._restAll(); c._apply(r.pose, 1); return c._positions(); });
-    c._morphMeshes = morphed.map((mesh) => ({ mesh, rest: Array.from(mesh.morphTargetInfluences) }));
+    c._morphMeshes = morphed.map((mesh) => ({ mesh, geometry: mesh.geometry, rest: Array.from(mesh.morphTargetInfluences) }));
     c._restAll();
     c._influence = new BoneInfluence(neutral, reference);
     c._morphs = spec.referencePoses.some((r) => Object.keys(r.morphs).length > 0) && morphed.length > 0;
-    if (c._morphs) c._morphAttributes(spec.referencePoses);
+    if (c._morphs) c._morphTerms(spec.referencePoses);
     c.alpha = reference.map(() => new Float64Array(jointNodes.length));
     // the wrinkle maps, as the glb's own textures are read
     const maps = await Promise.all(spec.referencePoses.map((r) => parser.loadImageSource(r.image, parser.textureLoader)));
@@ -359,37 +367,54 @@ export class WrinklesController {
     return c;
   }
 
-  /** Eq. 4 for morphs, its constant part: every morph mesh's per-vertex attributes (maths.js). */
-  _morphAttributes(refs) {
-    const per = this._morphMeshes.map(({ mesh, rest }) => {
+  /** Eq. 4 for morphs, its constant part: every morph mesh's coefficient texture and region
+   * attribute (maths.js morphTerm), and the list the frame's weights go in. */
+  _morphTerms(refs) {
+    const per = this._morphMeshes.map((entry) => {
+      const { mesh, rest } = entry;
       const targets = mesh.geometry.morphAttributes.position, dict = mesh.morphTargetDictionary;
       const n = mesh.geometry.attributes.position.count;
-      const sum = (weights) => {
+      const deltas = targets.map((t) => {
         const d = new Float64Array(3 * n);
-        weights.forEach((w, m) => {
-          if (!w) return;
-          const t = targets[m];
-          for (let i = 0; i < n; i++) { d[3 * i] += w * t.getX(i); d[3 * i + 1] += w * t.getY(i); d[3 * i + 2] += w * t.getZ(i); }
-        });
+        for (let i = 0; i < n; i++) { d[3 * i] = t.getX(i); d[3 * i + 1] = t.getY(i); d[3 * i + 2] = t.getZ(i); }
         return d;
-      };
+      });
       const reference = refs.map((r) => {
         const w = rest.map(() => 0);
         for (const [name, value] of Object.entries(r.morphs)) if (name in dict) w[dict[name]] = value - rest[dict[name]];
-        return sum(w);
+        return w;
       });
-      return { mesh, reference, neutral: rest.some((w) => w) ? sum(rest) : null };
+      return { entry, deltas, reference };
     });
-    const tops = refs.map((_, k) => Math.max(0, ...per.map(({ reference }) => {
-      let top = 0;
-      const d = reference[k];
-      for (let i = 0; i < d.length; i += 3) top = Math.max(top, Math.hypot(d[i], d[i + 1], d[i + 2]));
-      return top;
-    })));
-    for (const { mesh, reference, neutral } of per) {
-      const { ref, zero } = morphAttributes(reference, tops, neutral);
-      mesh.geometry.setAttribute('wrinklesMorphRef', new BufferAttribute(ref, 16));
-      mesh.geometry.setAttribute('wrinklesMorphZero', new BufferAttribute(zero, 4));
+    const tops = refs.map((_, k) => Math.max(0, ...per.map(({ deltas, reference }) => largest(morphReference(deltas, [reference[k]])[0]))));
+    for (const { entry, deltas, reference } of per) {
+      const term = morphTerm(deltas, reference, tops);
+      entry.geometry.setAttribute('wrinklesMorphRegion', new BufferAttribute(term.region, 4));
+      const rows = Math.max(1, Math.ceil(term.c.length / MORPH_WIDTH));
+      const data = new Float32Array(4 * rows * MORPH_WIDTH);
+      term.c.forEach((x, i) => { data[4 * i] = x; });
+      entry.coef = floatTexture(data, MORPH_WIDTH, rows);
+      entry.list = floatTexture(new Float32Array(4 * Math.max(1, term.pairs.length)), Math.max(1, term.pairs.length), 1);
+      entry.term = term;
+      entry.uniforms = {
+        wrinklesMorphCoef: { value: entry.coef }, wrinklesMorphList: { value: entry.list },
+        wrinklesMorphCount: { value: 0 }, wrinklesMorphVertices: { value: term.vertices },
+      };
+    }
+  }
+
+  /** The frame's (slot, weight, k) of every morph mesh: the used targets' weights now, from rest. */
+  _updateMorphs() {
+    for (const e of this._morphMeshes) {
+      if (!e.term) continue;
+      const data = e.list.image.data;
+      let n = 0;
+      e.term.pairs.forEach(([k, u], s) => {
+        const w = e.mesh.morphTargetInfluences[u] - e.rest[u];
+        if (w) { data.set([s, w, k, 0], 4 * n); n++; }
+      });
+      e.uniforms.wrinklesMorphCount.value = n;
+      e.list.needsUpdate = true;
     }
   }
 
@@ -478,6 +503,7 @@ export class WrinklesController {
 
   /** Eq. 4 from the bones as they are now, in the head bone's frame; call it once a frame. */
   update() {
+    if (this._morphs) this._updateMorphs();
     this.alpha = this._influence.alpha(this._positions());
     const curved = this.alpha.map((a) => Float64Array.from(a, this.curve));
     for (const { tex, data, slots } of this._skeletons.values()) {
@@ -515,26 +541,27 @@ export class WrinklesController {
 
   _upgrade(mesh, options) {
     const skel = this._skeletons.get(mesh.skeleton) || { tex: this._curveTable };  // (no skin: the bones' term is compiled out)
+    const morph = (this._morphMeshes || []).find((e) => e.mesh === mesh && e.uniforms);
     const list = Array.isArray(mesh.material) ? mesh.material : [mesh.material];
     const upgraded = list.map((m) => {
       if (!m || !(m.isMeshStandardMaterial || m.isMeshPhysicalMaterial)) return m;
-      if (m.userData.wrinklesSkeleton && m.userData.wrinklesSkeleton !== mesh.skeleton) m = m.clone(); // another skeleton's
-      if (m.userData.wrinklesSkeleton === mesh.skeleton) return m;
-      m.userData.wrinklesSkeleton = mesh.skeleton;
+      const owner = morph ? mesh : mesh.skeleton;   // a morph mesh's list is its own: its material too
+      if (m.userData.wrinklesOwner && m.userData.wrinklesOwner !== owner) m = m.clone(); // another skeleton's or mesh's
+      if (m.userData.wrinklesOwner === owner) return m;
+      m.userData.wrinklesOwner = owner;
       if (!m.normalMap) m.normalMap = flatNormalMap();
       const uniforms = {
         wrinklesCurved: { value: skel.tex }, wrinklesMode: this._mode, wrinklesEnabled: this._enabled, wrinklesView: this._view,
-        wrinklesCurveTable: { value: this._curveTable },
+        wrinklesCurveTable: { value: this._curveTable }, ...(morph ? morph.uniforms : {}),
       };
       this._maps.forEach((t, k) => { uniforms[`wrinklesMaps${k}`] = { value: t }; });
-      const poses = this._poses, morphs = this._morphs;
+      const poses = this._poses, morphs = !!morph;
       const previous = m.onBeforeCompile;
       m.onBeforeCompile = (shader, renderer) => {
         if (previous) previous.call(m, shader, renderer);
         Object.assign(shader.uniforms, uniforms);
         shader.vertexShader = shader.vertexShader
           .replace('#include <common>', `#include <common>\n${VERTEX_PARS}${morphs ? MORPH_PARS : ''}`)
-          .replace('#include <morphtarget_vertex>', `#include <morphtarget_vertex>\n${MORPH_DISPLACEMENT}`)
           .replace('#include <skinning_vertex>', `#include <skinning_vertex>\n${VERTEX_MAIN}`);
         shader.fragmentShader = shader.fragmentShader
           .replace('#include <common>', `#include <common>\n${fragmentPars(poses)}`)

@@ -196,40 +196,73 @@ export function blendNormals(base, maps, coefficients, method = 'whiteout') {
  * displacement (the Python library's MORPH_REGION). */
 export const MORPH_REGION = [0.1, 0.25];
 
+/** Each reference pose's displacement of one mesh, D_k = sum_u W_ku delta_u: `deltas` (U arrays
+ * of V * 3), `reference` (K arrays of U weights from the neutral's); K arrays of V * 3. */
+export function morphReference(deltas, reference) {
+  const n = deltas.length ? deltas[0].length : 0;
+  return reference.map((w) => {
+    const d = new Float64Array(n);
+    w.forEach((x, u) => { if (x) for (let i = 0; i < n; i++) d[i] += x * deltas[u][i]; });
+    return d;
+  });
+}
+
+/** The largest |D_vk| of an array of V * 3. */
+export function largest(d) {
+  let top = 0;
+  for (let i = 0; i < d.length; i += 3) top = Math.max(top, Math.hypot(d[i], d[i + 1], d[i + 2]));
+  return top;
+}
+
 /**
- * Eq. 4 for morph targets, its constant part, for one mesh (as wrinkles.animate.MorphInfluence and
- * wrinkles.render.morphs.morph_attributes): `reference[k]` is every vertex's displacement in
- * reference pose k (V * 3), `tops[k]` the pose's largest displacement over the whole character,
- * `neutral` the displacement at rest (or null). Returns `ref` (V * 16: per pose k, a_vk = D_vk /
- * |D_vk|^2 and the region r_vk) and `zero` (V * 4: d0_v . a_vk), the vertex shader's attributes.
+ * Eq. 4 for morph targets, its constant part, for one mesh (wrinkles.animate.MorphInfluence and
+ * wrinkles.render.morphs): `deltas[u]` target u's displacement of every vertex (V * 3),
+ * `reference[k][u]` pose k's weight of it from the neutral's, `tops[k]` the pose's largest
+ * displacement over the whole character. Returns `pairs` ([k, u] of every target a pose uses and
+ * that moves this mesh), `c` (pairs * V: c_kuv = delta_uv . D_vk / |D_vk|^2) and `region` (V * 4).
  */
-export function morphAttributes(reference, tops, neutral = null, region = MORPH_REGION) {
-  const v = reference.length ? reference[0].length / 3 : 0;
-  const ref = new Float32Array(16 * v), zero = new Float32Array(4 * v);
+export function morphTerm(deltas, reference, tops, region = MORPH_REGION) {
+  const ref = morphReference(deltas, reference);
+  const v = deltas.length ? deltas[0].length / 3 : 0;
   const [lo, hi] = region;
-  reference.forEach((d, k) => {
+  const regions = new Float32Array(4 * v);
+  const a = ref.map((d, k) => {
+    const out = new Float64Array(3 * v);
     for (let i = 0; i < v; i++) {
       const x = d[3 * i], y = d[3 * i + 1], z = d[3 * i + 2];
       const len2 = x * x + y * y + z * z;
       const t = tops[k] > 0 ? clip01((Math.sqrt(len2) / tops[k] - lo) / (hi - lo)) : 0;
       const r = t * t * (3 - 2 * t);
       if (r <= 0) continue;
-      const o = 16 * i + 4 * k;
-      ref[o] = x / len2; ref[o + 1] = y / len2; ref[o + 2] = z / len2; ref[o + 3] = r;
-      if (neutral) zero[4 * i + k] = (neutral[3 * i] * x + neutral[3 * i + 1] * y + neutral[3 * i + 2] * z) / len2;
+      regions[4 * i + k] = r;
+      out[3 * i] = x / len2; out[3 * i + 1] = y / len2; out[3 * i + 2] = z / len2;
     }
+    return out;
   });
-  return { ref, zero };
+  const pairs = [], rows = [];
+  reference.forEach((w, k) => w.forEach((x, u) => {
+    if (!x) return;
+    const row = new Float32Array(v);
+    let any = false;
+    for (let i = 0; i < v; i++) {
+      row[i] = deltas[u][3 * i] * a[k][3 * i] + deltas[u][3 * i + 1] * a[k][3 * i + 1] + deltas[u][3 * i + 2] * a[k][3 * i + 2];
+      any = any || row[i] !== 0;
+    }
+    if (any) { pairs.push([k, u]); rows.push(row); }
+  }));
+  const c = new Float32Array(pairs.length * v);
+  rows.forEach((row, s) => c.set(row, s * v));
+  return { pairs, c, region: regions, vertices: v };
 }
 
-/** The morph term the vertex shader computes from morphAttributes: `curve(clamp(d . a - zero)) * r`
- * per vertex and pose, for the displacement `d` (V * 3) from the undeformed mesh; (K, V). */
-export function morphCoefficients(attributes, d, poses, curve = theta) {
-  const v = d.length / 3;
-  return Array.from({ length: poses }, (_, k) => Float64Array.from({ length: v }, (_, i) => {
-    const o = 16 * i + 4 * k;
-    const a = attributes.ref;
-    const x = d[3 * i] * a[o] + d[3 * i + 1] * a[o + 1] + d[3 * i + 2] * a[o + 2] - attributes.zero[4 * i + k];
-    return curve(clip01(x)) * a[o + 3];
-  }));
+/** The morph term the vertex shader computes from morphTerm for the targets' weights now (from
+ * the neutral's, `offsets[u]`): `curve(clamp(sum_u w_u c_kuv, 0, 1)) * r_vk`; (K, V). */
+export function morphCoefficients(term, offsets, poses, curve = theta) {
+  const v = term.vertices;
+  const alpha = Array.from({ length: poses }, () => new Float64Array(v));
+  term.pairs.forEach(([k, u], s) => {
+    const w = offsets[u];
+    if (w) for (let i = 0; i < v; i++) alpha[k][i] += w * term.c[s * v + i];
+  });
+  return alpha.map((row, k) => row.map((x, i) => curve(clip01(x)) * term.region[4 * i + k]));
 }

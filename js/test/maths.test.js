@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 
 import {
-  BoneInfluence, CURVES, blendNormals, boneInfluence, invertAffine, makeCurve, morphAttributes, morphCoefficients,
+  BoneInfluence, CURVES, blendNormals, boneInfluence, invertAffine, makeCurve, morphCoefficients, morphTerm,
   positionsInHead, theta, vertexCoefficients,
 } from '../src/maths.js';
 
@@ -79,23 +79,25 @@ test('every named curve is the Python library\'s', { skip: !fixtures }, () => {
   assert.deepEqual(Object.keys(CURVES).sort(), [...fixtures.curve_names].sort());
 });
 
-test('Eq. 4 for morphs: 1 at the reference pose, a half halfway, nothing outside the region', () => {
-  const ref = [new Float64Array([0, 0.01, 0, 0, 0.0001, 0, 0.004, 0, 0])];
-  const attrs = morphAttributes(ref, [0.01]);
-  const at = morphCoefficients(attrs, ref[0], 1, (x) => x)[0];
+test('Eq. 4 for morphs: 1 at the reference pose, a half halfway, nothing outside the region or from another pose\'s target', () => {
+  const moved = new Float64Array([0, 0.01, 0, 0, 0.0001, 0, 0.004, 0, 0]);
+  const deltas = [moved, moved.slice()];   // target 1 moves the mesh as target 0 does
+  const term = morphTerm(deltas, [[1, 0]], [0.01]);
+  const at = morphCoefficients(term, [1, 0], 1, (x) => x)[0];
   assert.ok(Math.abs(at[0] - 1) < 1e-6 && at[1] === 0 && Math.abs(at[2] - 1) < 1e-6);
-  const half = morphCoefficients(attrs, ref[0].map((x) => x / 2), 1, (x) => x)[0];
-  assert.ok(Math.abs(half[0] - 0.5) < 1e-6);
-  assert.ok(morphCoefficients(attrs, ref[0].map((x) => -x), 1)[0].every((b) => b === 0));
+  assert.ok(Math.abs(morphCoefficients(term, [0.5, 0], 1, (x) => x)[0][0] - 0.5) < 1e-6);
+  assert.ok(morphCoefficients(term, [-1, 0], 1)[0].every((b) => b === 0));
+  assert.ok(morphCoefficients(term, [0, 1], 1)[0].every((b) => b === 0));   // pose 0 does not use target 1
 });
 
 test('the morph term is the Python library\'s', { skip: !fixtures }, () => {
   assert.ok(fixtures.morphs.length >= 2);
   for (const f of fixtures.morphs) {
-    const attrs = morphAttributes(f.reference.map((r) => Float64Array.from(r)), f.tops, f.neutral && Float64Array.from(f.neutral));
-    close(attrs.ref, f.ref, `${f.name} attributes`);
-    close(attrs.zero, f.zero, `${f.name} zero`);
-    const got = morphCoefficients(attrs, Float64Array.from(f.displacement), f.reference.length, theta);
+    const term = morphTerm(f.deltas.map((d) => Float64Array.from(d)), f.reference, f.tops);
+    assert.deepEqual(term.pairs, f.pairs, `${f.name} pairs`);
+    close(term.c, f.c, `${f.name} c`);
+    close(term.region, f.region, `${f.name} region`);
+    const got = morphCoefficients(term, f.offsets, f.reference.length, theta);
     got.forEach((row, k) => close(row, f.expected[k], `${f.name} pose ${k}`));
   }
 });

@@ -133,27 +133,35 @@ MORPH_REGION = (0.1, 0.25)
 class MorphInfluence:
     """Eq. 4 with each vertex its own bone, for faces driven by morph targets.
 
-    With ``D_vk`` vertex v's displacement in reference pose k and ``d_v`` its displacement now (both
-    from the neutral, in bind space, before skinning)::
+    With ``delta_uv`` target u's displacement of vertex v, ``W_ku`` reference pose k's weight of
+    target u (from the neutral's) and ``D_vk = sum_u W_ku delta_uv`` the vertex's displacement in
+    pose k (in bind space, before skinning)::
 
-        alpha_vk = clamp(d_v . D_vk / |D_vk|^2, 0, 1),    beta_vk = curve(alpha_vk) * r_vk
+        c_kuv    = delta_uv . D_vk / |D_vk|^2                  for the targets u that pose k uses
+        alpha_vk = clamp(sum_u w_u c_kuv, 0, 1),    beta_vk = curve(alpha_vk) * r_vk
 
-    where the region ``r_vk`` rises from 0 to 1 as ``|D_vk|`` goes from ``MORPH_REGION[0]`` to
-    ``MORPH_REGION[1]`` of the pose's largest ``|D_vk|`` over the character. What is kept per vertex
-    is ``a_vk = D_vk / |D_vk|^2`` and ``r_vk`` (the renderers' per-vertex attributes), so a frame
-    costs three multiply-adds per pose and vertex. Dot products and their ratio do not change under
-    the rigid motion (and uniform scale) from bind space to the head bone's frame.
+    where ``w_u`` is the current weight of target u from the neutral's. Only pose k's own targets
+    count toward it, as only the bones a reference pose moves count in the bones' Eq. 4: a smile
+    that lifts the lower eyelids gives a brow pose nothing, though the brows' pose lifts them too.
+    At the reference pose alpha is 1; it is linear in the weights. The region ``r_vk`` rises from 0
+    to 1 as ``|D_vk|`` goes from ``MORPH_REGION[0]`` to ``MORPH_REGION[1]`` of the pose's largest
+    ``|D_vk|``. Dot products and their ratio do not change under the rigid motion (and uniform
+    scale) from bind space to the head bone's frame.
 
     Parameters
     ----------
-    reference : (K, V, 3) float
-        Every vertex's displacement in each reference pose.
+    deltas : (U, V, 3) float
+        Every target's displacement of every vertex (zero on the vertices of meshes it is not in).
+    reference : (K, U) float
+        Each reference pose's weights, from the neutral's.
     region : (float, float)
         Where the region starts and where it is whole, as fractions of the pose's largest displacement.
     """
 
-    def __init__(self, reference, region: tuple[float, float] = MORPH_REGION):
-        ref = np.asarray(reference, dtype=np.float64)
+    def __init__(self, deltas, reference, region: tuple[float, float] = MORPH_REGION):
+        deltas = np.asarray(deltas, dtype=np.float64)
+        self.reference = np.asarray(reference, dtype=np.float64)
+        ref = np.einsum("ku,uvc->kvc", self.reference, deltas)  # D (K, V, 3)
         len2 = np.einsum("kvc,kvc->kv", ref, ref)
         top = np.sqrt(len2.max(axis=1, initial=0.0))[:, None]  # (K, 1)
         rel = np.sqrt(len2) / np.where(top > 0, top, 1.0)
@@ -161,18 +169,17 @@ class MorphInfluence:
         x = np.clip((rel - lo) / (hi - lo), 0.0, 1.0)
         self.region = np.where(top > 0, x * x * (3.0 - 2.0 * x), 0.0)  # (K, V)
         ok = self.region > 0
-        self.a = ref * np.where(ok, 1.0 / np.where(ok, len2, 1.0), 0.0)[..., None]  # (K, V, 3)
+        a = ref * np.where(ok, 1.0 / np.where(ok, len2, 1.0), 0.0)[..., None]  # D / |D|^2 (K, V, 3)
+        self.c = np.einsum("uvc,kvc->kuv", deltas, a) * (self.reference != 0)[..., None]  # (K, U, V)
 
-    def alpha(self, displacement) -> np.ndarray:
-        """Eq. 4 per vertex for the current displacement ``(V, 3)`` (None: nothing moves): ``(V, K)``."""
-        if displacement is None:
-            return np.zeros((self.a.shape[1], self.a.shape[0]))
-        d = np.asarray(displacement, dtype=np.float64)
-        return np.clip(np.einsum("vc,kvc->vk", d, self.a), 0.0, 1.0)
+    def alpha(self, weights) -> np.ndarray:
+        """Eq. 4 per vertex for the current weights ``(U,)`` (from the neutral's): ``(V, K)``."""
+        w = np.asarray(weights, dtype=np.float64)
+        return np.clip(np.einsum("u,kuv->vk", w, self.c), 0.0, 1.0)
 
-    def __call__(self, displacement, curve: Callable = theta) -> np.ndarray:
+    def __call__(self, weights, curve: Callable = theta) -> np.ndarray:
         """The morph coefficients ``(V, K)`` float32: ``curve(alpha) * region``."""
-        return (np.asarray(curve(self.alpha(displacement)), np.float64) * self.region.T).astype(np.float32)
+        return (np.asarray(curve(self.alpha(weights)), np.float64) * self.region.T).astype(np.float32)
 
 
 def combine(bones: np.ndarray, morphs: np.ndarray) -> np.ndarray:

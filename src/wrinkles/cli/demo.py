@@ -47,4 +47,9 @@ def _web_pages(out, say) -> None:
     argv = ["web", str(out / "demo-face.glb"), "-q", "-o", str(out / "face.html"), "--title", "the demo face"]
     web = build_parser().parse_args(argv)
     web.run(web)
+    say("face-arkit.html: the same face driven by its ARKit morph targets")
+    argv = ["web", str(out / "demo-face-arkit.glb"), "-q", "-o", str(out / "face-arkit.html"),
+            "--title", "the demo face, ARKit morph targets"]  # fmt: skip
+    web = build_parser().parse_args(argv)
+    web.run(web)
     atomic_write_bytes(out / "index.html", index_html(out).encode("utf-8"))

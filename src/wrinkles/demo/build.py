@@ -26,10 +26,11 @@ from ..render.geometry import tangents_from_uvs, vertex_normals
 from ..rig import WrinkleRig, expression_cycle, load_character, load_poses
 from ..rig.poses import PosesFile, PoseSpec, ReferencePose
 from . import face as F
+from .arkit import build_arkit_demo
+from .layout import FIGURE_SIZE, face_points, label_grid
 
 PHOTO_SIZE = 1024
 PHOTO_BOX = (np.array([-0.1, -0.085, -0.2]), np.array([0.1, 0.115, 0.2]))
-FIGURE_SIZE = 448
 
 
 def _poses_doc(maps: dict[str, str]) -> dict:
@@ -58,8 +59,9 @@ def write_crease_poses(out: Path, size: int = 256) -> Path:
     return out / "poses.json"
 
 
-def write_face(out: Path) -> Path:
-    """Build the demo face and write it as ``demo-face.glb`` in ``out``; returns the path."""
+def write_face(out: Path, targets: list | None = None) -> Path:
+    """Build the demo face and write it as ``demo-face.glb`` in ``out`` (with morph ``targets``, as
+    ``demo-face-arkit.glb``); returns the path."""
     face = F.build_face()
     normals = vertex_normals(face.positions, face.triangles)
     tangents = tangents_from_uvs(face.positions, normals, face.uvs, face.triangles)
@@ -82,8 +84,9 @@ def write_face(out: Path) -> Path:
         local,
         encode_png(face.base_color),
         encode_png(quantize_normals(face.neutral_normals)),
+        targets=list(targets or []),
     )
-    return write_skinned_glb(out / "demo-face.glb", mesh)
+    return write_skinned_glb(out / ("demo-face-arkit.glb" if targets else "demo-face.glb"), mesh)
 
 
 def _project(points: np.ndarray) -> np.ndarray:
@@ -163,19 +166,6 @@ def acquire_maps(out: Path, ch, say: Callable[[str], None]) -> dict[str, str]:
     return maps
 
 
-def face_points(ch) -> np.ndarray:
-    """The front of the head, for framing the figures."""
-    p = ch.primitives[0].positions
-    return p[(p[:, 2] > 0.02) & (p[:, 1] > -0.1)]
-
-
-def _label_grid(rows: list[list[tuple[str, np.ndarray]]]) -> np.ndarray:
-    lines = [side_by_side(r, height=FIGURE_SIZE) for r in rows]
-    w = max(x.shape[1] for x in lines)
-    pad = [np.pad(x, ((0, 4), (0, w - x.shape[1]), (0, 0)), constant_values=255) for x in lines]
-    return np.concatenate(pad, axis=0)[:-4]
-
-
 def figures(out: Path, ch, poses, rig, maps: list[np.ndarray], say) -> dict:
     """Figures 3, 6 and 7 of the paper redone on the demo face; returns what they show."""
     ctx = offscreen_context()
@@ -184,7 +174,7 @@ def figures(out: Path, ch, poses, rig, maps: list[np.ndarray], say) -> dict:
     rest = ch.skeleton.rest_pose()
     refs = dict(zip(rig.reference_names, rig.reference_local, strict=False))
     say("figure 3: skinning influence of two brow bones, and a reference pose's influence")
-    fig3 = _label_grid(
+    fig3 = label_grid(
         [
             [
                 ("weights: brow_inner_R", r.render(rest, "weights:brow_inner_R")),
@@ -196,7 +186,7 @@ def figures(out: Path, ch, poses, rig, maps: list[np.ndarray], say) -> dict:
     write_png(out / "figure3.png", fig3)
     say("figure 6: neutral and the two reference poses, without and with wrinkles")
     cols = [("neutral", rest), *list(refs.items())]
-    fig6 = _label_grid(
+    fig6 = label_grid(
         [
             [(f"{n}, no wrinkles", r.render(p, wrinkles=False)) for n, p in cols],
             [(f"{n}, wrinkles", r.render(p)) for n, p in cols],
@@ -205,7 +195,7 @@ def figures(out: Path, ch, poses, rig, maps: list[np.ndarray], say) -> dict:
     write_png(out / "figure6.png", fig6)
     say("figure 7: six expressions without and with wrinkles, and their influence")
     exprs = {name: poses.expression(name).resolve(ch, name) for name in F.EXPRESSIONS}
-    fig7 = _label_grid(
+    fig7 = label_grid(
         [
             [(n, r.render(p, wrinkles=False)) for n, p in exprs.items()],
             [(f"{n} + wrinkles", r.render(p)) for n, p in exprs.items()],
@@ -250,7 +240,8 @@ def build_face_demo(out: Path, progress: Callable[[str], None] = print, video_se
     Returns
     -------
     dict
-        What ``demo-face.json`` holds: triangles, bones, each expression's largest coefficient, seconds.
+        What ``demo-face.json`` holds: triangles, bones, each expression's largest coefficient (of
+        the bone rig and of the ARKit morph rig), seconds.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -274,10 +265,12 @@ def build_face_demo(out: Path, progress: Callable[[str], None] = print, video_se
     coef = figures(out, ch, poses, rig, wmaps, progress)
     progress(f"expressions.mp4 ({video_seconds:.0f} s)")
     expressions_video(out, ch, poses, rig, wmaps, video_seconds)
+    arkit = build_arkit_demo(out, write_face, maps, progress)
     summary = {
         "triangles": len(ch.primitives[0].triangles),
         "bones": len(ch.joint_nodes),
         "max_coefficient_per_expression": coef,
+        "arkit_max_coefficient_per_expression": arkit,
         "seconds": round(time.perf_counter() - t0, 1),
     }
     atomic_write_bytes(out / "demo-face.json", (json.dumps(summary, indent=2) + "\n").encode())

@@ -230,6 +230,45 @@ EXPRESSIONS = {
 }
 
 
+# -- ARKit-named morph targets, baked from bone offsets (demo/arkit.py): the same face driven by
+# morph targets alone. Sums of them give the bone reference poses exactly (pure translations
+# skin linearly), so the acquired wrinkle maps serve both rigs.
+def _one(name, dx=0.0, dy=0.0, dz=0.0):
+    return {name: {"offset": [dx, dy, dz]}}
+
+
+ARKIT_TARGETS = {
+    "browInnerUp": {**_brows(0.010, names=("brow_inner_L", "brow_inner_R", "brow_mid")), **_one("forehead", dy=0.005)},
+    "browOuterUpLeft": _one("brow_outer_L", dy=0.010),
+    "browOuterUpRight": _one("brow_outer_R", dy=0.010),
+    "browDownLeft": {**_one("brow_inner_L", -0.005, -0.006), **_one("brow_mid", dy=-0.0025)},
+    "browDownRight": {**_one("brow_inner_R", 0.005, -0.006), **_one("brow_mid", dy=-0.0025)},
+    "eyeWideLeft": _one("lid_upper_L", dy=0.003),
+    "eyeWideRight": _one("lid_upper_R", dy=0.003),
+    "cheekSquintLeft": {**_one("cheek_L", dy=0.006, dz=0.002), **_one("lid_lower_L", dy=0.002)},
+    "cheekSquintRight": {**_one("cheek_R", dy=0.006, dz=0.002), **_one("lid_lower_R", dy=0.002)},
+    "mouthSmileLeft": _one("lip_corner_L", 0.004, 0.008, -0.002),
+    "mouthSmileRight": _one("lip_corner_R", -0.004, 0.008, -0.002),
+    "mouthFrownLeft": _one("lip_corner_L", dy=-0.006),
+    "mouthFrownRight": _one("lip_corner_R", dy=-0.006),
+    "noseSneerLeft": {**_one("nose", dy=0.0015), **_one("cheek_L", dy=0.003)},
+    "noseSneerRight": {**_one("nose", dy=0.0015), **_one("cheek_R", dy=0.003)},
+    "jawOpen": _jaw(12),
+}
+ARKIT_REFERENCE_POSES = {
+    "brows_up": {"browInnerUp": 1.0, "browOuterUpLeft": 1.0, "browOuterUpRight": 1.0},
+    "frown": {"browDownLeft": 1.0, "browDownRight": 1.0},
+}
+ARKIT_EXPRESSIONS = {
+    "joy": {"mouthSmileLeft": 1.0, "mouthSmileRight": 1.0, "cheekSquintLeft": 1.0, "cheekSquintRight": 1.0},
+    "surprise": {"browInnerUp": 0.8, "browOuterUpLeft": 0.8, "browOuterUpRight": 0.8, "eyeWideLeft": 1.0,
+                 "eyeWideRight": 1.0, "jawOpen": 1.0},
+    "angry": {"browDownLeft": 1.0, "browDownRight": 1.0, "noseSneerLeft": 0.5, "noseSneerRight": 0.5},
+    "sad": {"browInnerUp": 0.6, "mouthFrownLeft": 1.0, "mouthFrownRight": 1.0},
+    "jaw_open": {"jawOpen": 1.0},
+}  # fmt: skip
+
+
 # -- textures ---------------------------------------------------------------------------------
 def _uv_grid(size=TEXTURE):
     c = (np.arange(size) + 0.5) / size

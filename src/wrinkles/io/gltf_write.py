@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 import struct
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +32,8 @@ class SkinnedMeshData:
     base_color_png: bytes
     normal_png: bytes
     name: str = "face"
+    # morph targets: (name, position deltas (V, 3), normal deltas (V, 3)), written with extras.targetNames
+    targets: list[tuple[str, np.ndarray, np.ndarray]] = field(default_factory=list)
 
 
 class _Bin:
@@ -76,6 +78,11 @@ def glb_bytes(m: SkinnedMeshData) -> bytes:
         "WEIGHTS_0": b.add(m.weights.astype(np.float32), FLOAT, "VEC4", 34962),
     }
     indices = b.add(m.triangles.astype(np.uint32).reshape(-1), UINT, "SCALAR", 34963)
+    targets = [
+        {"POSITION": b.add(dp.astype(np.float32), FLOAT, "VEC3", 34962, minmax=True),
+         "NORMAL": b.add(dn.astype(np.float32), FLOAT, "VEC3", 34962)}
+        for _, dp, dn in m.targets
+    ]  # fmt: skip
     world = np.zeros((len(m.joint_names), 3))
     for j, p in enumerate(m.joint_parents):
         world[j] = m.joint_translations[j] + (world[p] if p >= 0 else 0)
@@ -98,7 +105,7 @@ def glb_bytes(m: SkinnedMeshData) -> bytes:
         "scene": 0,
         "scenes": [{"nodes": [*roots, nj]}],
         "nodes": nodes,
-        "meshes": [{"name": m.name, "primitives": [{"attributes": attrs, "indices": indices, "material": 0}]}],
+        "meshes": [_mesh(m, attrs, indices, targets)],
         "skins": [{"name": "face", "joints": list(range(nj)), "inverseBindMatrices": ibm_acc, "skeleton": roots[0]}],
         "materials": [
             {
@@ -122,6 +129,16 @@ def glb_bytes(m: SkinnedMeshData) -> bytes:
         "buffers": [{"byteLength": len(b.data)}],
     }
     return glb_container(doc, bytes(b.data))
+
+
+def _mesh(m: SkinnedMeshData, attrs: dict, indices: int, targets: list[dict]) -> dict:
+    prim: dict = {"attributes": attrs, "indices": indices, "material": 0}
+    mesh: dict = {"name": m.name, "primitives": [prim]}
+    if targets:
+        prim["targets"] = targets
+        mesh["weights"] = [0.0] * len(targets)
+        mesh["extras"] = {"targetNames": [t[0] for t in m.targets]}
+    return mesh
 
 
 def glb_container(doc: dict, blob: bytes) -> bytes:

@@ -1,11 +1,14 @@
 """Morph targets on the GPU: every target's deltas in one float texture per primitive, and each
 frame the list of the non-zero weights, so the vertex shader adds only the targets in use (glTF's
 order: morph targets, then skinning). Eq. 4 for morphs (:class:`~wrinkles.animate.MorphInfluence`)
-reaches the shader as two per-vertex attributes.
+reaches the shader as a second texture, of ``c_kuv`` for each reference pose k and each target u it
+uses, the frame's list of those targets' weights, and the region as a per-vertex attribute.
 
 Layout of the delta texture (RGBA32F, ``MORPH_WIDTH`` texels a row): texel ``(s * V + v) * stride + c``
 holds the delta of slot ``s`` (a target that moves this primitive), vertex ``v``, attribute ``c``
-(0 position, 1 normal, 2 tangent where the file has tangent deltas). Mirrors ``face.glsl``.
+(0 position, 1 normal, 2 tangent where the file has tangent deltas). The coefficient texture (R32F):
+texel ``s * V + v`` holds ``c_kuv`` of its slot ``s`` = (k, u). The list texture (RGBA32F, two rows):
+row 0 ``(slot, weight)`` of the deformation, row 1 ``(slot, weight, k)`` of Eq. 4. Mirrors ``face.glsl``.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ from ..errors import WrinklesError
 from ..limits import MAX_MORPH_TARGETS
 
 MORPH_WIDTH = 4096  # texels per row of the delta texture (within every GPU's and WebGL 2's limit)
-MORPH_ATTRIBUTES = {"in_morph_ref": "16f", "in_morph_zero": "4f"}  # per vertex, moderngl formats
+MORPH_ATTRIBUTES = {"in_morph_region": "4f"}  # per vertex, moderngl formats
+LIST_WIDTH = 4 * MAX_MORPH_TARGETS  # entries of a list row: every target, or each of 4 poses' targets
 NEGLIGIBLE = 1e-6  # a target whose deltas all stay below this, in a primitive, is left out of its texture
 
 
@@ -65,23 +69,48 @@ def pack_morph_deltas(prim, max_rows: int) -> MorphLayout | None:
 
 
 def morph_attributes(rig, index: int, count: int) -> dict[str, np.ndarray]:
-    """Eq. 4 for morphs as vertex attributes of primitive ``index``: ``in_morph_ref`` ``(V, 16)``,
-    for each reference pose k a column ``(a_vk, r_vk)`` (:class:`~wrinkles.animate.MorphInfluence`),
-    and ``in_morph_zero`` ``(V, 4)``, ``d0_v . a_vk`` of the neutral displacement ``d0`` (the
-    shader's displacement is from the undeformed mesh, Eq. 4's from the neutral)."""
-    ref = np.zeros((count, 4, 4), np.float32)
-    zero = np.zeros((count, 4), np.float32)
+    """The region ``r_vk`` of each reference pose (Eq. 4 for morphs) as primitive ``index``'s vertex
+    attribute ``in_morph_region`` ``(V, 4)`` (zeros without morph reference poses)."""
+    region = np.zeros((count, 4), np.float32)
     m = rig.morph if rig is not None else None
     if m is not None:
         start = sum(len(p.positions) for p in rig.character.primitives[:index])
-        a = m.a[:, start : start + count]  # (K, V, 3)
-        k = a.shape[0]
-        ref[:, :k, :3] = a.transpose(1, 0, 2)
-        ref[:, :k, 3] = m.region[:, start : start + count].T
-        d0 = rig.neutral_displacement[index]
-        if d0 is not None:
-            zero[:, :k] = np.einsum("vc,kvc->vk", d0, a)
-    return {"in_morph_ref": ref.reshape(count, 16), "in_morph_zero": zero}
+        region[:, : m.region.shape[0]] = m.region[:, start : start + count].T
+    return {"in_morph_region": region}
+
+
+@dataclass
+class CoefficientLayout:
+    """A primitive's ``c_kuv`` packed for the GPU: one slot per (reference pose, target) pair."""
+
+    texels: np.ndarray  # (H, MORPH_WIDTH) float32
+    pairs: list[tuple[int, int]]  # slot -> (k, u)
+
+    def active(self, offsets: np.ndarray) -> np.ndarray:
+        """``(n, 4)`` float32 rows ``(slot, weight, k, 0)`` of the pairs whose target's weight is not 0."""
+        rows = [(s, offsets[u], k, 0.0) for s, (k, u) in enumerate(self.pairs) if offsets[u] != 0]
+        return np.array(rows, np.float32).reshape(-1, 4)
+
+
+def pack_coefficients(rig, index: int, count: int, max_rows: int) -> CoefficientLayout | None:
+    """Primitive ``index``'s ``c_kuv`` for every pair a reference pose uses and moves it (None: none)."""
+    m = rig.morph if rig is not None else None
+    if m is None:
+        return None
+    start = sum(len(p.positions) for p in rig.character.primitives[:index])
+    c = m.c[:, :, start : start + count]  # (K, U, V)
+    pairs = [(k, u) for k in range(c.shape[0]) for u in range(c.shape[1]) if np.abs(c[k, u]).max(initial=0) > 0]
+    if not pairs:
+        return None
+    flat = np.concatenate([c[k, u] for k, u in pairs]).astype(np.float32)
+    rows = -(-len(flat) // MORPH_WIDTH)
+    if rows > max_rows:
+        raise WrinklesError(
+            f"{len(pairs)} morph coefficients of {count} vertices do not fit a {MORPH_WIDTH}x{max_rows} texture"
+        )
+    texels = np.zeros(rows * MORPH_WIDTH, np.float32)
+    texels[: len(flat)] = flat
+    return CoefficientLayout(texels.reshape(rows, MORPH_WIDTH), pairs)
 
 
 class MorphDeltas:
@@ -91,34 +120,47 @@ class MorphDeltas:
         self.ctx = ctx
         self.max_rows = max_rows
         self.layouts: dict[int, MorphLayout | None] = {}
-        self.textures: dict[int, Any] = {}
-        self.list_tex = ctx.texture((MAX_MORPH_TARGETS, 1), 2, dtype="f4")
+        self.coefficients: dict[int, CoefficientLayout | None] = {}
+        self.textures: dict[tuple[str, int], Any] = {}
+        self.list_tex = ctx.texture((LIST_WIDTH, 2), 4, dtype="f4")
         self.empty = ctx.texture((1, 1), 4, np.zeros(4, np.float32).tobytes(), dtype="f4")
         for t in (self.list_tex, self.empty):
             _nearest(t)
 
-    def add(self, key: int, prim) -> None:
-        """Pack and upload one primitive's deltas."""
+    def add(self, key: int, prim, rig=None) -> None:
+        """Pack and upload one primitive's deltas and (with a morph rig) its Eq. 4 coefficients."""
         layout = pack_morph_deltas(prim, self.max_rows)
         self.layouts[key] = layout
         if layout is not None:
             h, w = layout.texels.shape[:2]
-            self.textures[key] = self.ctx.texture((w, h), 4, layout.texels.tobytes(), dtype="f4")
-            _nearest(self.textures[key])
+            self.textures["deltas", key] = _nearest(self.ctx.texture((w, h), 4, layout.texels.tobytes(), dtype="f4"))
+        coef = pack_coefficients(rig, key, len(prim.positions), self.max_rows)
+        self.coefficients[key] = coef
+        if coef is not None:
+            h, w = coef.texels.shape
+            self.textures["coef", key] = _nearest(self.ctx.texture((w, h), 1, coef.texels.tobytes(), dtype="f4"))
 
-    def bind(self, key: int, prim, pose, units: tuple[int, int]) -> dict:
-        """Bind primitive ``key``'s textures to ``units`` (deltas, list) and write the frame's list;
-        returns the uniforms to set (count, stride, vertices)."""
-        layout = self.layouts.get(key)
+    def bind(self, key: int, prim, pose, offsets, units: tuple[int, int, int]) -> dict:
+        """Bind primitive ``key``'s textures to ``units`` (deltas, coefficients, list) and write the
+        frame's lists (``offsets``: the rig's :meth:`~wrinkles.rig.WrinkleRig.morph_offsets`, or
+        None); returns the uniforms to set."""
+        layout, coef = self.layouts.get(key), self.coefficients.get(key)
         rows = layout.active(prim.morph_weights(pose)) if layout is not None else np.zeros((0, 2), np.float32)
+        pairs = coef.active(offsets) if coef is not None and offsets is not None else np.zeros((0, 4), np.float32)
         if len(rows):
-            self.list_tex.write(np.ascontiguousarray(rows).tobytes(), viewport=(0, 0, len(rows), 1))
-        self.textures.get(key, self.empty).use(units[0])
-        self.list_tex.use(units[1])
+            data = np.zeros((len(rows), 4), np.float32)
+            data[:, :2] = rows
+            self.list_tex.write(data.tobytes(), viewport=(0, 0, len(rows), 1))
+        if len(pairs):
+            self.list_tex.write(np.ascontiguousarray(pairs).tobytes(), viewport=(0, 1, len(pairs), 1))
+        self.textures.get(("deltas", key), self.empty).use(units[0])
+        self.textures.get(("coef", key), self.empty).use(units[1])
+        self.list_tex.use(units[2])
         return {
             "u_morph_count": len(rows),
+            "u_coef_count": len(pairs),
             "u_morph_stride": layout.stride if layout is not None else 2,
-            "u_morph_vertices": layout.vertices if layout is not None else 0,
+            "u_morph_vertices": len(prim.positions),
         }
 
     def release(self) -> None:
@@ -128,8 +170,9 @@ class MorphDeltas:
         self.textures.clear()
 
 
-def _nearest(tex) -> None:
+def _nearest(tex):
     import moderngl
 
     tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
     tex.repeat_x = tex.repeat_y = False
+    return tex

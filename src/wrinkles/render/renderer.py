@@ -49,13 +49,22 @@ GL_FRAMEBUFFER_SRGB = 0x8DB9
 # Every uniform the renderer sets, and which sampler unit each texture is bound to. A program
 # variant whose active uniforms are not all here, or a name here that face.glsl does not declare,
 # is refused when the program is built (ShaderError): a misspelt name cannot render silently wrong.
-UNITS = {"u_curve": 2, "u_base_color": 3, "u_normal_map": 4, "u_wrinkles": 5, "u_morph_deltas": 6, "u_morph_list": 7}
+UNITS = {
+    "u_curve": 2,
+    "u_base_color": 3,
+    "u_normal_map": 4,
+    "u_wrinkles": 5,
+    "u_morph_deltas": 6,
+    "u_morph_coef": 7,
+    "u_morph_list": 8,
+}
 FRAME_UNIFORMS = (
     "u_view_proj", "u_mode", "u_point_grid", "u_viewport", "u_view_pose", "u_beta_override", "u_eye",
     "u_key_dir", "u_fill_dir", "u_key_color", "u_fill_color", "u_ambient", "u_specular",
 )  # fmt: skip
 DRAW_UNIFORMS = (
-    "u_weight_joint", "u_base_factor", "u_normal_scale", "u_morph_count", "u_morph_stride", "u_morph_vertices",
+    "u_weight_joint", "u_base_factor", "u_normal_scale", "u_morph_count", "u_coef_count", "u_morph_stride",
+    "u_morph_vertices",
 )  # fmt: skip
 UNIFORMS = frozenset(FRAME_UNIFORMS + DRAW_UNIFORMS + tuple(UNITS))
 
@@ -257,7 +266,7 @@ class Renderer:
         a = primitive_arrays(self.character, p)
         bufs = [(ctx.buffer(a[name].tobytes()), fmt, name) for name, fmt in ATTRIBUTES.items()]
         if self.defines["MORPHS"]:
-            self.morphs.add(index, p)
+            self.morphs.add(index, p, self.rig)
             extra = morph_attributes(self.rig, index, len(p.positions))
             bufs += [(ctx.buffer(extra[n].tobytes()), f, n) for n, f in MORPH_ATTRIBUTES.items()]
         ibo = ctx.buffer(a["indices"].tobytes())
@@ -374,9 +383,13 @@ class Renderer:
         self.curve_tex.use(UNITS["u_curve"])
         self.wrinkle_tex.use(UNITS["u_wrinkles"])
 
-    def bind_morphs(self, d: DrawItem, pose) -> dict:
-        """Bind a primitive's morph deltas and the pose's non-zero weights; the uniforms to set."""
-        return self.morphs.bind(d.index, d.prim, pose, (UNITS["u_morph_deltas"], UNITS["u_morph_list"]))
+    def bind_morphs(self, d: DrawItem, pose, offsets=None) -> dict:
+        """Bind a primitive's morph deltas and coefficients and the pose's non-zero weights (``offsets``:
+        the rig's morph weights from the neutral's, computed once a frame); the uniforms to set."""
+        if offsets is None and self.rig is not None and self.rig.morph is not None:
+            offsets = self.rig.morph_offsets(pose)
+        units = (UNITS["u_morph_deltas"], UNITS["u_morph_coef"], UNITS["u_morph_list"])
+        return self.morphs.bind(d.index, d.prim, pose, offsets, units)
 
     def frame_uniforms(self, prog: Program, view: View, beta_override=None) -> None:
         """The camera, lights, mode and view uniforms of one frame."""
@@ -430,13 +443,14 @@ class Renderer:
         ctx.enable(moderngl.DEPTH_TEST)
         self.fbo.clear(*background, 1.0)
         self.bind_shared()
+        offsets = self.rig.morph_offsets(pose) if self.rig is not None and self.rig.morph is not None else None
         for d in self.draws:
             self.upload(world, alpha, d.prim.skin)
             prog.set(
                 u_weight_joint=self.weight_joint(view, d.prim.skin),
                 u_base_factor=d.factor,
                 u_normal_scale=d.normal_scale,
-                **self.bind_morphs(d, pose),
+                **self.bind_morphs(d, pose, offsets),
             )
             d.base.use(UNITS["u_base_color"])
             d.normal.use(UNITS["u_normal_map"])

@@ -40,6 +40,10 @@ class WrinkleRig:
         Each bone's position in each reference pose, in the head frame.
     tails : (J, 3) float or None
         The tail offsets, with ``bone_position="tail"``.
+    morph : MorphInfluence or None
+        Eq. 4 per vertex, where some reference pose sets morph weights.
+    morph_targets : list of (int, int)
+        The targets the reference poses use, as (glTF mesh, target index): the axis U of ``morph``.
     """
 
     character: Character
@@ -52,7 +56,7 @@ class WrinkleRig:
     reference_positions: np.ndarray  # (K, N, 3)
     tails: np.ndarray | None = field(default=None, repr=False)
     morph: MorphInfluence | None = field(default=None, repr=False)
-    neutral_displacement: list = field(default_factory=list, repr=False)
+    morph_targets: list[tuple[int, int]] = field(default_factory=list, repr=False)
 
     @classmethod
     def build(
@@ -71,23 +75,29 @@ class WrinkleRig:
             else np.zeros((0, *neutral.shape))
         )
         rig = cls(character, poses, head, mode, [r.name for r in poses.reference_poses], refs, neutral, ref_pos, tails)
-        rig.neutral_displacement = character.morph_displacements(rest)
-        if any(not _same_morphs(p, rest) for p in refs):
-            rig.morph = MorphInfluence(np.stack([rig.displacement(p) for p in refs]))
+        used = sorted({(m, int(i)) for p in refs for m in rest.morphs for i in np.flatnonzero(_offsets(p, rest, m))})
+        if used:
+            rig.morph_targets = used
+            rig.morph = MorphInfluence(rig.target_deltas(), np.stack([rig.morph_offsets(p) for p in refs]))
         return rig
 
-    def displacement(self, pose: Pose) -> np.ndarray:
-        """Every vertex's morph displacement from the neutral (all primitives, concatenated), ``(V, 3)``."""
-        now = self.character.morph_displacements(pose)
-        parts = []
-        for p, d, d0 in zip(self.character.primitives, now, self.neutral_displacement, strict=True):
-            x = np.zeros((len(p.positions), 3))
-            if d is not None:
-                x += d
-            if d0 is not None:
-                x -= d0
-            parts.append(x)
-        return np.concatenate(parts) if parts else np.zeros((0, 3))
+    def target_deltas(self) -> np.ndarray:
+        """The used targets' position deltas over every vertex (all primitives, concatenated), ``(U, V, 3)``."""
+        prims = self.character.primitives
+        out = np.zeros((len(self.morph_targets), sum(len(p.positions) for p in prims), 3))
+        start = 0
+        for p in prims:
+            n = len(p.positions)
+            for u, (mesh, i) in enumerate(self.morph_targets):
+                if p.mesh_index == mesh and p.morph_positions is not None:
+                    out[u, start : start + n] = p.morph_positions[i]
+            start += n
+        return out
+
+    def morph_offsets(self, pose: Pose) -> np.ndarray:
+        """The used targets' weights in ``pose`` from the neutral's (the rest pose's), ``(U,)``."""
+        rest = self._rest_morphs
+        return np.array([pose.morphs.get(m, rest[m])[i] - rest[m][i] for m, i in self.morph_targets], np.float64)
 
     def positions(self, pose: Pose) -> np.ndarray:
         """Every node's bone position in the head bone's frame for ``pose``, ``(N, 3)``."""
@@ -95,6 +105,7 @@ class WrinkleRig:
 
     def __post_init__(self):
         self._influence = BoneInfluence(self.neutral_positions, self.reference_positions)
+        self._rest_morphs = self.character.skeleton.rest_pose().morphs
         self._vc: dict = {}
 
     def alpha(self, pose: Pose) -> np.ndarray:
@@ -108,7 +119,7 @@ class WrinkleRig:
             self._vc[mode] = VertexCoefficients(*self.character.all_joints_weights(), mode=mode)
         beta = self._vc[mode](self.alpha(pose), curve)
         if self.morph is not None:
-            beta = combine(beta, self.morph(self.displacement(pose), curve))
+            beta = combine(beta, self.morph(self.morph_offsets(pose), curve))
         return beta
 
     def file_order(self, per_vertex: np.ndarray) -> np.ndarray:
@@ -132,12 +143,12 @@ class WrinkleRig:
 
     def morph_coefficients(self, pose: Pose, curve=theta) -> np.ndarray | None:
         """The morph term alone, ``(V, K)`` (None when no reference pose sets morph weights)."""
-        return None if self.morph is None else self.morph(self.displacement(pose), curve)
+        return None if self.morph is None else self.morph(self.morph_offsets(pose), curve)
 
 
-def _same_morphs(a: Pose, b: Pose) -> bool:
-    keys = set(a.morphs) | set(b.morphs)
-    return all(m in a.morphs and m in b.morphs and np.array_equal(a.morphs[m], b.morphs[m]) for m in keys)
+def _offsets(pose: Pose, rest: Pose, mesh: int) -> np.ndarray:
+    """A pose's weights of one mesh's targets from the rest pose's."""
+    return pose.morphs.get(mesh, rest.morphs[mesh]) - rest.morphs[mesh]
 
 
 def head_of(character: Character, name: str | None) -> int:

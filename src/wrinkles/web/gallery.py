@@ -9,13 +9,19 @@ from pathlib import Path
 
 VIEWERS = (
     ("face.html", "The demo face: a procedural head of our own, its wrinkle maps acquired from its own photos"),
+    ("face-arkit.html", "The same face driven by 16 ARKit-named morph targets (no bone moves): Eq. 4 per vertex"),
     ("real/viewer.html", "Rocketbox Female_Adult_01 with FRL London 136's smile (the real chain, CLI only)"),
+    (
+        "real-facial/viewer.html",
+        "Rocketbox's facial avatar (175 morph targets and 28 facial bones), the smile fitted as morph weights and bones",
+    ),
 )
 PICTURES = (
     ("preview.png", "The acquisition demo: neutral and expression photos, the registered expression, the ratio image, the wrinkle normal map"),
     ("figure3.png", "Paper figure 3: the acquisition steps on the demo pair"),
     ("figure6.png", "Paper figure 6: the demo face's expressions, without and with wrinkles"),
     ("figure7.png", "Paper figure 7: the influence of each reference pose (Eq. 5)"),
+    ("figure-arkit.png", "The demo face driven by its ARKit morph targets: expressions without and with wrinkles, and their influence"),
     ("wrinkles-brows_up.png", "The demo face's forehead wrinkle map, acquired from its photos"),
     ("wrinkles-frown.png", "The demo face's frown wrinkle map, acquired from its photos"),
     ("real/figure.png", "Rocketbox with FRL 136's smile: neutral, half and full smile, without and with wrinkles, close up, influence"),
@@ -23,6 +29,7 @@ PICTURES = (
     ("real/uv-landmarks.png", "Rocketbox's landmarks found on its render and carried into its UV layout"),
     ("real/fit-pose.png", "The smile pose fitted from the photos' landmark motion (green) and what the bones do (red)"),
     ("real/acquisition/preview.png", "FRL 136's acquisition: neutral, smile, registered, ratio, normal map"),
+    ("real-facial/figure.png", "Rocketbox's facial avatar with FRL 136's smile as morph weights and bones: neutral, smile without and with wrinkles, close up, influence"),
 )  # fmt: skip
 
 

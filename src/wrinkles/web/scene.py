@@ -63,7 +63,9 @@ def page_config(character, rig, mode: str = "paper") -> tuple[dict, list[str]]:
         "mode": mode,
     }
     if config["untextured"]:
-        notes.append(f"{character.path.name} has no real texture; its plain white materials are drawn in a neutral skin")
+        notes.append(
+            f"{character.path.name} has no real texture; its plain white materials are drawn in a neutral skin"
+        )
     return config, list(dict.fromkeys(notes))
 
 

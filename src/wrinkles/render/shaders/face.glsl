@@ -39,14 +39,16 @@ in vec4 in_weights;
 
 #if MORPHS
 // Morph targets (render/morphs.py): deltas of slot s, vertex v, attribute c at texel (s * V + v) * stride + c
-// of a MORPH_WIDTH-wide RGBA32F texture; the frame's non-zero weights as (slot, weight) texels.
+// of a MORPH_WIDTH-wide RGBA32F texture; Eq. 4's c_kuv of slot s = (k, u) at texel s * V + v of an
+// R32F one; the frame's lists: row 0 (slot, weight) of the deformation, row 1 (slot, weight, k) of Eq. 4.
 uniform sampler2D u_morph_deltas;
+uniform sampler2D u_morph_coef;
 uniform sampler2D u_morph_list;
 uniform int u_morph_count;
+uniform int u_coef_count;
 uniform int u_morph_stride;
 uniform int u_morph_vertices;
-in mat4 in_morph_ref;   // column k: a_vk = D_vk / |D_vk|^2 (xyz) and the region r_vk (w), Eq. 4 for morphs
-in vec4 in_morph_zero;  // d0_v . a_vk: the neutral's displacement (its default weights)
+in vec4 in_morph_region;  // r_vk of each reference pose: where its own displacement is large
 
 vec3 morph_delta(int slot, int c) {
     int i = (slot * u_morph_vertices + gl_VertexID) * u_morph_stride + c;
@@ -80,15 +82,13 @@ void main() {
     vec3 tangent = in_tangent.xyz;
 #if MORPHS
     // glTF's order: the morph targets in use (non-zero weights only), then skinning
-    vec3 d = vec3(0.0);
     for (int i = 0; i < u_morph_count; ++i) {
         vec2 e = texelFetch(u_morph_list, ivec2(i, 0), 0).rg;
         int slot = int(e.x);
-        d += e.y * morph_delta(slot, 0);
+        position += e.y * morph_delta(slot, 0);
         normal += e.y * morph_delta(slot, 1);
         if (u_morph_stride > 2) tangent += e.y * morph_delta(slot, 2);
     }
-    position += d;
 #endif
     mat4 skin = in_weights.x * u_joints[in_joints.x] + in_weights.y * u_joints[in_joints.y]
               + in_weights.z * u_joints[in_joints.z] + in_weights.w * u_joints[in_joints.w];
@@ -116,11 +116,15 @@ void main() {
     }
     v_beta = clamp(beta, 0.0, 1.0);
 #if MORPHS
-    // Eq. 4 per vertex for morphs, eased, within the pose's region; the larger of it and the bones' term
-    vec4 am = clamp(vec4(dot(d, in_morph_ref[0].xyz), dot(d, in_morph_ref[1].xyz), dot(d, in_morph_ref[2].xyz),
-                         dot(d, in_morph_ref[3].xyz)) - in_morph_zero, 0.0, 1.0);
-    vec4 region = vec4(in_morph_ref[0].w, in_morph_ref[1].w, in_morph_ref[2].w, in_morph_ref[3].w);
-    v_beta = max(v_beta, curve4(am) * region);
+    // Eq. 4 per vertex for morphs (each pose's own targets), eased, within the pose's region; the
+    // larger of it and the bones' term
+    vec4 am = vec4(0.0);
+    for (int i = 0; i < u_coef_count; ++i) {
+        vec4 e = texelFetch(u_morph_list, ivec2(i, 1), 0);
+        int t = int(e.x) * u_morph_vertices + gl_VertexID;
+        am[int(e.z)] += e.y * texelFetch(u_morph_coef, ivec2(t % MORPH_WIDTH, t / MORPH_WIDTH), 0).r;
+    }
+    v_beta = max(v_beta, curve4(clamp(am, 0.0, 1.0)) * in_morph_region);
 #endif
     v_weight = wsel;
 
