@@ -11,10 +11,6 @@ VIEWERS = (
     ("face.html", "The demo face: a procedural head of our own, its wrinkle maps acquired from its own photos"),
     ("face-arkit.html", "The same face driven by 16 ARKit-named morph targets (no bone moves): Eq. 4 per vertex"),
     ("real/viewer.html", "Rocketbox Female_Adult_01 with FRL London 136's smile (the real chain, CLI only)"),
-    (
-        "real-facial/viewer.html",
-        "Rocketbox's facial avatar (175 morph targets and 28 facial bones), the smile fitted as morph weights and bones",
-    ),
 )
 PICTURES = (
     ("preview.png", "The acquisition demo: neutral and expression photos, the registered expression, the ratio image, the wrinkle normal map"),
@@ -29,7 +25,6 @@ PICTURES = (
     ("real/uv-landmarks.png", "Rocketbox's landmarks found on its render and carried into its UV layout"),
     ("real/fit-pose.png", "The smile pose fitted from the photos' landmark motion (green) and what the bones do (red)"),
     ("real/acquisition/preview.png", "FRL 136's acquisition: neutral, smile, registered, ratio, normal map"),
-    ("real-facial/figure.png", "Rocketbox's facial avatar with FRL 136's smile as morph weights and bones: neutral, smile without and with wrinkles, close up, influence"),
 )  # fmt: skip
 
 
