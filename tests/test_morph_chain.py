@@ -83,7 +83,7 @@ def test_the_facial_avatar_plays_in_the_browser_as_on_the_desktop(facial):
     off = _render(glb, out, "--expression", "smile", "--no-wrinkles", "--size", "384")
     on = _render(glb, out, "--expression", "smile", "--size", "384")
     with chromium() as b:
-        (w_on, w_off), logs, api, message = open_page(
+        (w_on, w_off), logs, api, _ = open_page(
             b, (out / "face.html").as_uri() + "?size=384&expression=smile&strength=1", ({"wrinkles": False},)
         )
     assert logs == [] and api["error"] is None
