@@ -57,7 +57,9 @@ def renderer(frames: int, folder: Path) -> tuple[float, float]:
     rig = WrinkleRig.build(ch, poses)
     maps = [r.read_map() for r in poses.reference_poses]
     ctx = offscreen_context()
-    print(f"GL: {describe(ctx)}; {sum(len(p.positions) for p in ch.primitives)} vertices, 175 targets, {frames} frames per case")
+    print(
+        f"GL: {describe(ctx)}; {sum(len(p.positions) for p in ch.primitives)} vertices, 175 targets, {frames} frames per case"
+    )
     rest = ch.skeleton.rest_pose()
     times: dict[bool, list[float]] = {True: [], False: []}
     with Renderer(ctx, ch, rig, maps, size=(512, 512), samples=1) as r:

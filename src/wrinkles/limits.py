@@ -17,6 +17,7 @@ MAX_TEXTURE_SIZE = 4096  # a wrinkle map or texture wider or taller is shrunk, w
 MAX_TEXT_FILE_BYTES = 64 << 20  # poses, landmark and curve files (64 MiB)
 MAX_JSON_DEPTH = 64  # nesting of any JSON file (glTF's own: under 10)
 MAX_LANDMARKS = 2000  # landmark points (the thin-plate solve is cubic in their number)
+MAX_LANDMARK_COORDINATE = 1e6  # pixels: a landmark farther from the origin is no photo's (NaN: none is)
 
 
 def describe() -> dict[str, int]:

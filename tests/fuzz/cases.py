@@ -22,6 +22,7 @@ import numpy as np
 from wrinkles import limits as L
 
 from .glb import element_offset, glb_bytes, read_asset
+from .morph_cases import HUGE, MORPH_MUTATIONS, SKIN_MUTATIONS, arkit_base
 
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "data"
 GLTF_FILES = [
@@ -291,7 +292,7 @@ GLTF_MUTATIONS: list[tuple[str, Mutation, str, str | None]] = [
     ("scale-zero", _set("nodes.0.scale", [0, 0, 0]), "any", None),
     ("rotation-zero", _set("nodes.0.rotation", [0, 0, 0, 0]), "bad", "rotation"),
     ("position-nan", _poke("POSITION", "<f", (float("nan"),)), "bad", "NaN"),
-    ("weights-inf", _poke("WEIGHTS_0", "<f", (float("inf"),)), "any", None),
+    ("weights-inf", _poke("WEIGHTS_0", "<f", (float("inf"),)), "bad", "infinite"),
     ("ibm-nan", _poke("IBM", "<f", (float("nan"),)), "bad", "NaN"),
     ("key-nan", _poke("TIME", "<f", (float("nan"),)), "bad", "NaN"),
     ("keys-decrease", _times_decrease, "bad", "increase"),
@@ -434,6 +435,36 @@ def _gltf_cases(root: Path, base: Base, decoy: Path, full: bool, quick_base: boo
     return cases
 
 
+def _mutation_cases(root: Path, base: Base, mutations, decoy: Path, render: set[str]) -> list[Case]:
+    """``mutations`` of ``base`` through info and coefficients (and render for those in ``render``), all quick."""
+    cases = []
+    for name, mutate, expect, words in mutations:
+        res = mutate(json.loads(json.dumps(base.doc)), bytearray(base.blob) if base.blob is not None else None)
+        if res is None:
+            continue
+        folder = root / "cases" / base.name / name
+        asset = _write_asset(folder, res[0], res[1], base.suffix, decoy)
+        if any(b.get("uri") == HUGE for b in res[0].get("buffers", [])):
+            with open(folder / HUGE, "wb") as f:
+                f.truncate(64 << 30)  # sparse: no disk used
+        for cmd, argv, output in _commands(base, asset, root / "out" / base.name / name):
+            if cmd != "render" or name in render:
+                cases.append(Case(f"{base.name}/{name}/{cmd}", argv, expect, [str(asset)], output, words, True))
+    return cases
+
+
+def _arkit_cases(root: Path, decoy: Path) -> list[Case]:
+    """The demo face's ARKit rig: its targets broken, its skin data broken, poses naming unknown targets."""
+    glb, poses, unknown, (doc, blob) = arkit_base(root)
+    base = Base("arkit", doc, blob, ".glb", poses, "joy", render=True)
+    cases = _mutation_cases(root, base, MORPH_MUTATIONS + SKIN_MUTATIONS, decoy, {"target-nan", "ibm-all-zero"})
+    for name, p, expr, words in (("expression-unknown-target", poses, "grin", "mouthGrin"),
+                                 ("reference-unknown-target", unknown, "joy", "browSideways")):  # fmt: skip
+        argv = ["coefficients", str(glb), "--poses", str(p), "--expression", expr, "--json"]
+        cases.append(Case(f"arkit/{name}/coefficients", argv, "bad", [str(p)], None, words, True))
+    return cases
+
+
 def _limit_cases(root: Path, base: Base) -> list[Case]:
     """Each glTF limit crossed by one (on the JSON alone: nothing is allocated before the check)."""
     out = []
@@ -506,6 +537,12 @@ def _file_cases(root: Path, demo: Base, full: bool) -> list[Case]:
         poses_doc, reference_poses=[dict(poses_doc["reference_poses"][0], wrinkle_map=str(d / "bomb40k.png"))]
     )
     (d / "poses-bomb-map.json").write_text(json.dumps(bomb_poses))
+    first_map = demo.poses.parent / poses_doc["reference_poses"][0]["wrinkle_map"]
+    (d / "truncated-map.png").write_bytes(first_map.read_bytes()[: first_map.stat().st_size // 2])
+    cut_poses = dict(
+        poses_doc, reference_poses=[dict(poses_doc["reference_poses"][0], wrinkle_map=str(d / "truncated-map.png"))]
+    )
+    (d / "poses-truncated-map.json").write_text(json.dumps(cut_poses))
 
     def acquire(name, n, e, ln, le, expect, words, quick=True):
         out = str(o / f"{name}.png")
@@ -562,11 +599,31 @@ def _file_cases(root: Path, demo: Base, full: bool) -> list[Case]:
         mask("bomb40k", d / "bomb40k.png", None, "bad", "MAX_IMAGE_PIXELS"),
         mask("lm-nan", photo, d / "lm-nan.json", "bad", "NaN"),
         mask("lm-1e308", photo, d / "lm-1e308.json", "bad", "outside"),
+        acquire("lm-1e308", photo, photo, d / "lm-1e308.json", tem, "bad", "MAX_LANDMARK_COORDINATE"),
         mask("given-landmarks", photo, root / "bases" / "frl136.json", "ok", None),
         coefficients("poses-deep", d / "poses-deep.json", "bad", "nested"),
         coefficients("poses-huge", d / "poses-huge.json", "bad", "MAX_TEXT_FILE_BYTES"),
         coefficients("curve-strings", demo.poses, "bad", "list of numbers", ("--curve", str(d / "curve-strings.json"))),
         coefficients("curve-deep", demo.poses, "bad", "nested", ("--curve", str(d / "curve-deep.json"))),
+        Case(
+            "files/truncated-map/render",
+            [
+                "render",
+                str(demo_asset),
+                "--poses",
+                str(d / "poses-truncated-map.json"),
+                "--expression",
+                "joy",
+                "-q",
+                "-o",
+                str(o / "truncated-map.png"),
+            ],
+            "bad",
+            [str(d / "poses-truncated-map.json")],
+            str(o / "truncated-map.png"),
+            "truncated",
+            True,
+        ),  # fmt: skip
         Case(
             "files/bomb-map/render",
             [
@@ -671,5 +728,8 @@ def build(root: Path, full: bool) -> list[Case]:
         if full or b.name in ("RiggedSimple", "demo"):
             cases += _gltf_cases(root, b, decoy, full, quick_base=b.name == "RiggedSimple")
     cases += _limit_cases(root, next(b for b in bases if b.name == "RiggedSimple"))
+    cases += _arkit_cases(root, decoy)
+    rocketbox = next(b for b in bases if b.name == "Female_Adult_01")
+    cases += _mutation_cases(root, rocketbox, SKIN_MUTATIONS, decoy, {"ibm-all-zero"})
     cases += _file_cases(root, demo, full)
     return cases if full else [c for c in cases if c.quick]

@@ -14,6 +14,7 @@ import os
 import resource
 import signal
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -48,6 +49,9 @@ def judge(case: dict, rc, err: str, out_exists: bool, leftovers: list[str], deco
         return f"opened a file outside the asset's folder: {decoy_opened[0]}"
     if rc == "timeout":
         return f"ran past {SECONDS} s"
+    stray = [ln for ln in lines if not ln.startswith(("wrinkles", "["))]
+    if stray:
+        return f"a stray line on stderr (not the tool's own): {stray[0][:200]}"
     if rc not in (0, 2):
         return f"exit code {rc}: {lines[-1] if lines else ''}"
     if case["expect"] == "bad" and rc != 2:
@@ -65,6 +69,22 @@ def judge(case: dict, rc, err: str, out_exists: bool, leftovers: list[str], deco
     if rc == 0 and case.get("output") and not out_exists:
         return "exit 0 but no output"
     return None
+
+
+@contextlib.contextmanager
+def fd_stderr(sink: io.StringIO):
+    """What C libraries write to file descriptor 2 (libpng through OpenCV, say), appended to ``sink``."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            sink.write(tmp.read().decode("utf-8", "replace"))
 
 
 def run(cases: list[dict], decoy: str) -> list[dict]:
@@ -96,7 +116,7 @@ def run(cases: list[dict], decoy: str) -> list[dict]:
         err, t0 = io.StringIO(), time.perf_counter()
         signal.alarm(SECONDS)
         try:
-            with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            with fd_stderr(err), contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
                 rc = main(case["argv"])
         except Timeout:
             rc = "timeout"

@@ -22,6 +22,7 @@ from .gltf_container import _bad, _Obj, _read_document, _Reader
 from .gltf_validate import ARRAYS, validate_document
 
 TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN = 4, 5, 6  # primitive modes
+SINGULAR = 1e-24  # |det| of an inverse bind matrix's 3x3 below this: no bind pose it inverts (scale 1e-8 a side)
 
 
 @dataclass
@@ -317,6 +318,7 @@ def load_gltf(path: str | os.PathLike, allow_outside_uris: bool = False) -> Gltf
     validate_document(doc, lambda why: _bad(path, why))
     g = _Obj({**doc, **{k: doc.get(k) or [] for k in ARRAYS}})
     r = _Reader(g, path, blob, allow_outside_uris)
+    r.check_buffers()
     meshes = [_mesh(i, m, [_primitive(r, p, path) for p in m.primitives or []], path) for i, m in enumerate(g.meshes)]
     nodes = [_node(i, n) for i, n in enumerate(g.nodes)]
     parents = np.full(len(nodes), -1, dtype=np.int64)
@@ -372,6 +374,10 @@ def _skin(r: _Reader, i: int, s) -> Skin:
         ibm = np.tile(np.eye(4), (len(joints), 1, 1))
     if len(ibm) != len(joints):
         raise _bad(r.path, f"skin {i} has {len(joints)} joints but {len(ibm)} inverse bind matrices")
+    det = np.abs(np.linalg.det(ibm[:, :3, :3])) if len(ibm) else np.zeros(0)
+    if (det < SINGULAR).any():
+        k = int(np.flatnonzero(det < SINGULAR)[0])
+        raise _bad(r.path, f"skin {i}: the inverse bind matrix of joint {k} is singular (it must invert a bind pose)")
     return Skin(s.name or f"skin{i}", joints, ibm, s.skeleton)
 
 

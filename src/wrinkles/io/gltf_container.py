@@ -143,6 +143,23 @@ class _Reader:
         with open(file, "rb") as f:
             return f.read(need if need is not None else size), str(file)
 
+    def check_buffers(self) -> None:
+        """Every external buffer, used or not: in the asset's folder, present, and within
+        ``MAX_FILE_BYTES`` (its file and its byteLength), before anything is read."""
+        for i, b in enumerate(self.g.buffers):
+            if (b.byteLength or 0) > MAX_FILE_BYTES:
+                raise _bad(
+                    self.path, f"buffer {i} is {b.byteLength} bytes, over the {MAX_FILE_BYTES} limit (MAX_FILE_BYTES)"
+                )
+            if b.uri is None or b.uri.startswith("data:"):
+                continue
+            size = self.uri_file(b.uri, f"buffer {i}").stat().st_size
+            if size > MAX_FILE_BYTES:
+                raise _bad(
+                    self.path,
+                    f"buffer {i} {b.uri[:60]!r} is {size} bytes, over the {MAX_FILE_BYTES} limit (MAX_FILE_BYTES)",
+                )
+
     def buffer(self, i: int) -> bytes:
         """Buffer ``i``'s bytes (the GLB binary chunk, a data URI or a file), checked against its byteLength."""
         if i not in self._buffers:

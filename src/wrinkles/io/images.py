@@ -56,6 +56,8 @@ def open_image(source, label: str, decode: bool = True) -> Image.Image:
             )
         if decode:
             im.load()
+        elif im.format == "PNG":
+            _verify_png(source)
     except UnidentifiedImageError:
         raise WrinklesError(f"{label} is not an image (format not recognised)") from None
     except (OSError, SyntaxError, ValueError, Image.DecompressionBombError) as e:
@@ -65,6 +67,18 @@ def open_image(source, label: str, decode: bool = True) -> Image.Image:
     if im.width < 1 or im.height < 1:
         raise WrinklesError(f"{label} has no pixels")
     return im
+
+
+def _verify_png(source) -> None:
+    """Walk a PNG's chunks to its end, checking their CRCs, without decoding the pixels: a truncated or
+    damaged file is refused here, before OpenCV's libpng would print its own complaint to stderr."""
+    pos = source.tell()
+    source.seek(0)
+    try:
+        with Image.open(source) as check:
+            check.verify()
+    finally:
+        source.seek(pos)
 
 
 def image_size(path: str | os.PathLike) -> tuple[int, int]:

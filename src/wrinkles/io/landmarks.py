@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import WrinklesError
-from ..limits import MAX_JSON_DEPTH, MAX_LANDMARKS
+from ..limits import MAX_JSON_DEPTH, MAX_LANDMARK_COORDINATE, MAX_LANDMARKS
 from .atomic import atomic_write_bytes
 from .jsonfile import read_text, text_depth
 
@@ -180,6 +180,14 @@ def read_landmark_file(path: str | os.PathLike) -> Landmarks:
     lm = parser(text, path)
     if len(lm.points) > MAX_LANDMARKS:
         raise _bad(path, f"{len(lm.points)} points, over the limit of {MAX_LANDMARKS} (MAX_LANDMARKS)")
+    pts = np.asarray(lm.points, dtype=np.float64)
+    far = np.isfinite(pts) & (np.abs(pts) > MAX_LANDMARK_COORDINATE)
+    if far.any():
+        i = int(np.flatnonzero(far.any(axis=-1))[0])
+        raise _bad(
+            path,
+            f"point {i} lies {float(np.abs(pts[i]).max()):.3g} px out, outside any photo (MAX_LANDMARK_COORDINATE {MAX_LANDMARK_COORDINATE:g})",
+        )
     return lm
 
 
