@@ -623,7 +623,7 @@ def _file_cases(root: Path, demo: Base, full: bool) -> list[Case]:
             str(o / "truncated-map.png"),
             "truncated",
             True,
-        ),  # fmt: skip
+        ),
         Case(
             "files/bomb-map/render",
             [
