@@ -108,3 +108,23 @@ def test_the_demo_index_opens_from_disk_with_the_face_viewer_wrinkling(demo_out)
         )
     assert logs == [] and api["error"] is None and message == "" and api["frames"] >= 6
     assert (np.abs(on - off).max(axis=2) > 8).sum() > 100
+
+
+def test_the_demo_face_arkit_rig_wrinkles_by_its_morph_targets_alone(demo_out):
+    """`make demo`'s morph-driven face: 16 ARKit-named targets, reference poses and expressions as
+    morph weights only, the same acquired maps; a valid glb; each expression wrinkles its own area."""
+    from helpers import validate
+
+    glb = demo_out / "demo-face-arkit.glb"
+    assert validate(glb)["numErrors"] == 0
+    ch = load_character(glb)
+    assert len(ch.skeleton.morph_target_names()) == 16 and "mouthSmileLeft" in ch.skeleton.morph_target_names()
+    doc = json.loads((demo_out / "demo-arkit-poses.json").read_text())
+    assert all("pose" not in r and r["morphs"] for r in doc["reference_poses"])
+    summary = json.loads((demo_out / "demo-face.json").read_text())["arkit_max_coefficient_per_expression"]
+    assert summary["surprise"][0] > 0.85 and summary["surprise"][1] == 0  # brows up, not the frown
+    assert summary["angry"][1] == 1.0 and summary["joy"] == [0.0, 0.0] and summary["jaw_open"] == [0.0, 0.0]
+    fig = read_image(demo_out / "figure-arkit.png")
+    assert fig.shape[1] > 4 * fig.shape[0] / 3  # five expressions a row, three rows
+    assert (demo_out / "face-arkit.html").stat().st_size > 100_000
+    assert "face-arkit.html" in (demo_out / "index.html").read_text()

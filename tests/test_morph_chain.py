@@ -124,3 +124,45 @@ def test_the_demo_faces_arkit_rig_wrinkles_in_the_browser_where_the_desktop_does
     assert (red(infl) & red(desk)).sum() / (red(infl) | red(desk)).sum() > 0.8
     assert (np.abs(on - off).max(axis=2) > 8).sum() > 200  # the forehead wrinkles
     assert red(joy).sum() == 0  # a smile lifts the eyelids, but it uses none of the brows' targets
+
+
+def test_fit_pose_recovers_known_morph_weights_on_the_demo_faces_arkit_rig(tmp_path):
+    """Ground truth: the demo face's ARKit rig rendered in a known expression (the second shot turned
+    3 degrees, scaled 3 % and shifted), the face mesh detected and tracked, the weights fitted with
+    the CLI (no bone): they are the true ones (benchmarks/morph_fit.py does every expression)."""
+    import cv2
+
+    from wrinkles.demo import face as F
+    from wrinkles.demo.arkit import arkit_targets
+    from wrinkles.demo.build import write_face
+    from wrinkles.io import write_landmarks, write_png
+    from wrinkles.landmarks import detect_landmarks
+    from wrinkles.render import Renderer, offscreen_context
+    from wrinkles.rig import load_character
+
+    glb = write_face(tmp_path, targets=arkit_targets(load_character(write_face(tmp_path))))
+    ch = load_character(glb)
+    truth = F.ARKIT_EXPRESSIONS["joy"]
+    pose = ch.skeleton.rest_pose()
+    for t, w in truth.items():
+        pose.set_morph(t, w)
+    ctx = offscreen_context()
+    with Renderer(ctx, ch, None, [], size=(1024, 1024), samples=4) as r:
+        r.set_camera(0.0, margin=1.0)
+        neutral, smile = r.render(ch.skeleton.rest_pose()), r.render(pose)
+    ctx.release()
+    head = cv2.getRotationMatrix2D((512, 512), 3.0, 1.03)
+    head[:, 2] += (25, -15)
+    smile = cv2.warpAffine(smile, head, (1024, 1024), borderValue=(30, 30, 35))
+    for name, img in (("n", neutral), ("e", smile)):
+        write_png(tmp_path / f"{name}.png", img)
+        write_landmarks(tmp_path / f"{name}.json", detect_landmarks(img).points)
+    assert main(["uv-landmarks", str(glb), "-o", str(tmp_path / "uv.json"), "-q"]) == 0
+    assert main(["fit-pose", str(glb), "--uv-landmarks", str(tmp_path / "uv.json"), "--neutral", str(tmp_path / "n.json"),
+                 "--expression", str(tmp_path / "e.json"), "--neutral-photo", str(tmp_path / "n.png"),
+                 "--expression-photo", str(tmp_path / "e.png"), "--bones", "none", "-o", str(tmp_path / "fit.json"),
+                 "-q"]) == 0  # fmt: skip
+    fit = json.loads((tmp_path / "fit.json").read_text())
+    assert fit["pose"] == {}
+    err = [abs(fit["morphs"].get(t, 0.0) - truth.get(t, 0.0)) for t in F.ARKIT_TARGETS]
+    assert np.mean(err) < 0.05 and max(err) < 0.25, fit["morphs"]

@@ -225,3 +225,70 @@ def test_gpu_deformation_and_coefficients_match_the_numpy_reference(tmp_path, da
         assert np.abs(beta[:, :2] - want_beta[start : start + n]).max() < 2e-3  # the 256-entry curve table
         start += n
     assert want_beta[:, 0].max() > 0.4 and want_beta[:, 1].max() > 0.3  # both terms at work
+
+
+def test_the_default_fit_targets_are_one_arkit_family_without_what_photos_do_not_show(data):
+    from wrinkles.rig.morph_fit import arkit_name, choose_targets, default_targets
+
+    names = load_character(data(*FACIAL)).skeleton.morph_target_names()
+    chosen = default_targets(names)
+    assert all(n.startswith("AK_") for n in chosen) and len(chosen) == 52 - 8 - 1  # no eye-look, no tongue
+    assert "AK_44_MouthSmileLeft" in chosen and not any("EyeLook" in n or "Tongue" in n for n in chosen)
+    assert arkit_name("AK_44_MouthSmileLeft") == arkit_name("mouthSmileLeft") == "mouthSmileLeft"
+    assert arkit_name("AU_12_LipCornerPuller") is None
+    ict = ["browDown_L", "browDown_R", "jawOpen", "eyeLookIn_L", "viseme_aa"]
+    assert default_targets(ict) == ["browDown_L", "browDown_R", "jawOpen"]  # not an ARKit rig: all but those
+    assert choose_targets(names, "AU_12*, AK_25_JawOpen") == [
+        "AU_12_LipCornerPuller", "AU_12_L_LipCornerPuller", "AU_12_R_LipCornerPuller", "AK_25_JawOpen",
+    ]  # fmt: skip
+    assert choose_targets(names, "none") == []
+    with pytest.raises(Exception, match="no morph target matches 'smirk'"):
+        choose_targets(names, "smirk")
+
+
+def test_the_bounded_ridge_solve_meets_its_optimality_conditions():
+    from wrinkles.rig.morph_fit import box_ridge
+
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=(60, 12))
+    a[:, 5] = a[:, 4] + 1e-3 * rng.normal(size=60)  # two near-duplicate columns, as ARKit beside FACS
+    b = a @ np.r_[np.full(6, 1.5), rng.normal(size=6)]  # the first weights pushed past their bound
+    ridge = np.full(12, 1e-2)
+    lo = np.r_[np.zeros(6), np.full(6, -np.inf)]
+    hi = np.r_[np.ones(6), np.full(6, np.inf)]
+    x = box_ridge(a, b, ridge, lo, hi)
+    grad = (a.T @ a + np.diag(ridge)) @ x - a.T @ b
+    assert np.all(x >= lo - 1e-12) and np.all(x <= hi + 1e-12)
+    free = (x > lo + 1e-9) & (x < hi - 1e-9)
+    assert np.abs(grad[free]).max() < 1e-6  # stationary where no bound holds it
+    assert np.all(grad[x <= lo + 1e-9] >= -1e-6) and np.all(grad[x >= hi - 1e-9] <= 1e-6)  # a bound holds it
+    assert np.isclose(x[:4], 1.0).all()  # pushed past 1, held at 1
+
+
+def test_an_exported_morph_rig_carries_its_weights_and_animates_them(tmp_path, data, capsys):
+    from wrinkles.rig.export import poses_from_extras
+
+    f = data(*ICT)
+    p = _poses(
+        tmp_path,
+        [{"name": "jaw", "morphs": {"jawOpen": 1}}],
+        {"yawn": {"morphs": {"jawOpen": 0.8, "browInnerUp_L": 0.3}}},
+    )
+    out = tmp_path / "ict.glb"
+    assert main(["export", str(f), "--poses", str(p), "-o", str(out), "-q"]) == 0
+    from helpers import validate
+
+    assert validate(out)["numErrors"] == 0
+    ch = load_character(out)
+    carried = poses_from_extras(ch)
+    assert carried is not None and carried.reference_poses[0].pose.morphs == {"jawOpen": 1.0}
+    assert carried.expressions["yawn"].morphs == {"jawOpen": 0.8, "browInnerUp_L": 0.3}
+    names = ch.skeleton.morph_names[0]
+    mid = ch.pose_at("yawn", 0.5).morphs[0]  # the expression's animation: rest, expression, rest over 1 s
+    assert np.isclose(mid[names.index("jawOpen")], 0.8) and np.isclose(mid[names.index("browInnerUp_L")], 0.3)
+    assert np.allclose(ch.pose_at("yawn", 1.0).morphs[0], 0.0)
+    a = tmp_path / "a.npy"
+    b = tmp_path / "b.npy"
+    assert main(["coefficients", str(out), "--expression", "yawn", "--per-vertex", "-o", str(a)]) == 0
+    assert main(["coefficients", str(f), "--poses", str(p), "--expression", "yawn", "--per-vertex", "-o", str(b)]) == 0
+    assert np.array_equal(np.load(a), np.load(b)) and np.load(a).max() > 0.5
