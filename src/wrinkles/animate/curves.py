@@ -101,11 +101,11 @@ def table_curve(data, label: str, name: str = "table") -> SampledCurve:
     SampledCurve
         Linear between the samples, callable on arrays.
     """
-    if isinstance(data, dict) and "samples" in data:
+    if isinstance(data, dict) and "x" in data and "y" in data:
+        x, y = _numbers(data["x"], label, "x"), _numbers(data["y"], label, "y")
+    elif isinstance(data, dict) and "samples" in data:
         y = _numbers(data["samples"], label, "samples")
         x = np.linspace(0.0, 1.0, len(y))
-    elif isinstance(data, dict) and "x" in data and "y" in data:
-        x, y = _numbers(data["x"], label, "x"), _numbers(data["y"], label, "y")
     else:
         raise WrinklesError(f'{label}: expected {{"x": [...], "y": [...]}} or {{"samples": [...]}}')
     if x.ndim != 1 or len(x) < 2 or x.shape != y.shape or not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)):

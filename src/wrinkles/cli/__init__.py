@@ -17,6 +17,7 @@ from ..errors import InternalError, WrinklesError
 from . import acquire as _acquire
 from . import adapt as _adapt
 from . import coefficients as _coefficients
+from . import curve as _curve
 from . import demo as _demo
 from . import export as _export
 from . import fitpose as _fitpose
@@ -59,6 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
     _export.add_parser(sub)
     _info.add_parser(sub)
     _coefficients.add_parser(sub)
+    _curve.add_parser(sub)
     _render.add_parser(sub)
     _view.add_parser(sub)
     _web.add_parser(sub)

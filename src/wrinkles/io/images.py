@@ -143,7 +143,20 @@ def read_image(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
 
 
 def read_grey(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
-    """Read a greyscale image (a mask, an N_z map) as float32 in [0, 1], ``(H, W)``."""
+    """Read a greyscale image (a mask, an N_z map) as float32 in [0, 1], ``(H, W)``.
+
+    Parameters
+    ----------
+    path : str or path
+        A grey or colour image (colour: its mean), 8 or 16 bit.
+    what : str
+        How an error names the file.
+
+    Returns
+    -------
+    (H, W) float32
+        Values in [0, 1].
+    """
     path = Path(path)
     _open(path, what, decode=False)  # the checks and messages, from the header
     arr = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)

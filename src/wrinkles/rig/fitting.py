@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import WrinklesError
+from ..warp.similarity import similarity
 from .morph_fit import MORPH_RIDGE, box_ridge
 from .skeleton import descendants
 from .transforms import axis_angle_quat, quat_multiply
@@ -45,18 +46,6 @@ class PoseFit:
         return float(
             np.sqrt(((self.fitted - self.target) ** 2).sum(1).mean() / max(((self.target) ** 2).sum(1).mean(), 1e-30))
         )
-
-
-def similarity(src: np.ndarray, dst: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-    """The least-squares similarity ``dst ~ s R src + t`` (Umeyama, no reflection): ``(s, R, t)``."""
-    ms, md = src.mean(0), dst.mean(0)
-    a, b = src - ms, dst - md
-    u, sv, vt = np.linalg.svd(b.T @ a)
-    d = np.eye(len(sv))
-    d[-1, -1] = np.sign(np.linalg.det(u @ vt)) or 1.0
-    r = u @ d @ vt
-    s = float((sv * np.diag(d)).sum() / max((a**2).sum(), 1e-30))
-    return s, r, md - s * r @ ms
 
 
 def surface_samples(character, uv: np.ndarray, prim: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

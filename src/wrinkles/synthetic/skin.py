@@ -268,13 +268,10 @@ def _normals_of(height: np.ndarray) -> np.ndarray:
     return normalize(np.stack([-gx, gy, np.ones_like(gx)], axis=-1).astype(np.float32))
 
 
-def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
-    """Render a neutral / expression flash pair of a skin patch with its true crease normals."""
-    rng = np.random.default_rng(cfg.seed)
+def skin_textures(cfg: SkinConfig, rng, margin: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The skin on its grid with a margin: linear albedo ``(H', W', 3)``, height (pores and shape),
+    the large-scale shape alone, and the specular strength; drawn from ``rng`` in a fixed order."""
     h, w = cfg.height, cfg.width
-    creases = cfg.creases if cfg.creases is not None else random_creases(cfg, rng)
-    margin = int(0.1 * max(h, w)) + 8
-
     tone = np.array([0.62, 0.36, 0.26], dtype=np.float32)  # linear skin colour
     var = _noise_texture(rng, h, w, [(32, 0.05), (8, 0.04), (2, 0.03)], margin)
     freckles = _noise_texture(rng, h, w, [(3, 1.0)], margin)
@@ -283,17 +280,39 @@ def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
     pores = _pore_texture(cfg, rng, h, w, margin)
     undulation = np.float32(cfg.undulation) * _noise_texture(rng, h, w, [(96, 1.0)], margin)
     shape = undulation + _dome(cfg, h, w, margin)  # the large-scale shape
-    skin_height = pores + shape
     spec_tex = np.clip(0.5 + _noise_texture(rng, h, w, [(48, 0.6), (12, 0.3)], margin), 0, None)
+    return albedo_tex, pores + shape, shape, spec_tex
+
+
+def sample_texture(tex: np.ndarray, px: np.ndarray, py: np.ndarray, margin: int) -> np.ndarray:
+    """``tex`` (on the skin grid with ``margin``) at skin points ``(px, py)``, cubic."""
+    return cv2.remap(
+        tex, (px + margin).astype(np.float32), (py + margin).astype(np.float32), cv2.INTER_CUBIC,
+        borderMode=cv2.BORDER_REFLECT,
+    )  # fmt: skip
+
+
+def shade(height, albedo, spec_map, cfg: SkinConfig) -> np.ndarray:
+    """The skin's linear radiance under the camera's flash (Lambertian, and the specular the config asks)."""
+    return _shade(height, albedo, spec_map, cfg, flash=True)
+
+
+def camera(img: np.ndarray, cfg: SkinConfig, rng, exposure: float = 1.0) -> np.ndarray:
+    """Linear light to the camera's uint8 sRGB (lens blur, noise, JPEG where the config asks)."""
+    return _camera(img, cfg, rng, exposure)[0]
+
+
+def render_pair(cfg: SkinConfig = CLEAN) -> SkinPair:
+    """Render a neutral / expression flash pair of a skin patch with its true crease normals."""
+    rng = np.random.default_rng(cfg.seed)
+    h, w = cfg.height, cfg.width
+    creases = cfg.creases if cfg.creases is not None else random_creases(cfg, rng)
+    margin = int(0.1 * max(h, w)) + 8
+
+    albedo_tex, skin_height, shape, spec_tex = skin_textures(cfg, rng, margin)
 
     def sample(tex: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-        return cv2.remap(
-            tex,
-            (px + margin).astype(np.float32),
-            (py + margin).astype(np.float32),
-            cv2.INTER_CUBIC,
-            borderMode=cv2.BORDER_REFLECT,
-        )
+        return sample_texture(tex, px, py, margin)
 
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float64)
     # neutral: skin coordinates are the pixels

@@ -1,0 +1,240 @@
+"""A sequence's wrinkle intensity against its expression's progress (paper 4.4, its Fig. 4).
+
+Two passes over the sequence, each streamed (a few frames in flight, never the whole):
+
+1. **Progress.** Each frame's landmarks (detected, or given), their displacement from frame 0 once
+   the head's motion is taken out (a similarity fitted on the points that fit it best: the stable
+   ones), and Eq. 4 on the landmarks: ``x`` = the displacement projected on the full expression's
+   (the frame that moves most, or the last), over its length squared.
+2. **Intensity.** Each frame's acquisition against frame 0, with frame 0's zones: its ratio
+   image's darkening ``1 - r`` (Eq. 1), summed with the weights ``w = |n_full - (0, 0, 1)|^2`` of
+   the full expression's map, over the same sum for the full expression: ``I = sum w (1 - r) /
+   sum w (1 - r_full)``; then ``y = sqrt((I - floor) / (full - floor))``. The darkening of a valley
+   under the flash grows as its slope squared, so ``y`` grows as the slope, which is what Eq. 7's
+   coefficient scales (``|eta - z| = beta |n - z|``); the noise, of zero mean in the ratio, cancels
+   in the sums (the mean ``|n - z|`` the paper plots holds it as a floor that rises with the head's
+   motion, and bent our sequences' curves by up to 0.2; the map's own direction, from the ratio's
+   gradient, drowns faint wrinkles). ``floor``: the median over the frames short of
+   ``NEUTRAL_SHARE`` of the progress; ``full``: over those past ``FULL_SHARE``, the full frame
+   itself left out.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..acquisition.options import AcquisitionOptions
+from ..errors import WrinklesError
+from ..warp.similarity import apply_similarity, trimmed_similarity
+
+FULL_SHARE = 0.9  # the full expression's intensity: the median over the frames past this progress
+NEUTRAL_SHARE = 0.05  # the floor: the median intensity over the frames short of this progress
+IN_FLIGHT = 2  # frames queued per worker
+FLAT = np.array([0.0, 0.0, 1.0], np.float32)
+
+
+@dataclass
+class Sample:
+    """One frame measured: its landmarks, their displacement from frame 0 (head motion out), and
+    (after the second pass) its intensity."""
+
+    index: int
+    name: str
+    landmarks: np.ndarray  # (N, 2) pixels
+    displacement: np.ndarray  # (N, 2) float32 pixels
+    intensity: float = float("nan")
+
+
+@dataclass
+class Samples:
+    """A sequence measured: the samples (frame 0 first), the full expression's, the frames skipped."""
+
+    samples: list[Sample]
+    skipped: list[tuple[str, str]]
+    full: int  # index into samples
+
+    def points(self) -> tuple[np.ndarray, np.ndarray]:
+        """Progress ``x`` and intensity ``y`` of every measured sample but frame 0 (itself), in [0, 1]."""
+        rest = [s for s in self.samples[1:] if np.isfinite(s.intensity)]
+        x = np.array([progress_of(s, self.samples[self.full]) for s in rest])
+        y = np.array([s.intensity for s in rest])
+        top = [
+            s.intensity for s, xs in zip(rest, x, strict=True) if xs >= FULL_SHARE and s is not self.samples[self.full]
+        ]
+        low = y[x < NEUTRAL_SHARE]
+        scale = float(np.median(top)) if top else 1.0
+        floor = float(np.median(low)) if len(low) else 0.0
+        if scale - floor <= 0:
+            raise WrinklesError("no wrinkle grows with the expression: nothing to measure the intensity of")
+        return np.clip(x, 0.0, 1.0), np.sqrt(np.clip((y - floor) / (scale - floor), 0.0, 1.0))
+
+
+def progress_of(s: Sample, full: Sample) -> float:
+    """Eq. 4 on the landmarks: ``s``'s displacement projected on the full expression's."""
+    big = full.displacement.reshape(-1).astype(np.float64)
+    return float(s.displacement.reshape(-1) @ big / (big @ big))
+
+
+def deviation(normals: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``n - (0, 0, 1)`` within the zones (0 outside them)."""
+    return (normals - FLAT) * (np.asarray(mask, np.float32) > 0.5)[..., None]
+
+
+def weights(normals: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """The intensity's weights: ``|n - (0, 0, 1)|^2`` of the full expression's map, in the zones
+    (even across a valley, so a flash off the lens axis, which darkens one wall and lights the
+    other, cancels)."""
+    return (deviation(normals, mask) ** 2).sum(axis=-1)
+
+
+# -- the workers: frame 0 and the options once, then frames --------------------------------------
+_STATE: dict = {}
+
+
+def _init(frame0, points0, mask, regions, options, full) -> None:
+    _STATE.update(frame0=frame0, points0=points0, mask=mask, regions=regions, options=options, full=full)
+
+
+def _landmarks(image: np.ndarray, points):
+    """Pass 1: the frame's landmarks (detected when not given), or the reason there are none."""
+    if points is not None:
+        return points, None
+    from ..landmarks import detect_landmarks
+
+    try:
+        return detect_landmarks(image, "the frame").points, None
+    except WrinklesError as e:
+        return None, str(e)
+
+
+def acquire_frame(image: np.ndarray, points: np.ndarray):
+    """The frame's acquisition against frame 0 (with frame 0's zones): ``(normals, ratio, zones)``."""
+    from ..acquisition import acquire
+
+    st = _STATE
+    res = acquire(st["frame0"], image, st["points0"], points, mask=st["mask"], regions=st["regions"],
+                  options=st["options"])  # fmt: skip
+    return res.normals, res.ratio, res.mask
+
+
+def _intensity(image: np.ndarray, points: np.ndarray):
+    """Pass 2: the frame's intensity ``sum w (1 - r) / sum w (1 - r_full)``, or the reason there is none."""
+    try:
+        _, ratio, _ = acquire_frame(image, points)
+    except WrinklesError as e:
+        return None, str(e)
+    w, denominator = _STATE["full"]
+    return float(((1.0 - ratio) * w).sum() / denominator), None
+
+
+def _run(fn, jobs: Iterable, state: tuple, workers: int):
+    """``(item, result)`` of ``fn(*args)`` for each ``(item, args or None)`` in order; at most
+    ``IN_FLIGHT * workers`` held at a time. ``args`` None: the item is passed through (skipped)."""
+    if workers <= 1:
+        _init(*state)
+        for item, args in jobs:
+            yield item, (None if args is None else fn(*args))
+        return
+    ctx = multiprocessing.get_context("spawn")  # MediaPipe and OpenGL do not survive a fork
+    with cf.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=state) as pool:
+        queue: list = []
+        for item, args in jobs:
+            queue.append((item, None if args is None else pool.submit(fn, *args)))
+            while len(queue) >= IN_FLIGHT * workers:
+                it, fut = queue.pop(0)
+                yield it, (None if fut is None else fut.result())
+        for it, fut in queue:
+            yield it, (None if fut is None else fut.result())
+
+
+def frame_zero(frame, points):
+    """Frame 0's landmarks (detected when not given): a frame 0 that does not read, or shows no face, is an error."""
+    if frame is None or frame.image is None:
+        raise WrinklesError(f"frame 0 cannot be read ({frame.problem if frame else 'no frames'})")
+    if points is None:
+        from ..landmarks import detect_landmarks
+
+        points = detect_landmarks(frame.image, "frame 0").points
+    return points
+
+
+def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.ndarray | None], *, mask=None,
+            regions=None, options: AcquisitionOptions | None = None, last: bool = False, workers: int = 2,
+            say: Callable[[str], None] | None = None) -> Samples:  # fmt: skip
+    """Measure a sequence: progress, then intensity (two streamed passes).
+
+    Parameters
+    ----------
+    frames : callable
+        Returns a fresh iterator of :class:`wrinkles.io.sequence.Frame`, frame 0 first (called twice).
+    landmarks_of : callable
+        A frame's name to its landmarks (None: detected).
+    mask, regions : optional
+        The zones, as :func:`wrinkles.acquisition.acquire` takes them.
+    options : AcquisitionOptions, optional
+        The acquisition's.
+    last : bool
+        The last frame is the full expression (else the one whose landmarks move most).
+    workers : int
+        Worker processes (1: in this process).
+    say : callable, optional
+        Progress lines, and a warning per skipped frame.
+
+    Returns
+    -------
+    Samples
+    """
+    say = say or (lambda m: None)
+    it = iter(frames())
+    first = next(it, None)
+    points0 = frame_zero(first, landmarks_of(first.name) if first is not None else None)
+    assert first is not None
+    samples = [Sample(first.index, first.name, points0, np.zeros_like(points0, dtype=np.float32), 0.0)]
+    skipped: list[tuple[str, str]] = []
+
+    def skip(frame, why):
+        skipped.append((frame.name, why))
+        say(f"warning: frame {frame.name} skipped: {why}")
+
+    state: tuple = (first.image, points0, mask, regions, options, None)
+    jobs = ((f, None if f.image is None else (f.image, landmarks_of(f.name))) for f in it)
+    for frame, out in _run(_landmarks, jobs, state, workers):
+        pts, why = out if out is not None else (None, frame.problem)
+        if pts is None:
+            skip(frame, why)
+            continue
+        (s, r, t), _ = trimmed_similarity(pts, points0)
+        samples.append(
+            Sample(frame.index, frame.name, pts, (apply_similarity(s, r, t, pts) - points0).astype(np.float32))
+        )
+        if len(samples) % 25 == 0:
+            say(f"progress: {len(samples)} frames' landmarks")
+    if len(samples) < 2:
+        raise WrinklesError("no frame but frame 0 could be measured: no curve")
+    disp = np.stack([s.displacement.reshape(-1) for s in samples]).astype(np.float64)
+    full = len(samples) - 1 if last else int(np.argmax(np.linalg.norm(disp, axis=1)))
+    if float(disp[full] @ disp[full]) <= 0:
+        raise WrinklesError("the landmarks never move from frame 0: no expression to measure the progress of")
+    _init(*state)
+    full_frame = next(f for f in frames() if f.index == samples[full].index)
+    normals, ratio, zones = acquire_frame(full_frame.image, samples[full].landmarks)
+    w = weights(normals, zones)
+    denominator = float(((1.0 - ratio) * w).sum())
+    if denominator <= 0:
+        raise WrinklesError(f"the full expression (frame {samples[full].name}) shows no wrinkle in the zones")
+    state = (*state[:5], (w, denominator))
+    by_index = {s.index: s for s in samples[1:]}
+    jobs = ((f, (f.image, by_index[f.index].landmarks)) for f in frames() if f.index in by_index)
+    for frame, out in _run(_intensity, jobs, state, workers):
+        value, why = out if out is not None else (None, frame.problem)
+        if value is None:
+            skip(frame, why)
+            continue
+        by_index[frame.index].intensity = value
+    say(f"measured {sum(np.isfinite(s.intensity) for s in samples)} frames, {len(skipped)} skipped")
+    return Samples(samples, skipped, full)
