@@ -125,3 +125,22 @@ def test_bad_sequences_get_one_line(tmp_path, capsys):
 def test_the_synthetic_progress_holds_and_ramps():
     p = progress(SequenceConfig(frames=10, hold=2))
     assert p[:3].tolist() == [0.0, 0.0, 0.0] and p[-2:].tolist() == [1.0, 1.0] and np.all(np.diff(p) >= 0)
+
+
+def test_track_writes_every_frames_map_as_a_video_beside_the_frame(power, tmp_path, capsys):
+    from wrinkles.io.sequence import open_sequence
+
+    d, _, _ = power
+    out = tmp_path / "t.mp4"
+    argv = ["track", str(d / "frames"), "--landmarks-dir", str(d / "landmarks"), "--mask", str(d / "mask.png"),
+            "--maps", str(tmp_path / "maps"), "--size", "120", "-q", "--workers", "1"]  # fmt: skip
+    assert main([*argv, "-o", str(out)]) == 0
+    video = open_sequence(out)
+    assert video.count == 32 and video.size[1] == 120 and video.size[0] > 2 * 120
+    maps = sorted((tmp_path / "maps").iterdir())
+    assert len(maps) == 32 and maps[0].name == "0000.png"
+    last = read_image(maps[-1]).astype(int)
+    assert (np.abs(last - (128, 128, 255)).max(axis=2) > 20).mean() > 0.01  # the creases, at full depth
+    assert not list(tmp_path.glob(".t.*"))  # no temporary file left
+    one_line_error(capsys, [*argv, "-o", str(tmp_path / "t.avi")], ".mp4")
+    one_line_error(capsys, [*argv, "-o", str(d / "frames" / "t.mp4")], "inside the sequence's folder")

@@ -25,6 +25,7 @@ def _power(x, p):
 
 
 def _logistic(x, centre, steep):
+    steep = max(float(steep), 0.5)  # the refined grid may step past the searched range
     s = lambda v: 1.0 / (1.0 + np.exp(-steep * (v - centre)))  # noqa: E731
     lo, hi = s(0.0), s(1.0)
     return (s(np.clip(x, 0.0, 1.0)) - lo) / (hi - lo)

@@ -25,6 +25,7 @@ from . import info as _info
 from . import landmarks as _landmarks
 from . import poses as _poses
 from . import render as _render
+from . import track as _track
 from . import uvlandmarks as _uvlandmarks
 from . import view as _view
 from . import web as _web
@@ -61,6 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     _info.add_parser(sub)
     _coefficients.add_parser(sub)
     _curve.add_parser(sub)
+    _track.add_parser(sub)
     _render.add_parser(sub)
     _view.add_parser(sub)
     _web.add_parser(sub)

@@ -101,13 +101,19 @@ def _init(frame0, points0, mask, regions, options, full) -> None:
 
 
 def _landmarks(image: np.ndarray, points):
-    """Pass 1: the frame's landmarks (detected when not given), or the reason there are none."""
+    """Pass 1: the frame's landmarks, or the reason there are none. Detected ones are then tracked
+    from frame 0's by optical flow on the skin (:func:`wrinkles.landmarks.track.track_landmarks`):
+    a face mesh's points slide over the skin from frame to frame, by as much as a small expression
+    moves it."""
     if points is not None:
         return points, None
     from ..landmarks import detect_landmarks
+    from ..landmarks.track import track_landmarks
 
     try:
-        return detect_landmarks(image, "the frame").points, None
+        found = detect_landmarks(image, "the frame").points
+        tracked = track_landmarks(_STATE["frame0"], image, _STATE["points0"], found).points
+        return np.where(np.isfinite(tracked), tracked, found), None  # a point the flow lost: as detected
     except WrinklesError as e:
         return None, str(e)
 
@@ -238,3 +244,51 @@ def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.nda
         by_index[frame.index].intensity = value
     say(f"measured {sum(np.isfinite(s.intensity) for s in samples)} frames, {len(skipped)} skipped")
     return Samples(samples, skipped, full)
+
+
+def _track(image: np.ndarray, points):
+    """``track``: the frame's landmarks (detected when not given) and its wrinkle map as a picture, or the reason."""
+    from ..acquisition.preview import normals_picture
+
+    pts, why = _landmarks(image, points)
+    if pts is None:
+        return None, why
+    try:
+        normals, _, _ = acquire_frame(image, pts)
+    except WrinklesError as e:
+        return None, str(e)
+    return normals_picture(normals), None
+
+
+def track(frames: Iterable, landmarks_of: Callable[[str], np.ndarray | None], *, mask=None, regions=None,
+          options: AcquisitionOptions | None = None, workers: int = 2):  # fmt: skip
+    """Every frame's wrinkle map against frame 0 (the paper's video-based extraction, its future
+    work): ``(frame, picture or None, why or None)`` in frame order, streamed.
+
+    Parameters
+    ----------
+    frames : iterable of io.sequence.Frame
+        Frame 0 first.
+    landmarks_of : callable
+        A frame's name to its landmarks (None: detected).
+    mask, regions : optional
+        The zones, as :func:`wrinkles.acquisition.acquire` takes them.
+    options : AcquisitionOptions, optional
+        The acquisition's.
+    workers : int
+        Worker processes (1: in this process).
+
+    Returns
+    -------
+    iterator of (Frame, (H, W, 3) uint8 or None, str or None)
+    """
+    it = iter(frames)
+    first = next(it, None)
+    points0 = frame_zero(first, landmarks_of(first.name) if first is not None else None)
+    assert first is not None
+    yield first, np.full((*first.image.shape[:2], 3), (128, 128, 255), np.uint8), None
+    state = (first.image, points0, mask, regions, options, None)
+    jobs = ((f, None if f.image is None else (f.image, landmarks_of(f.name))) for f in it)
+    for frame, out in _run(_track, jobs, state, workers):
+        picture, why = out if out is not None else (None, frame.problem)
+        yield frame, picture, why
