@@ -144,3 +144,51 @@ def test_track_writes_every_frames_map_as_a_video_beside_the_frame(power, tmp_pa
     assert not list(tmp_path.glob(".t.*"))  # no temporary file left
     one_line_error(capsys, [*argv, "-o", str(tmp_path / "t.avi")], ".mp4")
     one_line_error(capsys, [*argv, "-o", str(d / "frames" / "t.mp4")], "inside the sequence's folder")
+
+
+def test_each_reference_pose_may_have_its_own_curve(power, demo_face_glb, tmp_path, capsys):
+    """A poses file gives brows_up the captured curve and frown Eq. 6: the renderer eases each by its
+    own table (transform feedback against NumPy), and the exported glb carries both."""
+    from helpers import transform_feedback
+    from wrinkles.animate import theta
+    from wrinkles.animate.curves import PoseCurves, load_curve
+    from wrinkles.demo.build import write_crease_poses
+    from wrinkles.render import Renderer, offscreen_context
+    from wrinkles.rig import WrinkleRig, load_character, load_poses
+    from wrinkles.rig.export import poses_from_extras
+
+    d, _, _ = power
+    path = write_crease_poses(tmp_path, 32)
+    doc = json.loads(path.read_text())
+    doc["reference_poses"][0]["curve"] = str(d / "c.json")
+    doc["reference_poses"][1]["curve"] = "theta"
+    path.write_text(json.dumps(doc))
+    poses = load_poses(path)
+    ch = load_character(demo_face_glb)
+    rig = WrinkleRig.build(ch, poses)
+    captured = load_curve(d / "c.json")
+    curves = PoseCurves([captured, theta])
+    pose = poses.expression("surprise").resolve(ch, "s")
+    want = rig.coefficients(pose, curve=curves)
+    assert not np.allclose(want[:, 0], rig.coefficients(pose)[:, 0])  # the captured curve is not Eq. 6
+    ctx = offscreen_context()
+    maps = [r.read_map() for r in poses.reference_poses]
+    with ctx, Renderer(ctx, ch, rig, maps, size=(32, 32), curve=curves) as r:
+        ((_, beta),) = transform_feedback(r, pose)
+    ctx.release()
+    assert np.abs(beta[:, :2] - want).max() < 2e-3
+    glb = tmp_path / "e.glb"
+    assert main(["export", str(demo_face_glb), "--poses", str(path), "-o", str(glb), "-q"]) == 0
+    carried = poses_from_extras(load_character(glb))
+    assert (
+        carried is not None
+        and isinstance(carried.reference_poses[0].curve, dict)
+        and carried.reference_poses[1].curve == "theta"
+    )
+    doc["reference_poses"][0]["curve"] = "wobbly"
+    path.write_text(json.dumps(doc))
+    one_line_error(
+        capsys,
+        ["coefficients", str(demo_face_glb), "--poses", str(path), "--expression", "joy"],
+        "unknown curve 'wobbly'",
+    )

@@ -36,6 +36,8 @@ export class WrinklesController {
   readonly alpha: Float64Array[];
   /** The modulation curve (Eq. 6, or the glb's table). */
   readonly curve: Curve;
+  /** Each reference pose's curve (its own, or the glb's). */
+  readonly curves: Curve[];
   /** The scene the glb loaded. */
   readonly root: Object3D;
   /** Wrinkles on, or off (the same frame without them). */

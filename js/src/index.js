@@ -98,7 +98,8 @@ export function parseExtras(extras, json) {
     const where = `reference_poses[${k}]`;
     if (!r || typeof r !== 'object' || typeof r.name !== 'string') throw new Error(`extras.wrinkles: ${where} has no name`);
     if (!r.wrinkle_map || !isIndex(r.wrinkle_map.image, images)) throw new Error(`extras.wrinkles: ${where}.wrinkle_map has no valid image index`);
-    return { name: r.name, image: r.wrinkle_map.image, pose: parsePose(r.pose, where, json), morphs: parseMorphs(r.morphs, where) };
+    const own = r.curve === undefined ? curve : makeCurve(r.curve);   // a pose's own curve, else the glb's
+    return { name: r.name, image: r.wrinkle_map.image, pose: parsePose(r.pose, where, json), morphs: parseMorphs(r.morphs, where), curve: own };
   });
   const exprs = extras.expressions === undefined ? {} : extras.expressions;
   if (!exprs || typeof exprs !== 'object' || Array.isArray(exprs)) throw new Error('extras.wrinkles: expressions is not an object');
@@ -130,11 +131,11 @@ uniform highp sampler2D wrinklesMorphCoef;   // c_kuv of slot s = (k, u) at texe
 uniform highp sampler2D wrinklesMorphList;   // the frame's (slot, weight, k) of the used targets' weights
 uniform int wrinklesMorphCount;
 uniform int wrinklesMorphVertices;
-uniform highp sampler2D wrinklesCurveTable;   // 256 x 1: the curve at x = i / 255 (red)
-float wrinklesCurve( float a ) {
+uniform highp sampler2D wrinklesCurveTable;   // 256 x 4: row k pose k's curve at x = i / 255 (red)
+float wrinklesCurve( float a, int k ) {   // pose k's table
 	float x = clamp( a, 0.0, 1.0 ) * 255.0;
 	int i = min( int( x ), 254 );
-	return mix( texelFetch( wrinklesCurveTable, ivec2( i, 0 ), 0 ).r, texelFetch( wrinklesCurveTable, ivec2( i + 1, 0 ), 0 ).r, x - float( i ) );
+	return mix( texelFetch( wrinklesCurveTable, ivec2( i, k ), 0 ).r, texelFetch( wrinklesCurveTable, ivec2( i + 1, k ), 0 ).r, x - float( i ) );
 }
 `;
 
@@ -164,7 +165,7 @@ const VERTEX_MAIN = /* glsl */ `
 			am[ int( e.z ) ] += e.y * texelFetch( wrinklesMorphCoef, ivec2( t % ${MORPH_WIDTH}, t / ${MORPH_WIDTH} ), 0 ).r;
 		}
 		am = clamp( am, 0.0, 1.0 );
-		vec4 curved = vec4( wrinklesCurve( am.x ), wrinklesCurve( am.y ), wrinklesCurve( am.z ), wrinklesCurve( am.w ) );
+		vec4 curved = vec4( wrinklesCurve( am.x, 0 ), wrinklesCurve( am.y, 1 ), wrinklesCurve( am.z, 2 ), wrinklesCurve( am.w, 3 ) );
 		vWrinklesBeta = max( vWrinklesBeta, curved * wrinklesMorphRegion );
 	}
 #endif
@@ -279,11 +280,14 @@ function floatTexture(data, w, h) {
   return t;
 }
 
-/** The curve sampled at x = i / 255, as the desktop renderer bakes it (the morph term's table). */
-function curveTable(curve) {
-  const data = new Float32Array(4 * 256);
-  for (let i = 0; i < 256; i++) data[4 * i] = curve(i / 255);
-  return floatTexture(data, 256, 1);
+/** Each pose's curve sampled at x = i / 255, row k pose k's, as the desktop renderer bakes them (the morph term's tables). */
+function curveTable(curves) {
+  const data = new Float32Array(4 * 256 * MAX_POSES);
+  for (let k = 0; k < MAX_POSES; k++) {
+    const f = curves[Math.min(k, curves.length - 1)];
+    for (let i = 0; i < 256; i++) data[4 * (256 * k + i)] = f(i / 255);
+  }
+  return floatTexture(data, 256, MAX_POSES);
 }
 
 function flatNormalMap() {
@@ -310,6 +314,7 @@ export class WrinklesController {
     const c = new WrinklesController();
     c.root = gltf.scene;
     c.curve = spec.curve;
+    c.curves = spec.referencePoses.map((r) => r.curve || spec.curve);   // each reference pose's
     c.referencePoses = spec.referencePoses.map((r) => r.name);
     c.expressions = Object.keys(spec.expressions);
     c._expressionPoses = spec.expressions;
@@ -349,7 +354,7 @@ export class WrinklesController {
     c._maps = packPairs(maps.map((t) => t.image));
     // per skeleton: the joints' curve(alpha) as a float texture the vertex shader fetches
     c._skeletons = new Map();
-    c._curveTable = curveTable(c.curve);
+    c._curveTable = curveTable(c.curves);
     const upgraded = new Set();
     for (const mesh of meshes) {
       if (!c._skeletons.has(mesh.skeleton)) {
@@ -505,7 +510,7 @@ export class WrinklesController {
   update() {
     if (this._morphs) this._updateMorphs();
     this.alpha = this._influence.alpha(this._positions());
-    const curved = this.alpha.map((a) => Float64Array.from(a, this.curve));
+    const curved = this.alpha.map((a, k) => Float64Array.from(a, this.curves[k]));
     for (const { tex, data, slots } of this._skeletons.values()) {
       data.fill(0);
       slots.forEach((s, i) => { for (let k = 0; k < curved.length; k++) data[4 * i + k] = curved[k][s]; });

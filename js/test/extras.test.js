@@ -59,3 +59,13 @@ test('version 2 carries morph weights by name, for reference poses and expressio
   assert.deepEqual(spec.expressions.surprise.morphs, { jawOpen: 0.5, browInnerUp_L: 0.25 });
   assert.deepEqual(parseExtras(good(), json).expressions.surprise.morphs, {});
 });
+
+test('a reference pose may carry its own curve', () => {
+  const e = good();
+  e.reference_poses[0].curve = { x: [0, 1], y: [0, 0.25] };
+  const spec = parseExtras(e, json);
+  assert.equal(spec.referencePoses[0].curve(1), 0.25);
+  assert.ok(Math.abs(parseExtras(good(), json).referencePoses[0].curve(0.5) - 0.5) < 1e-12);
+  e.reference_poses[0].curve = 'wobbly';
+  assert.throws(() => parseExtras(e, json), /unknown curve/);
+});

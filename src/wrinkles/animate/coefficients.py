@@ -178,8 +178,9 @@ class MorphInfluence:
         return np.clip(np.einsum("u,kuv->vk", w, self.c), 0.0, 1.0)
 
     def __call__(self, weights, curve: Callable = theta) -> np.ndarray:
-        """The morph coefficients ``(V, K)`` float32: ``curve(alpha) * region``."""
-        return (np.asarray(curve(self.alpha(weights)), np.float64) * self.region.T).astype(np.float32)
+        """The morph coefficients ``(V, K)`` float32: ``curve(alpha) * region`` (``curve`` on the
+        poses' axis first, as a per-pose :class:`~wrinkles.animate.curves.PoseCurves` takes it)."""
+        return (np.asarray(curve(self.alpha(weights).T), np.float64) * self.region).T.astype(np.float32)
 
 
 def combine(bones: np.ndarray, morphs: np.ndarray) -> np.ndarray:

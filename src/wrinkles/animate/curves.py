@@ -130,3 +130,39 @@ def bake(curve, size: int = TABLE_SIZE) -> np.ndarray:
     (size,) float32
     """
     return np.asarray(curve(np.linspace(0.0, 1.0, size)), dtype=np.float32)
+
+
+class PoseCurves:
+    """A curve for each reference pose (brows and a smile need not come on alike): called on an
+    array whose first axis is the pose, ``(K, ...)``, it eases row k by curve k.
+
+    Parameters
+    ----------
+    curves : list of callable
+        One per reference pose; ``fallback`` past the list's end.
+    fallback : callable
+        The curve of any further row.
+    """
+
+    def __init__(self, curves: list, fallback=theta):
+        self.curves = list(curves)
+        self.fallback = fallback
+
+    def of(self, k: int):
+        """Pose ``k``'s curve."""
+        return self.curves[k] if k < len(self.curves) else self.fallback
+
+    def __call__(self, x):
+        """Row k of ``x`` ``(K, ...)`` eased by pose k's curve (a scalar: by the fallback)."""
+        x = np.asarray(x, dtype=np.float64)
+        if x.ndim == 0:
+            return self.fallback(x)
+        return np.stack([np.asarray(self.of(k)(x[k]), np.float64) for k in range(len(x))]) if len(x) else x
+
+
+def bake_rows(curve, rows: int, size: int = TABLE_SIZE) -> np.ndarray:
+    """``rows`` tables ``(rows, size)`` float32: row k is pose k's curve (the same curve in every
+    row unless ``curve`` is a :class:`PoseCurves`)."""
+    if isinstance(curve, PoseCurves):
+        return np.stack([bake(curve.of(k), size) for k in range(rows)])
+    return np.tile(bake(curve, size), (rows, 1))

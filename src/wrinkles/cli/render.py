@@ -6,6 +6,7 @@ import argparse
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 from .. import choices
 from ..errors import WrinklesError
@@ -115,10 +116,16 @@ def scene_poses(args, character):
     if poses is None:
         raise WrinklesError(f"{args.character!r} carries no wrinkles poses (extras.wrinkles): give --poses POSES.json")
     carried = curve_from_extras(character) if not args.poses else None
+    curve: Any
     if args.curve is None and isinstance(carried, dict):
         curve = table_curve(carried, f"the curve {args.character!r} carries")
     else:
         curve = load_curve(args.curve or (carried if isinstance(carried, str) else "theta"))
+    own = [r.read_curve(poses.path.parent) for r in poses.reference_poses]
+    if any(c is not None for c in own):
+        from ..animate.curves import PoseCurves
+
+        curve = PoseCurves([c if c is not None else curve for c in own], curve)
     return poses, curve
 
 

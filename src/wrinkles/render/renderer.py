@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from .. import choices
-from ..animate import bake, theta
+from ..animate import theta
+from ..animate.curves import bake_rows
 from ..errors import WrinklesError
 from ..limits import MAX_TEXTURE_SIZE
 from . import shaders
@@ -145,7 +146,8 @@ class Renderer:
     wrinkle_maps : list of (H, W, 3) float unit normal maps, one per reference pose
     size : (W, H)
     mode : "paper" or "weighted" (Eq. 5)
-    curve : the modulation curve (baked into a 256-entry table)
+    curve : the modulation curve (baked into a 256-entry table), or a
+        :class:`~wrinkles.animate.curves.PoseCurves` (a table per reference pose)
     samples : multisampling (1 = off)
     anisotropy : anisotropic filtering of the textures; default 8, or 1 on a software rasterizer
         (llvmpipe), where it costs more than the rest of the frame
@@ -225,8 +227,8 @@ class Renderer:
     def _curve_texture(self, curve):
         import moderngl
 
-        table = bake(curve)
-        tex = self.ctx.texture((len(table), 1), 1, table.tobytes(), dtype="f4")
+        table = bake_rows(curve, MAX_POSES)  # row k: pose k's curve
+        tex = self.ctx.texture((table.shape[1], MAX_POSES), 1, np.ascontiguousarray(table).tobytes(), dtype="f4")
         tex.repeat_x = tex.repeat_y = False
         tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
         return tex

@@ -10,7 +10,8 @@ The ``extras.wrinkles`` schema (version 2; version 1 had no ``morphs`` and is st
      "curve": "theta" | {"x": [...], "y": [...]},
      "reference_poses": [{"name": "...", "wrinkle_map": {"image": I},
                           "pose": {"<bone name>": {"node": N, "translation": [3], "rotation": [4], "scale": [3]}},
-                          "morphs": {"<morph target name>": weight}}],
+                          "morphs": {"<morph target name>": weight},
+                          "curve": "theta" | {"x": [...], "y": [...]}}],  (its own curve; optional)
      "expressions": {"<name>": {"pose": {...as above...}, "morphs": {...}, "animation": A}}}
 
 Poses are absolute local transforms (rest values where a bone is not named); ``node`` is the
@@ -77,6 +78,19 @@ def _pose_doc(pose, rest, names: list[str]) -> dict:
             out[name] = {"node": j, "translation": pose.translation[j].tolist(), "rotation": pose.rotation[j].tolist(),
                          "scale": pose.scale[j].tolist()}  # fmt: skip
     return out
+
+
+def _own_curve(ref: ReferencePose, folder: Path) -> dict:
+    """A reference pose's own curve for ``extras.wrinkles``: ``{"curve": name or table}`` (none: no key)."""
+    from ..animate.curves import ANALYTIC
+
+    c = ref.curve
+    if c is None:
+        return {}
+    if isinstance(c, dict) or c in ANALYTIC:
+        return {"curve": c}
+    table = json.loads((folder / c).read_text())  # checked when the rig was read
+    return {"curve": {"x": table["x"], "y": table["y"]}}
 
 
 def _morph_doc(pose, rest) -> dict[str, float]:
@@ -219,7 +233,7 @@ def export_glb(character_path: Path, poses: PosesFile, rig, curve_spec: str, map
         )
         refs.append(
             {"name": ref.name, "wrinkle_map": {"image": len(doc["images"]) - 1}, "pose": _pose_doc(local, rest, names),
-             "morphs": _morph_doc(local, rest)}
+             "morphs": _morph_doc(local, rest), **_own_curve(ref, poses.path.parent)}
         )  # fmt: skip
     times = _accessor(
         doc, b, np.array([[0.0], [ANIMATION_SECONDS / 2], [ANIMATION_SECONDS]]), 5126, "SCALAR", minmax=True
@@ -292,8 +306,11 @@ def poses_from_extras(character) -> PosesFile | None:
         if not isinstance(img, int) or img not in character.data.image_bytes:
             raise _bad(path, f"extras.wrinkles: reference pose {r.get('name')!r} names no embedded image")
         where = f"reference pose {r['name']!r}"
+        own = r.get("curve")
+        if own is not None and not isinstance(own, (str, dict)):
+            raise _bad(path, f"extras.wrinkles: {where}: 'curve' must be a name or a table")
         refs.append(ReferencePose(str(r["name"]), path, spec(r.get("pose", {}), where, r.get("morphs")),
-                                  image=character.data.image_bytes[img]))  # fmt: skip
+                                  image=character.data.image_bytes[img], curve=own))  # fmt: skip
     exprs = {
         str(n): spec(e.get("pose", {}), f"expression {n!r}", e.get("morphs"))
         for n, e in w.get("expressions", {}).items()

@@ -64,6 +64,20 @@ class ReferencePose:
     wrinkle_map: Path
     pose: PoseSpec
     image: bytes | None = None  # the map's PNG bytes when it is embedded (an exported glb)
+    curve: str | dict | None = None  # its own curve: a name, a CURVE.json path, a table (None: the global one)
+
+    def read_curve(self, folder: Path):
+        """This pose's curve (a callable), or None when it has none of its own."""
+        from ..animate import load_curve
+        from ..animate.curves import ANALYTIC, table_curve
+
+        if self.curve is None:
+            return None
+        if isinstance(self.curve, dict):
+            return table_curve(self.curve, f"the curve of reference pose {self.name!r}")
+        if self.curve in ANALYTIC or not self.curve.lower().endswith(".json"):
+            return load_curve(self.curve)  # a name (an unknown one is refused by name)
+        return load_curve(folder / self.curve)
 
     def read_map(self, max_size: int | None = None):
         """The wrinkle map as unit normals ``(H, W, 3)`` (from its file or its embedded bytes)."""
@@ -225,7 +239,10 @@ def load_poses(path: str | os.PathLike, *, check_maps: bool = True) -> PosesFile
         spec = parse_pose_spec(path, where, r)
         if spec.empty:
             raise _bad(path, f"{where} gives no pose ('pose', 'morphs' or 'animation')")
-        refs.append(ReferencePose(r["name"], (path.parent / r["wrinkle_map"]), spec))
+        curve = r.get("curve")
+        if curve is not None and not isinstance(curve, (str, dict)):
+            raise _bad(path, f"{where}: 'curve' must be a curve name, a CURVE.json path or a table")
+        refs.append(ReferencePose(r["name"], (path.parent / r["wrinkle_map"]), spec, curve=curve))
     if len(refs) > MAX_REFERENCE_POSES:
         raise _bad(path, f"{len(refs)} reference poses; at most {MAX_REFERENCE_POSES} besides the rest pose")
     names = [r.name for r in refs]
@@ -235,6 +252,8 @@ def load_poses(path: str | os.PathLike, *, check_maps: bool = True) -> PosesFile
     if not isinstance(exprs_doc, dict):
         raise _bad(path, "'expressions' must map names to poses")
     exprs = {name: parse_pose_spec(path, f"expression {name!r}", e) for name, e in exprs_doc.items()}
+    for r in refs:
+        r.read_curve(path.parent)  # a pose's own curve: checked now
     if check_maps:
         for r in refs:
             check_wrinkle_map(r.wrinkle_map, f"poses file {str(path)!r}: reference pose {r.name!r}")

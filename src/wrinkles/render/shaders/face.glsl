@@ -25,7 +25,7 @@ layout(std140) uniform Alphas { vec4 u_alpha[MAX_JOINTS]; };  // per joint: alph
 
 uniform mat4 u_view_proj;
 uniform int u_mode;            // 0: paper (lambda = 1 where w > 0), 1: weighted
-uniform sampler2D u_curve;     // 256 x 1, R32F: the modulation curve, baked
+uniform sampler2D u_curve;     // 256 x MAX_POSES, R32F: row k the modulation curve of pose k, baked
 uniform int u_weight_joint;    // weights:BONE view: the skin-local joint index, or -1
 uniform int u_point_grid;      // tests: draw vertex i as a point at pixel (i % W, i / W)
 uniform vec2 u_viewport;
@@ -63,17 +63,17 @@ out vec2 v_uv;
 out vec4 v_beta;
 out float v_weight;
 
-float curve(float a) {
-    // linear interpolation between the 256 table entries, exact at x = i / 255 (two texel reads)
+float curve(float a, int k) {
+    // pose k's table, linear between its 256 entries, exact at x = i / 255 (two texel reads)
     float x = clamp(a, 0.0, 1.0) * 255.0;
     int i = min(int(x), 254);
-    return mix(texelFetch(u_curve, ivec2(i, 0), 0).r, texelFetch(u_curve, ivec2(i + 1, 0), 0).r, x - float(i));
+    return mix(texelFetch(u_curve, ivec2(i, k), 0).r, texelFetch(u_curve, ivec2(i + 1, k), 0).r, x - float(i));
 }
 
 vec4 curve4(vec4 a) {
-    // NUM_POSES is compiled in: a 2-pose rig reads the table twice per slot, not four times
-    return vec4(curve(a.x), NUM_POSES > 1 ? curve(a.y) : 0.0, NUM_POSES > 2 ? curve(a.z) : 0.0,
-                NUM_POSES > 3 ? curve(a.w) : 0.0);
+    // NUM_POSES is compiled in: a 2-pose rig reads the tables twice per slot, not four times
+    return vec4(curve(a.x, 0), NUM_POSES > 1 ? curve(a.y, 1) : 0.0, NUM_POSES > 2 ? curve(a.z, 2) : 0.0,
+                NUM_POSES > 3 ? curve(a.w, 3) : 0.0);
 }
 
 void main() {
