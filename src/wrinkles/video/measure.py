@@ -97,6 +97,9 @@ _STATE: dict = {}
 
 
 def _init(frame0, points0, mask, regions, options, full) -> None:
+    import cv2
+
+    cv2.setNumThreads(1)  # a worker a core: OpenCV's own threads would only fight the other worker's
     _STATE.update(frame0=frame0, points0=points0, mask=mask, regions=regions, options=options, full=full)
 
 
