@@ -128,3 +128,18 @@ def test_the_demo_face_arkit_rig_wrinkles_by_its_morph_targets_alone(demo_out):
     assert fig.shape[1] > 4 * fig.shape[0] / 3  # five expressions a row, three rows
     assert (demo_out / "face-arkit.html").stat().st_size > 100_000
     assert "face-arkit.html" in (demo_out / "index.html").read_text()
+
+
+def test_the_demo_captures_a_curve_from_its_own_video(demo_out):
+    """`make demo` renders sequence.mp4 (the brows coming up, the creases following Eq. 6), captures the
+    curve back and tracks the maps, with the CLI."""
+    from wrinkles.io.sequence import open_sequence
+
+    assert open_sequence(demo_out / "sequence.mp4").count == 36
+    assert open_sequence(demo_out / "tracked.mp4").count == 36
+    doc = json.loads((demo_out / "curve.json").read_text())
+    assert doc["frames"] == 36 and doc["skipped"] == []
+    got = json.loads((demo_out / "demo-face.json").read_text())["curve_from_video"]
+    # measured 0.18 from Eq. 6 (docs/guide/curve.md): the captured curve rises earlier than the truth
+    assert got["max_distance_from_eq6"] < 0.25, got
+    assert read_image(demo_out / "curve.png").ndim == 3

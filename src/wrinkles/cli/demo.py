@@ -32,9 +32,39 @@ def run(args) -> int:
     build_acquisition_demo(out, say)
     if not args.skip_face:
         build_face_demo(out, say, video_seconds=args.video)
+        _curve_from_video(out, say)
         _web_pages(out, say)
     say(f"demo written to {out}/ (open index.html: the viewers and the pictures)")
     return 0
+
+
+def _curve_from_video(out, say) -> None:
+    """``wrinkles curve`` and ``wrinkles track`` on the demo's ``sequence.mp4``, as a user runs them;
+    the table's fit and its largest distance from Eq. 6 (the truth) go into ``demo-face.json``."""
+    import json
+
+    import numpy as np
+
+    from ..animate import theta
+    from ..io import atomic_write_bytes
+    from . import build_parser
+
+    video, lm = str(out / "sequence.mp4"), str(out / "sequence-landmarks")
+    for argv in (["curve", video, "--landmarks-dir", lm, "-o", str(out / "curve.json"), "--plot", str(out / "curve.png"), "-q"],
+                 ["track", video, "--landmarks-dir", lm, "-o", str(out / "tracked.mp4"), "--size", "360", "-q"]):  # fmt: skip
+        say(
+            f"`wrinkles {argv[0]}` on sequence.mp4 -> {'curve.json, curve.png' if argv[0] == 'curve' else 'tracked.mp4'}"
+        )
+        args = build_parser().parse_args(argv)
+        args.run(args)
+    doc = json.loads((out / "curve.json").read_text())
+    x, y = np.array(doc["x"]), np.array(doc["y"])
+    summary = json.loads((out / "demo-face.json").read_text())
+    summary["curve_from_video"] = {
+        "fit": doc["fit"]["name"],
+        "max_distance_from_eq6": round(float(np.abs(y - theta(x)).max()), 3),
+    }
+    atomic_write_bytes(out / "demo-face.json", (json.dumps(summary, indent=2) + "\n").encode())
 
 
 def _web_pages(out, say) -> None:

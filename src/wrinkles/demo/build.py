@@ -241,7 +241,8 @@ def build_face_demo(out: Path, progress: Callable[[str], None] = print, video_se
     -------
     dict
         What ``demo-face.json`` holds: triangles, bones, each expression's largest coefficient (of
-        the bone rig and of the ARKit morph rig), seconds.
+        the bone rig and of the ARKit morph rig), seconds (``wrinkles demo`` adds the curve captured
+        from its video).
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -266,6 +267,9 @@ def build_face_demo(out: Path, progress: Callable[[str], None] = print, video_se
     progress(f"expressions.mp4 ({video_seconds:.0f} s)")
     expressions_video(out, ch, poses, rig, wmaps, video_seconds)
     arkit = build_arkit_demo(out, write_face, maps, progress)
+    from .sequence import write_sequence
+
+    write_sequence(out, ch, PHOTO_BOX, _project, _landmark_vertices(ch), progress)
     summary = {
         "triangles": len(ch.primitives[0].triangles),
         "bones": len(ch.joint_nodes),

@@ -18,6 +18,7 @@ PICTURES = (
     ("figure6.png", "Paper figure 6: the demo face's expressions, without and with wrinkles"),
     ("figure7.png", "Paper figure 7: the influence of each reference pose (Eq. 5)"),
     ("figure-arkit.png", "The demo face driven by its ARKit morph targets: expressions without and with wrinkles, and their influence"),
+    ("curve.png", "The curve captured back from sequence.mp4 (the demo face raising its brows, its creases following Eq. 6) by `wrinkles curve`, as the paper's Fig. 4"),
     ("wrinkles-brows_up.png", "The demo face's forehead wrinkle map, acquired from its photos"),
     ("wrinkles-frown.png", "The demo face's frown wrinkle map, acquired from its photos"),
     ("real/figure.png", "Rocketbox with FRL 136's smile: neutral, half and full smile, without and with wrinkles, close up, influence"),
