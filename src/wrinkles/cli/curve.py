@@ -57,7 +57,8 @@ LANDMARK_SUFFIXES = (".json", ".pts", ".tem", ".csv")
 
 
 def landmark_source(folder: str | None):
-    """A frame's name to its landmarks from ``folder`` (None: detected; a missing file: an error for that frame)."""
+    """A frame's name to its landmarks from ``folder``; None (detected) without a folder, or for a
+    frame the folder has no file of."""
     if folder is None:
         return lambda name: None
     from ..io import read_landmark_file
@@ -71,7 +72,7 @@ def landmark_source(folder: str | None):
             f = root / f"{name}{suffix}"
             if f.is_file():
                 return read_landmark_file(f).points
-        raise WrinklesError(f"no landmark file for frame {name!r} in {folder!r}")
+        return None
 
     return of
 
@@ -97,7 +98,7 @@ def run(args) -> int:
     say(f"{seq.kind} {args.sequence}: {seq.count} frames of {seq.size[0]}x{seq.size[1]}, every {step} measured")
     of = landmark_source(args.landmarks_dir)
     mask = _mask(args.mask, seq.size)
-    samples = measure(lambda: seq.frames(step), _lenient(of), mask=mask, regions=args.regions,
+    samples = measure(lambda: seq.frames(step), of, mask=mask, regions=args.regions,
                       options=AcquisitionOptions(method=args.method), last=args.last, workers=args.workers, say=say)  # fmt: skip
     doc = curve_document(samples)
     from ..io import atomic_write_bytes
@@ -112,18 +113,6 @@ def run(args) -> int:
         atomic_write_bytes(plot, plot_curve(doc))
         say(f"wrote {plot}")
     return 0
-
-
-def _lenient(of):
-    """Landmarks from the folder; a frame without a file is detected instead (None), frame 0 included."""
-
-    def get(name: str):
-        try:
-            return of(name)
-        except WrinklesError:
-            return None
-
-    return get
 
 
 def _mask(path, size):

@@ -52,7 +52,7 @@ def run(args) -> int:
     from ..io import check_output_path, write_png
     from ..io.sequence import open_sequence
     from ..video.measure import track
-    from .curve import _lenient, _mask
+    from .curve import _mask
 
     if args.size < 16 or args.workers < 1:
         raise WrinklesError("--size needs at least 16 and --workers at least 1")
@@ -67,7 +67,7 @@ def run(args) -> int:
         maps.mkdir(parents=True, exist_ok=True)
     say = Progress("track", args.quiet)
     say(f"{seq.kind} {args.sequence}: {seq.count} frames of {seq.size[0]}x{seq.size[1]}")
-    of = _lenient(landmark_source(args.landmarks_dir))
+    of = landmark_source(args.landmarks_dir)
     frames = track(seq.frames(), of, mask=_mask(args.mask, seq.size), regions=args.regions,
                    options=AcquisitionOptions(method=args.method), workers=args.workers)  # fmt: skip
     fd, tmp = tempfile.mkstemp(prefix=f".{out.stem}.", suffix=".mp4", dir=out.parent)

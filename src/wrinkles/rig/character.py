@@ -179,10 +179,6 @@ class Character:
         mats = {i: self.skin_matrices(world, i) for i in {p.skin for p in self.primitives}}
         return [lbs(p.morphed(pose)[0], p.joints, p.weights, mats[p.skin]) for p in self.primitives]
 
-    def morph_displacements(self, pose: Pose) -> list[np.ndarray | None]:
-        """Each primitive's bind-space displacement by the pose's morph weights (None: none)."""
-        return [p.displacement(p.morph_weights(pose)) for p in self.primitives]
-
     def all_joints_weights(self) -> tuple[np.ndarray, np.ndarray]:
         """Node joints and weights of every skinned vertex, concatenated over the primitives."""
         if not self.primitives:

@@ -161,15 +161,18 @@ def _run(fn, jobs: Iterable, state: tuple, workers: int):
             yield it, (None if fut is None else fut.result())
 
 
-def frame_zero(frame, points):
-    """Frame 0's landmarks (detected when not given): a frame 0 that does not read, or shows no face, is an error."""
+def frame_zero(frames, landmarks_of):
+    """The sequence's first frame, taken from the iterator ``frames``, and its landmarks (detected
+    when ``landmarks_of`` has none): a frame 0 that does not read, or shows no face, is an error."""
+    frame = next(frames, None)
+    points = landmarks_of(frame.name) if frame is not None else None
     if frame is None or frame.image is None:
         raise WrinklesError(f"frame 0 cannot be read ({frame.problem if frame else 'no frames'})")
     if points is None:
         from ..landmarks import detect_landmarks
 
         points = detect_landmarks(frame.image, "frame 0").points
-    return points
+    return frame, points
 
 
 def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.ndarray | None], *, mask=None,
@@ -200,9 +203,7 @@ def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.nda
     """
     say = say or (lambda m: None)
     it = iter(frames())
-    first = next(it, None)
-    points0 = frame_zero(first, landmarks_of(first.name) if first is not None else None)
-    assert first is not None
+    first, points0 = frame_zero(it, landmarks_of)
     samples = [Sample(first.index, first.name, points0, np.zeros_like(points0, dtype=np.float32), 0.0)]
     skipped: list[tuple[str, str]] = []
 
@@ -286,9 +287,7 @@ def track(frames: Iterable, landmarks_of: Callable[[str], np.ndarray | None], *,
     iterator of (Frame, (H, W, 3) uint8 or None, str or None)
     """
     it = iter(frames)
-    first = next(it, None)
-    points0 = frame_zero(first, landmarks_of(first.name) if first is not None else None)
-    assert first is not None
+    first, points0 = frame_zero(it, landmarks_of)
     yield first, np.full((*first.image.shape[:2], 3), (128, 128, 255), np.uint8), None
     state = (first.image, points0, mask, regions, options, None)
     jobs = ((f, None if f.image is None else (f.image, landmarks_of(f.name))) for f in it)
