@@ -2,6 +2,7 @@
 sequences whose creases deepen along a known curve of the progress, with the head moving."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -28,16 +29,44 @@ def power(tmp_path_factory):
     return d, truth, _curve(d, "--plot", str(d / "c.png"))
 
 
+def _sequence(tmp_path_factory, truth, frames=32, **kw):
+    d = tmp_path_factory.mktemp(truth.replace(":", "-"))
+    cfg = SequenceConfig(frames=frames, truth=truth)
+    if kw:
+        cfg = replace(cfg, skin=replace(cfg.skin, **kw))
+    write_sequence(cfg, d)
+    return d, _curve(d)
+
+
+def _error(doc, truth):
+    x, y = np.array(doc["x"]), np.array(doc["y"])
+    return float(np.abs(y - truth_curve(truth)(x)).max())
+
+
 def test_the_curve_follows_the_known_one(power):
     d, _, doc = power
-    x, y = np.array(doc["x"]), np.array(doc["y"])
-    err = np.abs(y - truth_curve("power:2.5")(x)).max()
-    # measured 0.07 here; the issue asks 0.05 (docs/guide/curve.md says where the rest goes)
-    assert err < 0.09, err
-    assert doc["fit"]["name"] in ("power", "logistic") and doc["fit"]["name"] != "theta"
+    assert _error(doc, "power:2.5") < 0.05  # the issue's bound (docs/guide/curve.md: 0.01 to 0.02 on seeds 0 to 4)
+    assert doc["fit"]["name"] == "power" and 2.2 < doc["fit"]["params"]["p"] < 2.8, doc["fit"]
     assert doc["frames"] == 32 and doc["skipped"] == [] and doc["full"] != "0000"
+    y = np.array(doc["y"])
     assert np.all(np.diff(y) >= 0) and y[0] == 0 and y[-1] == 1
     assert read_image(d / "c.png").shape[2] == 3
+
+
+def test_eq6_is_read_back_as_eq6(tmp_path_factory):
+    _, doc = _sequence(tmp_path_factory, "theta", seed=3)
+    assert _error(doc, "theta") < 0.05 and doc["fit"]["name"] == "theta", doc["fit"]
+
+
+def test_a_curve_of_no_fitted_family_keeps_its_shape(tmp_path_factory):
+    """Two stages and a plateau, which no candidate follows: the table keeps what the samples show
+    (the best fit, a power near 1, is 0.15 off the truth at the plateau)."""
+    _, doc = _sequence(tmp_path_factory, "two-stage", frames=40, seed=2)
+    x = np.array(doc["x"])
+    from wrinkles.animate.curve_fit import curve_of
+
+    assert np.abs(curve_of(doc["fit"])(x) - truth_curve("two-stage")(x)).max() > 0.12
+    assert _error(doc, "two-stage") < 0.07  # measured 0.046
 
 
 def test_progress_is_the_known_one_and_monotone(power):
@@ -84,7 +113,7 @@ def test_frames_and_video_give_the_same_curve(power, tmp_path):
             "-q", "--workers", "1"]  # fmt: skip
     assert main(argv) == 0
     other = json.loads((tmp_path / "v.json").read_text())
-    assert np.abs(np.array(other["y"]) - np.array(doc["y"])).max() < 0.05
+    assert np.abs(np.array(other["y"]) - np.array(doc["y"])).max() < 0.02  # H.264 at CRF 15, 4:2:0
 
 
 def test_head_motion_alone_shows_no_wrinkle(tmp_path):

@@ -17,11 +17,13 @@ SEQUENCE is a video (anything the ffmpeg of imageio-ffmpeg reads: MP4, MOV, AVI,
 of frames sorted by name. Frame 0 is the neutral; the frame whose landmarks move most is the full
 expression (--last: the last frame). Two passes, streamed: each frame's landmarks (detected, or
 --landmarks-dir) give its progress x, their displacement from frame 0 once the head's motion is
-taken out, projected on the full expression's (Eq. 4 on the landmarks); each frame's wrinkle map
-against frame 0, in frame 0's zones, gives its intensity y, the map's deviation from flat projected
-on the full expression's (linear in the wrinkles' depth, blind to the acquisition's noise). The
-candidates (Eq. 6's cosine, a power, smoothstep, a logistic) are fitted and the best kept; CURVE.json
-holds the sampled, monotone, smoothed table (what --curve reads), the fits and the samples
+taken out, projected on the full expression's (Eq. 4 on the landmarks); each frame's ratio against
+frame 0 (Eq. 1, registered by the acquisition), in frame 0's zones, gives its intensity y: the
+ratio's darkening as a slope squared (1/r^2 - 1), weighted by the full expression's wrinkle map,
+over the full expression's, then its square root (y grows as the wrinkles' depth). The candidates
+(Eq. 6's cosine, a power, smoothstep, a logistic) are fitted to y squared, where the noise adds with
+zero mean, and the best kept; CURVE.json holds the table (what --curve reads: the best fit plus the
+samples' departures from it beyond their noise, made monotone), the fits and the samples
 (docs/guide/curve.md). A frame that cannot be read, or shows no face, is skipped with a warning.
 """
 
@@ -45,6 +47,9 @@ def add_parser(sub) -> None:
     p.add_argument("--last", action="store_true", help="the last frame is the full expression")
     p.add_argument("--method", choices=choices.ACQUISITION_METHODS, default="literal",
                    help="the acquisition per frame (default literal: its map grows about linearly with the wrinkles' depth)")  # fmt: skip
+    p.add_argument("--split-specular", action="store_true",
+                   help="take the flash's white specular off each pixel first (shiny skin, frames in full colour "
+                        "resolution: not a 4:2:0 video)")  # fmt: skip
     p.add_argument(
         "--max-frames", type=int, default=120, metavar="N", help="measure at most N frames, evenly spread (default 120)"
     )
@@ -99,7 +104,7 @@ def run(args) -> int:
     of = landmark_source(args.landmarks_dir)
     mask = _mask(args.mask, seq.size)
     samples = measure(lambda: seq.frames(step), of, mask=mask, regions=args.regions,
-                      options=AcquisitionOptions(method=args.method), last=args.last, workers=args.workers, say=say)  # fmt: skip
+                      options=AcquisitionOptions(method=args.method), last=args.last, workers=args.workers, split_specular=args.split_specular, say=say)  # fmt: skip
     doc = curve_document(samples)
     from ..io import atomic_write_bytes
 
@@ -128,11 +133,14 @@ def _mask(path, size):
 
 def curve_document(samples) -> dict:
     """CURVE.json: the table (``x``, ``y``), the best fit and every fit, the samples, frames and skipped."""
+    import numpy as np
+
     from ..animate.curve_fit import fit_curves, sampled_table
 
-    x, y = samples.points()
-    fits = fit_curves(x, y)
-    gx, gy = sampled_table(x, y)
+    x, energy = samples.points()
+    fits = fit_curves(x, energy, exponent=2.0)
+    gx, gy = sampled_table(x, energy, exponent=2.0, prior=fits[0].curve)
+    y = np.sqrt(np.clip(energy, 0.0, 1.0))
     return {
         "x": [round(float(v), 6) for v in gx],
         "y": [round(float(v), 6) for v in gy],

@@ -12,7 +12,9 @@ import numpy as np
 from ..errors import WrinklesError
 
 
-def write_mp4(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: int, size: tuple[int, int]) -> Path:
+def write_mp4(
+    path: str | os.PathLike, frames: Iterable[np.ndarray], fps: int, size: tuple[int, int], quality: float = 7.0
+) -> Path:
     """Encode ``(H, W, 3)`` uint8 frames; written to a temporary file, then renamed.
 
     Parameters
@@ -25,6 +27,9 @@ def write_mp4(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: int, s
         Frames per second.
     size : (int, int)
         ``(W, H)`` of every frame.
+    quality : float
+        imageio-ffmpeg's, 1 to 10 (libx264's constant rate factor ``51 (1 - quality / 10)``: 7 is 15,
+        9 is 5).
 
     Returns
     -------
@@ -44,7 +49,7 @@ def write_mp4(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: int, s
             fps=fps,
             codec="libx264",
             pix_fmt_out="yuv420p",
-            quality=7,
+            quality=quality,
             macro_block_size=8,
             ffmpeg_log_level="error",
         )

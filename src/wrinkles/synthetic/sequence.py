@@ -48,10 +48,17 @@ class SequenceFrame:
     depth: float  # truth(p_t): the creases' depth over their full depth
 
 
+def _ss(t):
+    t = np.clip(t, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
 TRUTHS = {  # the curves a sequence's creases may follow (written out: this layer holds no animate)
     "theta": lambda x: (np.cos(np.pi * (1.0 + x)) + 1.0) / 2.0,  # Eq. 6
     "linear": lambda x: x,
     "smoothstep": lambda x: x * x * (3.0 - 2.0 * x),
+    # none of the fitted families: half the depth early, a plateau, the rest late (brows, then a frown)
+    "two-stage": lambda x: 0.5 * _ss(x / 0.35) + 0.5 * _ss((x - 0.6) / 0.4),
 }
 
 

@@ -6,17 +6,17 @@ Two passes over the sequence, each streamed (a few frames in flight, never the w
    the head's motion is taken out (a similarity fitted on the points that fit it best: the stable
    ones), and Eq. 4 on the landmarks: ``x`` = the displacement projected on the full expression's
    (the frame that moves most, or the last), over its length squared.
-2. **Intensity.** Each frame's acquisition against frame 0, with frame 0's zones: its ratio
-   image's darkening ``1 - r`` (Eq. 1), summed with the weights ``w = |n_full - (0, 0, 1)|^2`` of
-   the full expression's map, over the same sum for the full expression: ``I = sum w (1 - r) /
-   sum w (1 - r_full)``; then ``y = sqrt((I - floor) / (full - floor))``. The darkening of a valley
-   under the flash grows as its slope squared, so ``y`` grows as the slope, which is what Eq. 7's
-   coefficient scales (``|eta - z| = beta |n - z|``); the noise, of zero mean in the ratio, cancels
-   in the sums (the mean ``|n - z|`` the paper plots holds it as a floor that rises with the head's
-   motion, and bent our sequences' curves by up to 0.2; the map's own direction, from the ratio's
-   gradient, drowns faint wrinkles). ``floor``: the median over the frames short of
-   ``NEUTRAL_SHARE`` of the progress; ``full``: over those past ``FULL_SHARE``, the full frame
-   itself left out.
+2. **Intensity.** Each frame registered onto frame 0 by the acquisition (with frame 0's zones), and
+   its ratio ``r`` (Eq. 1, :func:`diffuse_ratio`) read as a slope squared, ``1 / r^2 - 1``
+   (``tan^2`` of the tilt, Eq. 2), summed with the weights ``w = |n_full - (0, 0, 1)|^2`` of the
+   full expression's map, over the same sum for the full expression: ``I``. A crease ``y`` times as
+   deep has walls ``y`` times as steep, so ``I`` grows as ``y^2`` (``1 - r``, or the mean ``|n - z|``
+   the paper plots, flatten on steep walls and bent our sequences' curves by 0.03 to 0.2); the
+   noise, of zero mean in the ratio, cancels in the sums. :meth:`Samples.points` gives
+   ``(I - floor) / (full - floor)``: ``floor`` the median over the frames short of
+   ``NEUTRAL_SHARE`` of the progress, ``full`` over those past ``FULL_SHARE`` (the full frame
+   itself left out: its weights share its noise). The curve is fitted to that, ``y^2``, where the
+   noise adds with zero mean (:mod:`wrinkles.animate.curve_fit`); its root is ``y``.
 """
 
 from __future__ import annotations
@@ -32,8 +32,10 @@ from ..acquisition.options import AcquisitionOptions
 from ..errors import WrinklesError
 from ..warp.similarity import apply_similarity, trimmed_similarity
 
-FULL_SHARE = 0.9  # the full expression's intensity: the median over the frames past this progress
+FULL_SHARE = 0.98  # the full expression's intensity: the median over the frames past this progress
 NEUTRAL_SHARE = 0.05  # the floor: the median intensity over the frames short of this progress
+RATIO_BLUR = 1.5  # px: the diffuse luminances' blur before their ratio (the literal method's)
+MIN_CHROMA = 0.15  # the skin colour's spread over its mean below which the specular is not split
 IN_FLIGHT = 2  # frames queued per worker
 FLAT = np.array([0.0, 0.0, 1.0], np.float32)
 
@@ -59,7 +61,8 @@ class Samples:
     full: int  # index into samples
 
     def points(self) -> tuple[np.ndarray, np.ndarray]:
-        """Progress ``x`` and intensity ``y`` of every measured sample but frame 0 (itself), in [0, 1]."""
+        """Progress ``x`` in [0, 1] and the intensity squared, ``(I - floor) / (full - floor)``
+        (its noise of zero mean, so it may stray past [0, 1]), of every measured sample but frame 0."""
         rest = [s for s in self.samples[1:] if np.isfinite(s.intensity)]
         x = np.array([progress_of(s, self.samples[self.full]) for s in rest])
         y = np.array([s.intensity for s in rest])
@@ -71,7 +74,7 @@ class Samples:
         floor = float(np.median(low)) if len(low) else 0.0
         if scale - floor <= 0:
             raise WrinklesError("no wrinkle grows with the expression: nothing to measure the intensity of")
-        return np.clip(x, 0.0, 1.0), np.sqrt(np.clip((y - floor) / (scale - floor), 0.0, 1.0))
+        return np.clip(x, 0.0, 1.0), (y - floor) / (scale - floor)
 
 
 def progress_of(s: Sample, full: Sample) -> float:
@@ -85,6 +88,14 @@ def deviation(normals: np.ndarray, mask: np.ndarray) -> np.ndarray:
     return (normals - FLAT) * (np.asarray(mask, np.float32) > 0.5)[..., None]
 
 
+def darkening(ratio: np.ndarray) -> np.ndarray:
+    """``tan^2`` of the tilt a ratio reads under a frontal flash (Eq. 2: ``cos(tilt) = r``):
+    ``1 / r^2 - 1``, which grows as a crease's slope squared at every depth (``1 - r`` flattens
+    on steep walls)."""
+    r = np.clip(np.asarray(ratio, np.float32), 0.2, None)
+    return 1.0 / (r * r) - 1.0
+
+
 def weights(normals: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """The intensity's weights: ``|n - (0, 0, 1)|^2`` of the full expression's map, in the zones
     (even across a valley, so a flash off the lens axis, which darkens one wall and lights the
@@ -96,11 +107,12 @@ def weights(normals: np.ndarray, mask: np.ndarray) -> np.ndarray:
 _STATE: dict = {}
 
 
-def _init(frame0, points0, mask, regions, options, full) -> None:
+def _init(frame0, points0, mask, regions, options, full, split=False) -> None:
     import cv2
 
     cv2.setNumThreads(1)  # a worker a core: OpenCV's own threads would only fight the other worker's
-    _STATE.update(frame0=frame0, points0=points0, mask=mask, regions=regions, options=options, full=full)
+    _STATE.clear()
+    _STATE.update(frame0=frame0, points0=points0, mask=mask, regions=regions, options=options, full=full, split=split)
 
 
 def _landmarks(image: np.ndarray, points):
@@ -122,13 +134,61 @@ def _landmarks(image: np.ndarray, points):
 
 
 def acquire_frame(image: np.ndarray, points: np.ndarray):
-    """The frame's acquisition against frame 0 (with frame 0's zones): ``(normals, ratio, zones)``."""
+    """The frame's acquisition against frame 0 (with frame 0's zones): ``(normals, ratio, zones)``,
+    ``ratio`` that of the diffuse luminances (:func:`diffuse_ratio`)."""
     from ..acquisition import acquire
 
     st = _STATE
     res = acquire(st["frame0"], image, st["points0"], points, mask=st["mask"], regions=st["regions"],
                   options=st["options"])  # fmt: skip
-    return res.normals, res.ratio, res.mask
+    return res.normals, diffuse_ratio(st["frame0"], res.warped, res.mask), res.mask
+
+
+def diffuse_luminance(image: np.ndarray, row: np.ndarray | None) -> np.ndarray:
+    """A photo's diffuse luminance per pixel, blurred by ``RATIO_BLUR``: its linear RGB projected
+    by ``row`` (:func:`wrinkles.acquisition.ratio.diffuse_projection`; None: its luminance)."""
+    from ..acquisition.ratio import blur, linear_rgb, luminance
+
+    if row is None or np.asarray(image).ndim == 2:
+        return blur(luminance(image), RATIO_BLUR)
+    return blur(linear_rgb(image) @ row, RATIO_BLUR)
+
+
+def diffuse_projection_of(neutral: np.ndarray, zones: np.ndarray) -> np.ndarray | None:
+    """The row giving a pixel's diffuse luminance from its linear RGB (the flash's white specular
+    split off per pixel, by the skin's colour in frame 0's zones), or None where the frames are grey
+    or the skin too near grey for the split (its chroma below ``MIN_CHROMA``)."""
+    from ..acquisition.ratio import diffuse_projection, skin_colour
+
+    if np.asarray(neutral).ndim == 2 or neutral.shape[2] < 3:
+        return None
+    c = skin_colour(neutral, zones)
+    if float(c.max() - c.min()) < MIN_CHROMA * float(c.mean()):
+        return None
+    return diffuse_projection(c).reshape(3)
+
+
+def diffuse_ratio(neutral: np.ndarray, warped: np.ndarray, zones: np.ndarray) -> np.ndarray:
+    """Eq. 1 on the luminances, blurred by ``RATIO_BLUR``: the registered frame's over frame 0's,
+    over its median in the zones; 1 where the zones are not whole (their feathered edge, where the
+    warp left the frame).
+
+    With the split (``measure(split_specular=True)``), the flash's white specular is taken off pixel
+    by pixel, not blurred first as the acquisition's estimate is: a crease's walls lose their
+    highlight as they tilt, a darkening that saturates within a few degrees and bends the curve
+    (0.1 on the synthetic sequences with specular, 0.01 to 0.06 split). But it reads the colour at
+    full resolution, which a video's 4:2:0 chroma does not have: the same clean sequence as an MP4
+    then reads 0.05 to 0.08 from its frames (0.01 unsplit)."""
+    from ..acquisition.ratio import weighted_median
+
+    if "d0" not in _STATE:
+        _STATE["row"] = diffuse_projection_of(neutral, zones) if _STATE.get("split") else None
+        _STATE["d0"] = diffuse_luminance(neutral, _STATE["row"])
+    d0 = _STATE["d0"]
+    d = diffuse_luminance(warped, _STATE["row"])
+    whole = (d0 > 1e-3) & (np.asarray(zones) > 0.99)
+    r = np.where(whole, d / np.maximum(d0, 1e-3), 1.0).astype(np.float32)
+    return r / max(weighted_median(r, whole.astype(np.float32)), 1e-6)
 
 
 def _intensity(image: np.ndarray, points: np.ndarray):
@@ -138,7 +198,7 @@ def _intensity(image: np.ndarray, points: np.ndarray):
     except WrinklesError as e:
         return None, str(e)
     w, denominator = _STATE["full"]
-    return float(((1.0 - ratio) * w).sum() / denominator), None
+    return float((darkening(ratio) * w).sum() / denominator), None
 
 
 def _run(fn, jobs: Iterable, state: tuple, workers: int):
@@ -177,7 +237,7 @@ def frame_zero(frames, landmarks_of):
 
 def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.ndarray | None], *, mask=None,
             regions=None, options: AcquisitionOptions | None = None, last: bool = False, workers: int = 2,
-            say: Callable[[str], None] | None = None) -> Samples:  # fmt: skip
+            split_specular: bool = False, say: Callable[[str], None] | None = None) -> Samples:  # fmt: skip
     """Measure a sequence: progress, then intensity (two streamed passes).
 
     Parameters
@@ -194,6 +254,10 @@ def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.nda
         The last frame is the full expression (else the one whose landmarks move most).
     workers : int
         Worker processes (1: in this process).
+    split_specular : bool
+        Take the flash's white specular off each pixel before the ratio (:func:`diffuse_ratio`):
+        for shiny skin in frames of full colour resolution (a video's 4:2:0 chroma and its
+        compression make the split noisier than the specular it takes off).
     say : callable, optional
         Progress lines, and a warning per skipped frame.
 
@@ -211,7 +275,7 @@ def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.nda
         skipped.append((frame.name, why))
         say(f"warning: frame {frame.name} skipped: {why}")
 
-    state: tuple = (first.image, points0, mask, regions, options, None)
+    state: tuple = (first.image, points0, mask, regions, options, None, split_specular)
     jobs = ((f, None if f.image is None else (f.image, landmarks_of(f.name))) for f in it)
     for frame, out in _run(_landmarks, jobs, state, workers):
         pts, why = out if out is not None else (None, frame.problem)
@@ -234,10 +298,10 @@ def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.nda
     full_frame = next(f for f in frames() if f.index == samples[full].index)
     normals, ratio, zones = acquire_frame(full_frame.image, samples[full].landmarks)
     w = weights(normals, zones)
-    denominator = float(((1.0 - ratio) * w).sum())
+    denominator = float((darkening(ratio) * w).sum())
     if denominator <= 0:
         raise WrinklesError(f"the full expression (frame {samples[full].name}) shows no wrinkle in the zones")
-    state = (*state[:5], (w, denominator))
+    state = (*state[:5], (w, denominator), split_specular)
     by_index = {s.index: s for s in samples[1:]}
     jobs = ((f, (f.image, by_index[f.index].landmarks)) for f in frames() if f.index in by_index)
     for frame, out in _run(_intensity, jobs, state, workers):
