@@ -4,7 +4,7 @@ against the sequence's length.
 The video: FRL London 136's neutral photo, scaled to the frame and moved as a head moves (a slow
 turn and shift), 24 fps, H.264. Landmarks are detected (MediaPipe) and tracked on every frame.
 
-1. `track` at 640x480 and 1280x720, two workers: frames per second over the run, a fresh process
+1. `track` at 640x480 and 1280x720, its default workers (one: the video's decoding and encoding take the other core): frames per second over the run, a fresh process
    (its start and the workers' included), and in steady state (the run less that of a 12-frame
    video). Target: at least 10 fps at 640x480.
 2. `curve` on a 30 s and a 5 min 1280x720 video, `--max-frames 60`: the peak memory of the process

@@ -38,7 +38,13 @@ def add_parser(sub) -> None:
     p.add_argument("--landmarks-dir", metavar="DIR", help="one landmark file per frame, named after its stem")
     p.add_argument("--method", choices=choices.ACQUISITION_METHODS, default="literal",
                    help="the acquisition per frame (default literal, the faster)")  # fmt: skip
-    p.add_argument("--workers", type=int, default=2, metavar="N", help="worker processes (default 2)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="worker processes (default 1: the video's decoding and encoding take the other core)",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     p.set_defaults(run=run)
 

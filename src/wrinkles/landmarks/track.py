@@ -100,3 +100,50 @@ def track_landmarks(neutral: np.ndarray, expression: np.ndarray, points_neutral:
     tracked = ok & (fb <= MAX_FB_ERROR) & inside
     out[~tracked] = np.nan
     return TrackResult(out, tracked, fb)
+
+
+LK_WINDOW = 21  # pixels: the sparse flow's window (follow_landmarks)
+LK_LEVELS = 4  # its pyramid's levels above the photo: motions of up to about 2^4 windows
+MIN_FOLLOWED = 0.9  # the share of the points that must follow for the rest to be filled in
+
+
+def follow_landmarks(neutral: np.ndarray, frame: np.ndarray, points_neutral: np.ndarray) -> TrackResult | None:
+    """Frame 0's landmarks followed into a frame by sparse pyramidal Lucas-Kanade flow, straight
+    from frame 0 (no drift from frame to frame), forward and backward; the points that do not follow
+    (forward and backward disagree by more than ``MAX_FB_ERROR``, or leave the frame) are placed by
+    a thin-plate spline through those that do. None when fewer than ``MIN_FOLLOWED`` of them follow
+    (a turn, a blink, a cut): the caller detects instead.
+
+    A video's neighbouring frames differ by a little motion: on the skin's texture a window's flow
+    is sub-pixel, which a face mesh's detector is not, and it costs milliseconds where detection and
+    :func:`track_landmarks` cost a tenth of a second.
+
+    Parameters
+    ----------
+    neutral, frame : array
+        Frame 0 and the frame (``(H, W, 3)`` RGB or ``(H, W)``), of one size.
+    points_neutral : (N, 2) float
+        Frame 0's landmarks.
+
+    Returns
+    -------
+    TrackResult or None
+    """
+    g0, g1 = _gray(neutral, 1.0), _gray(frame, 1.0)
+    p0 = np.asarray(points_neutral, np.float32).reshape(-1, 1, 2)
+    crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 30, 0.01)
+    lk = {"winSize": (LK_WINDOW, LK_WINDOW), "maxLevel": LK_LEVELS, "criteria": crit}
+    p1, st1, _ = cv2.calcOpticalFlowPyrLK(g0, g1, p0, None, **lk)
+    pb, st2, _ = cv2.calcOpticalFlowPyrLK(g1, g0, p1, None, **lk)
+    fb = np.linalg.norm((pb - p0).reshape(-1, 2), axis=1).astype(np.float64)
+    out = p1.reshape(-1, 2).astype(np.float64)
+    h, w = g1.shape[:2]
+    inside = (out[:, 0] >= 0) & (out[:, 0] <= w - 1) & (out[:, 1] >= 0) & (out[:, 1] <= h - 1)
+    ok = (st1.ravel() == 1) & (st2.ravel() == 1) & (fb <= MAX_FB_ERROR) & inside
+    if ok.mean() < MIN_FOLLOWED:
+        return None
+    if not ok.all():
+        src = np.asarray(points_neutral, np.float64)
+        s, d, _ = drop_coincident(src[ok], out[ok])
+        out[~ok] = fit_tps(s, d, smoothing=0.0)(src[~ok])
+    return TrackResult(out, ok, fb)

@@ -36,6 +36,7 @@ FULL_SHARE = 0.98  # the full expression's intensity: the median over the frames
 NEUTRAL_SHARE = 0.05  # the floor: the median intensity over the frames short of this progress
 RATIO_BLUR = 1.5  # px: the diffuse luminances' blur before their ratio (the literal method's)
 MIN_CHROMA = 0.15  # the skin colour's spread over its mean below which the specular is not split
+TRACK_GRID_STEP = 16  # px: track's registration evaluated on this grid (the acquisition's: about 7 at 640x480)
 IN_FLIGHT = 2  # frames queued per worker
 FLAT = np.array([0.0, 0.0, 1.0], np.float32)
 
@@ -116,15 +117,19 @@ def _init(frame0, points0, mask, regions, options, full, split=False) -> None:
 
 
 def _landmarks(image: np.ndarray, points):
-    """Pass 1: the frame's landmarks, or the reason there are none. Detected ones are then tracked
-    from frame 0's by optical flow on the skin (:func:`wrinkles.landmarks.track.track_landmarks`):
-    a face mesh's points slide over the skin from frame to frame, by as much as a small expression
-    moves it."""
+    """Pass 1: the frame's landmarks, or the reason there are none: frame 0's followed into the
+    frame by sparse optical flow (:func:`wrinkles.landmarks.track.follow_landmarks`), or where too
+    few follow, detected and tracked from frame 0's by dense optical flow on the skin
+    (:func:`wrinkles.landmarks.track.track_landmarks`): a face mesh's points slide over the skin from
+    frame to frame, by as much as a small expression moves it."""
     if points is not None:
         return points, None
     from ..landmarks import detect_landmarks
-    from ..landmarks.track import track_landmarks
+    from ..landmarks.track import follow_landmarks, track_landmarks
 
+    followed = follow_landmarks(_STATE["frame0"], image, _STATE["points0"])
+    if followed is not None:
+        return followed.points, None
     try:
         found = detect_landmarks(image, "the frame").points
         tracked = track_landmarks(_STATE["frame0"], image, _STATE["points0"], found).points
@@ -133,15 +138,15 @@ def _landmarks(image: np.ndarray, points):
         return None, str(e)
 
 
-def acquire_frame(image: np.ndarray, points: np.ndarray):
+def acquire_frame(image: np.ndarray, points: np.ndarray, ratio: bool = True):
     """The frame's acquisition against frame 0 (with frame 0's zones): ``(normals, ratio, zones)``,
-    ``ratio`` that of the diffuse luminances (:func:`diffuse_ratio`)."""
+    ``ratio`` that of the luminances (:func:`diffuse_ratio`; None without ``ratio``)."""
     from ..acquisition import acquire
 
     st = _STATE
     res = acquire(st["frame0"], image, st["points0"], points, mask=st["mask"], regions=st["regions"],
                   options=st["options"])  # fmt: skip
-    return res.normals, diffuse_ratio(st["frame0"], res.warped, res.mask), res.mask
+    return res.normals, (diffuse_ratio(st["frame0"], res.warped, res.mask) if ratio else None), res.mask
 
 
 def diffuse_luminance(image: np.ndarray, row: np.ndarray | None) -> np.ndarray:
@@ -322,7 +327,7 @@ def _track(image: np.ndarray, points):
     if pts is None:
         return None, why
     try:
-        normals, _, _ = acquire_frame(image, pts)
+        normals, _, _ = acquire_frame(image, pts, ratio=False)
     except WrinklesError as e:
         return None, str(e)
     return normals_picture(normals), None
@@ -350,6 +355,10 @@ def track(frames: Iterable, landmarks_of: Callable[[str], np.ndarray | None], *,
     -------
     iterator of (Frame, (H, W, 3) uint8 or None, str or None)
     """
+    from dataclasses import replace
+
+    options = options or AcquisitionOptions(method="literal")
+    options = replace(options, grid_step=options.grid_step or TRACK_GRID_STEP)
     it = iter(frames)
     first, points0 = frame_zero(it, landmarks_of)
     yield first, np.full((*first.image.shape[:2], 3), (128, 128, 255), np.uint8), None
