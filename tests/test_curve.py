@@ -45,7 +45,7 @@ def _error(doc, truth):
 
 def test_the_curve_follows_the_known_one(power):
     d, _, doc = power
-    assert _error(doc, "power:2.5") < 0.05  # the bound (docs/guide/curve.md: 0.01 to 0.02 on seeds 0 to 4)
+    assert _error(doc, "power:2.5") < 0.05  # the bound (docs/guide/curve.md: other seeds)
     assert doc["fit"]["name"] == "power" and 2.2 < doc["fit"]["params"]["p"] < 2.8, doc["fit"]
     assert doc["frames"] == 32 and doc["skipped"] == [] and doc["full"] != "0000"
     y = np.array(doc["y"])
