@@ -132,9 +132,9 @@ def follow_landmarks(neutral: np.ndarray, frame: np.ndarray, points_neutral: np.
     g0, g1 = _gray(neutral, 1.0), _gray(frame, 1.0)
     p0 = np.asarray(points_neutral, np.float32).reshape(-1, 1, 2)
     crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 30, 0.01)
-    lk = {"winSize": (LK_WINDOW, LK_WINDOW), "maxLevel": LK_LEVELS, "criteria": crit}
-    p1, st1, _ = cv2.calcOpticalFlowPyrLK(g0, g1, p0, None, **lk)
-    pb, st2, _ = cv2.calcOpticalFlowPyrLK(g1, g0, p1, None, **lk)
+    win = (LK_WINDOW, LK_WINDOW)
+    p1, st1, _ = cv2.calcOpticalFlowPyrLK(g0, g1, p0, None, winSize=win, maxLevel=LK_LEVELS, criteria=crit)
+    pb, st2, _ = cv2.calcOpticalFlowPyrLK(g1, g0, p1, None, winSize=win, maxLevel=LK_LEVELS, criteria=crit)
     fb = np.linalg.norm((pb - p0).reshape(-1, 2), axis=1).astype(np.float64)
     out = p1.reshape(-1, 2).astype(np.float64)
     h, w = g1.shape[:2]
