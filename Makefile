@@ -17,6 +17,11 @@ sysdeps:
 .venv:
 	python3 -m venv .venv
 
+# the package's bytecode, written once as a wheel's installer does: a fresh `wrinkles` process then
+# loads it instead of compiling the sources anew (where PYTHONDONTWRITEBYTECODE is set, it would on
+# every start: 0.1 s)
+COMPILE := $(PY) -m compileall -q src/wrinkles
+
 # the three.js module's dependencies (three.js, for its example page and browser tests), pinned by js/package-lock.json
 JSDEPS := js/node_modules/.package-lock.json
 $(JSDEPS): js/package.json js/package-lock.json
@@ -32,10 +37,12 @@ $(STAMP): pyproject.toml requirements-landmarks.txt | .venv
 	$(PY) -m pip install -q -e ".[test,lint]"
 	$(PY) -m pip install -q -r requirements-landmarks.txt
 	$(PY) -m pip install -q --no-deps mediapipe==0.10.14
+	$(COMPILE)
 	touch $(STAMP)
 
 # the real chain first: the demo's index.html then shows both characters
 demo: sysdeps $(STAMP) $(JSDEPS)
+	$(COMPILE)
 	demo-data/real-chain.sh demo-out/real $(PY)
 	$(PY) -m wrinkles demo -o demo-out
 
@@ -60,6 +67,7 @@ lint: $(STAMP)
 	.venv/bin/mypy
 
 bench: sysdeps $(STAMP)
+	$(COMPILE)
 	$(PY) benchmarks/acquire.py
 	$(PY) benchmarks/runtime.py
 	$(PY) benchmarks/render.py

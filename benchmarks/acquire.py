@@ -7,7 +7,11 @@ same run. Peak memory is the resident set of a fresh process doing one end-to-en
 
 Targets (issue 2): at most 2.0 s, at most 3x the I/O floor, peak memory under 1.5 GB.
 
-    .venv/bin/python benchmarks/acquire.py [--repeats 5]
+The fresh-process floor (issue 38): a fresh ``wrinkles acquire`` process (landmarks and a mask
+given, 8-bit PNG out) against a fresh Python process that decodes both JPEGs with OpenCV and writes
+the neutral photo as an 8-bit PNG with ``cv2.imwrite``, the two alternated. Target: at most 2.5x.
+
+    .venv/bin/python benchmarks/acquire.py [--repeats 5] [--fresh-only]
 """
 
 from __future__ import annotations
@@ -57,6 +61,38 @@ def args_for(d: Path) -> list[str]:
     ]
 
 
+FLOOR = (
+    "import sys, cv2\n"
+    "a = cv2.imread(sys.argv[1], cv2.IMREAD_COLOR)\n"
+    "b = cv2.imread(sys.argv[2], cv2.IMREAD_COLOR)\n"
+    "cv2.imwrite(sys.argv[3], a)\n"
+)
+
+
+def fresh_floor(d: Path, repeats: int) -> tuple[float, float, float]:
+    """Medians of a fresh ``wrinkles acquire`` process (landmarks and mask given, 8-bit PNG) and of a
+    fresh OpenCV floor process, alternated; and the median of each pair's ratio."""
+    import numpy as np
+
+    from wrinkles.io import write_png
+
+    mask = d / "mask.png"
+    if not mask.exists():
+        m = np.zeros((H, W), np.uint8)
+        m[H // 10 : H - H // 10, W // 10 : W - W // 10] = 255
+        write_png(mask, m)
+    acquire_cmd = [sys.executable, "-m", "wrinkles", *args_for(d), "--mask", str(mask), "--bit-depth", "8"]
+    floor_cmd = [sys.executable, "-c", FLOOR, str(d / "neutral.jpg"), str(d / "expression.jpg"), str(d / "floor.png")]
+    ours, floor = [], []
+    for _ in range(repeats):
+        for cmd, out in ((floor_cmd, floor), (acquire_cmd, ours)):
+            t = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True)
+            out.append(time.perf_counter() - t)
+    pairs = statistics.median(a / b for a, b in zip(ours, floor, strict=True))
+    return statistics.median(ours), statistics.median(floor), pairs
+
+
 def child(d: Path) -> None:
     """Run once in this fresh process; print peak RSS."""
     from wrinkles.cli import main
@@ -77,10 +113,16 @@ def child(d: Path) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--fresh-only", action="store_true", help="only the fresh-process floor (issue 38)")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:
         child(Path(a.child))
+        return
+    ours, floor, pairs = fresh_floor(prepare(), a.repeats)
+    print(f"fresh processes, {a.repeats} alternated runs, medians: wrinkles acquire (mask, 8-bit) {ours:.3f} s, "
+          f"OpenCV floor {floor:.3f} s: {ours / floor:.2f}x (each pair's own: {pairs:.2f}x)   (target <= 2.5x)")  # fmt: skip
+    if a.fresh_only:
         return
 
     from wrinkles.acquisition import acquire

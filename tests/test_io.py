@@ -99,6 +99,28 @@ def test_image_readers(tmp_path):
     assert np.allclose(read_grey(tmp_path / "g.png"), g / 255.0)
 
 
+@pytest.mark.parametrize("mode", ["RGB", "L"])
+def test_jpegs_read_as_pillow_reads_them_upright(tmp_path, mode):
+    """OpenCV decodes whole JPEGs (the fast path): the same pixels as Pillow, turned by the EXIF
+    orientation as ImageOps.exif_transpose turns them; a truncated one is still refused."""
+    from PIL import Image, ImageOps
+
+    rng = np.random.default_rng(0)
+    img = rng.integers(0, 255, (40, 60, 3), dtype=np.uint8)
+    for orientation in (1, 3, 6, 8):
+        exif = Image.Exif()
+        exif[0x0112] = orientation
+        path = tmp_path / f"{mode}{orientation}.jpg"
+        Image.fromarray(img if mode == "RGB" else img[..., 0]).save(path, exif=exif.tobytes(), quality=90)
+        want = np.asarray(ImageOps.exif_transpose(Image.open(path)))
+        got = read_image(path)
+        assert got.shape == want.shape and np.array_equal(got, want), orientation
+    data = path.read_bytes()
+    (tmp_path / "cut.jpg").write_bytes(data[: len(data) // 2])
+    with pytest.raises(WrinklesError, match="truncated"):
+        read_image(tmp_path / "cut.jpg")
+
+
 def test_image_errors(tmp_path):
     with pytest.raises(WrinklesError, match="no such file"):
         read_image(tmp_path / "nope.jpg")

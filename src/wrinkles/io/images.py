@@ -121,6 +121,11 @@ def read_image(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
     WrinklesError
         A missing, empty, truncated or non-image file, or one over the pixel limit.
     """
+    head = _open(path, what, decode=False)
+    if head.format == "JPEG" and head.mode in ("L", "RGB"):
+        arr = _jpeg(path, grey=head.mode == "L")
+        if arr is not None:
+            return arr
     im = _open(path, what)
     if im.format in ("PNG", "TIFF"):
         # Pillow reduces 16-bit colour to 8 bits; OpenCV keeps it (these formats carry no EXIF turn)
@@ -140,6 +145,20 @@ def read_image(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
     else:
         im = im.convert("RGB")
     return np.asarray(im)
+
+
+def _jpeg(path, grey: bool) -> np.ndarray | None:
+    """A whole JPEG decoded by OpenCV (twice Pillow's speed, the same pixels; it turns the image by
+    its EXIF orientation as :func:`PIL.ImageOps.exif_transpose` does), or None for Pillow to read:
+    a file that does not end with its end-of-image marker (truncated: OpenCV would fill the rest in
+    grey, where Pillow refuses it) or that OpenCV cannot decode."""
+    data = np.fromfile(path, dtype=np.uint8)
+    if len(data) < 4 or data[-2] != 0xFF or data[-1] != 0xD9:
+        return None
+    arr = cv2.imdecode(data, cv2.IMREAD_GRAYSCALE if grey else cv2.IMREAD_COLOR)
+    if arr is None:
+        return None
+    return arr if grey else cv2.cvtColor(arr, cv2.COLOR_BGR2RGB)
 
 
 def read_grey(path: str | os.PathLike, *, what: str = "image") -> np.ndarray:
