@@ -1,0 +1,35 @@
+"""The second ground truth (issue 38, begun): each family renders as its description says, and the
+acquisition runs on it. Its figures are benchmarks/second_truth.py's."""
+
+import numpy as np
+import pytest
+
+from wrinkles import acquire
+from wrinkles.acquisition import AcquisitionOptions
+from wrinkles.synthetic.evaluate import crease_error
+from wrinkles.synthetic.second import FAMILIES, SecondConfig, render_second
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_each_family_renders_as_described(family):
+    clean, real = render_second(SecondConfig(family, 1, False)), render_second(SecondConfig(family, 1, True))
+    assert clean.neutral.shape == (384, 512, 3) and clean.neutral.dtype == np.uint8
+    assert not np.array_equal(clean.expression, real.expression)  # the realistic camera
+    assert np.array_equal(clean.true_normals, real.true_normals)  # one skin, two cameras
+    tilt = clean.tilt_deg
+    if family == "flat":
+        assert tilt.max() < 1e-3
+        return
+    assert clean.crease_pixels().mean() > 0.01
+    steepest = 25.0 if family == "folds" else 40.0  # the steepest wall the description allows
+    assert np.percentile(tilt[tilt > 3], 99.9) < steepest + 3
+    # the expression differs from the neutral by the motion and the creases: landmarks moved a little
+    moved = np.linalg.norm(clean.landmarks_expression - clean.landmarks_neutral, axis=1)
+    assert 0.2 < np.median(moved) < 15
+
+
+def test_the_acquisition_reads_a_folds_pair():
+    pair = render_second(SecondConfig("folds", 2, True))
+    n = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression,
+                options=AcquisitionOptions()).normals  # fmt: skip
+    assert np.isfinite(crease_error(pair, n)) and n.shape == pair.true_normals.shape
