@@ -221,3 +221,21 @@ def test_each_reference_pose_may_have_its_own_curve(power, demo_face_glb, tmp_pa
         ["coefficients", str(demo_face_glb), "--poses", str(path), "--expression", "joy"],
         "unknown curve 'wobbly'",
     )
+
+
+def test_the_skin_under_frame_0s_highlight_is_left_out():
+    """specular_weights: a white highlight added to half of a skin-coloured frame takes that half's
+    weight to about 0 and leaves the other near 1; a grey frame keeps every weight."""
+    from wrinkles.video.measure import specular_weights
+
+    rng = np.random.default_rng(0)
+    skin = np.array([0.62, 0.36, 0.26])
+    lin = skin * rng.uniform(0.9, 1.1, (96, 128, 1))
+    lin[:, 64:] += 0.06  # the flash's white specular on the right half
+    from wrinkles.conventions import linear_to_srgb
+
+    frame = (linear_to_srgb(np.clip(lin, 0, 1)) * 255 + 0.5).astype(np.uint8)
+    w = specular_weights(frame, np.ones((96, 128), np.float32))
+    assert np.median(w[:, :48]) > 0.5 and np.median(w[:, 80:]) < 0.05
+    grey = np.repeat(frame.mean(axis=2, keepdims=True).astype(np.uint8), 3, axis=2)
+    assert np.all(specular_weights(grey, np.ones((96, 128), np.float32)) == 1)

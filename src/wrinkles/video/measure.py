@@ -9,7 +9,8 @@ Two passes over the sequence, each streamed (a few frames in flight, never the w
 2. **Intensity.** Each frame registered onto frame 0 by the acquisition (with frame 0's zones), and
    its ratio ``r`` (Eq. 1, :func:`diffuse_ratio`) read as a slope squared, ``1 / r^2 - 1``
    (``tan^2`` of the tilt, Eq. 2), summed with the weights ``w = |n_full - (0, 0, 1)|^2`` of the
-   full expression's map, over the same sum for the full expression: ``I``. A crease ``y`` times as
+   full expression's map (less where frame 0 shows the flash's specular, :func:`specular_weights`),
+   over the same sum for the full expression: ``I``. A crease ``y`` times as
    deep has walls ``y`` times as steep, so ``I`` grows as ``y^2`` (``1 - r``, or the mean ``|n - z|``
    the paper plots, flatten on steep walls and bent our sequences' curves by 0.03 to 0.2); the
    noise, of zero mean in the ratio, cancels in the sums. :meth:`Samples.points` gives
@@ -35,6 +36,8 @@ from ..warp.similarity import apply_similarity, trimmed_similarity
 FULL_SHARE = 0.98  # the full expression's intensity: the median over the frames past this progress
 NEUTRAL_SHARE = 0.05  # the floor: the median intensity over the frames short of this progress
 RATIO_BLUR = 1.5  # px: the diffuse luminances' blur before their ratio (the literal method's)
+SPECULAR_SIGMA = 8.0  # px: the specular share's smoothing (specular_weights)
+SPECULAR_SHARE = 0.003  # the specular share of the luminance at which a pixel's weight falls to 1/e
 MIN_CHROMA = 0.15  # the skin colour's spread over its mean below which the specular is not split
 TRACK_GRID_STEP = 16  # px: track's registration evaluated on this grid (the acquisition's: about 7 at 640x480)
 IN_FLIGHT = 2  # frames queued per worker
@@ -95,6 +98,25 @@ def darkening(ratio: np.ndarray) -> np.ndarray:
     on steep walls)."""
     r = np.clip(np.asarray(ratio, np.float32), 0.2, None)
     return 1.0 / (r * r) - 1.0
+
+
+def specular_weights(neutral: np.ndarray, zones: np.ndarray) -> np.ndarray:
+    """Weights that leave out the skin where frame 0 shows the flash's specular: ``exp(-share /
+    SPECULAR_SHARE)``, ``share`` the white specular's part of the luminance (the skin's colour
+    against white, smoothed over ``SPECULAR_SIGMA``: no crease-scale colour needed, which a video's
+    4:2:0 chroma does not have). A crease's walls lose their highlight as they tilt, a darkening that
+    saturates within a few degrees and bent the realistic sequences' curves by 0.1; where frame 0
+    has no highlight there is none to lose. 1 everywhere for grey frames or near-grey skin."""
+    from ..acquisition.ratio import blur, luminance, specular_estimate
+
+    row = diffuse_projection_of(neutral, zones)
+    if row is None:
+        return np.ones(np.shape(neutral)[:2], np.float32)
+    from ..acquisition.ratio import skin_colour
+
+    spec = specular_estimate(neutral, skin_colour(neutral, zones), False, SPECULAR_SIGMA)
+    share = spec / np.maximum(blur(luminance(neutral), SPECULAR_SIGMA), 1e-3)
+    return np.exp(-np.clip(share, 0.0, None) / SPECULAR_SHARE).astype(np.float32)
 
 
 def weights(normals: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -303,6 +325,7 @@ def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.nda
     full_frame = next(f for f in frames() if f.index == samples[full].index)
     normals, ratio, zones = acquire_frame(full_frame.image, samples[full].landmarks)
     w = weights(normals, zones)
+    w = w * specular_weights(first.image, zones)
     denominator = float((darkening(ratio) * w).sum())
     if denominator <= 0:
         raise WrinklesError(f"the full expression (frame {samples[full].name}) shows no wrinkle in the zones")
