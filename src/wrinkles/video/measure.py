@@ -109,12 +109,10 @@ def specular_weights(neutral: np.ndarray, zones: np.ndarray) -> np.ndarray:
     has no highlight there is none to lose. 1 everywhere for grey frames or near-grey skin."""
     from ..acquisition.ratio import blur, luminance, specular_estimate
 
-    row = diffuse_projection_of(neutral, zones)
-    if row is None:
+    colour = split_colour(neutral, zones)
+    if colour is None:
         return np.ones(np.shape(neutral)[:2], np.float32)
-    from ..acquisition.ratio import skin_colour
-
-    spec = specular_estimate(neutral, skin_colour(neutral, zones), False, SPECULAR_SIGMA)
+    spec = specular_estimate(neutral, colour, False, SPECULAR_SIGMA)
     share = spec / np.maximum(blur(luminance(neutral), SPECULAR_SIGMA), 1e-3)
     return np.exp(-np.clip(share, 0.0, None) / SPECULAR_SHARE).astype(np.float32)
 
@@ -181,18 +179,25 @@ def diffuse_luminance(image: np.ndarray, row: np.ndarray | None) -> np.ndarray:
     return blur(linear_rgb(image) @ row, RATIO_BLUR)
 
 
-def diffuse_projection_of(neutral: np.ndarray, zones: np.ndarray) -> np.ndarray | None:
-    """The row giving a pixel's diffuse luminance from its linear RGB (the flash's white specular
-    split off per pixel, by the skin's colour in frame 0's zones), or None where the frames are grey
-    or the skin too near grey for the split (its chroma below ``MIN_CHROMA``)."""
-    from ..acquisition.ratio import diffuse_projection, skin_colour
+def split_colour(neutral: np.ndarray, zones: np.ndarray) -> np.ndarray | None:
+    """The skin's colour in frame 0's zones, against which the flash's white specular is told apart,
+    or None where the frames are grey or the skin too near grey for that (its chroma below
+    ``MIN_CHROMA``)."""
+    from ..acquisition.ratio import skin_colour
 
     if np.asarray(neutral).ndim == 2 or neutral.shape[2] < 3:
         return None
     c = skin_colour(neutral, zones)
-    if float(c.max() - c.min()) < MIN_CHROMA * float(c.mean()):
-        return None
-    return diffuse_projection(c).reshape(3)
+    return None if float(c.max() - c.min()) < MIN_CHROMA * float(c.mean()) else c
+
+
+def diffuse_projection_of(neutral: np.ndarray, zones: np.ndarray) -> np.ndarray | None:
+    """The row giving a pixel's diffuse luminance from its linear RGB (the flash's white specular
+    split off per pixel, by :func:`split_colour`), or None where there is no colour to split by."""
+    from ..acquisition.ratio import diffuse_projection
+
+    c = split_colour(neutral, zones)
+    return None if c is None else diffuse_projection(c).reshape(3)
 
 
 def diffuse_ratio(neutral: np.ndarray, warped: np.ndarray, zones: np.ndarray) -> np.ndarray:
