@@ -34,7 +34,9 @@ def test_the_table_reads_an_in_family_curve_back_and_keeps_a_real_departure():
     x, e = _samples(bump, n=120, noise=0.01, seed=1)
     fits = fit_curves(x, e, exponent=2.0)
     gx, gy = sampled_table(x, e, exponent=2.0, prior=fits[0].curve)
-    assert abs(np.interp(0.4, gx, gy) - bump(0.4)) < 0.08 and abs(fits[0].curve(0.4) - bump(0.4)) > 0.1
+    fit_off = abs(fits[0].curve(0.4) - bump(0.4))
+    assert fit_off > 0.1  # a bump no family fits
+    assert abs(np.interp(0.4, gx, gy) - bump(0.4)) < 0.4 * fit_off  # the table keeps 60 % of it, smoothed
     assert np.all(np.diff(gy) >= 0) and gy[0] == 0 and gy[-1] == 1
 
 

@@ -19,6 +19,11 @@ from .coefficients import theta
 TABLE_POINTS = 33  # the sampled table's points, uniform on [0, 1]
 SMOOTH = 1.5  # the table's smoothing, in table steps (a Gaussian's sigma)
 SHRINK = 2.5  # standard errors of the table's departures from the best fit taken as noise
+# and a share of the full expression's intensity squared taken as the measure's own bias: clean 8-bit
+# frames stray from the truth by 5 to 11 times their sample noise (systematically, not at random),
+# which read as departures near the faint end, where the root magnifies them (seeds 1 to 4: the
+# table 0.033 -> 0.021 from power 2.5, the MP4 against its frames 0.030 -> 0.007)
+FLOOR = 0.003
 
 
 def _power(x, p):
@@ -150,11 +155,12 @@ def noise_of(x, y) -> float:
     return 1.4826 * float(np.median(np.abs(d))) / np.sqrt(2.0)
 
 
-def _significant(x, residual, points: int, smooth: float, shrink: float) -> np.ndarray:
+def _significant(x, residual, points: int, smooth: float, shrink: float, floor: float = FLOOR) -> np.ndarray:
     """The residuals from a prior, on the table's grid: their kernel-weighted mean per point (a
     Gaussian of ``smooth`` steps, weighted by the bins' counts), less ``shrink`` of its standard
-    error toward 0 (soft thresholding; the noise from the residuals' robust spread). What is left
-    is the samples' departure from the prior beyond their noise (:func:`noise_of`); 0 at both ends."""
+    error and ``floor`` toward 0 (soft thresholding; the noise from the residuals' robust spread).
+    What is left is the samples' departure from the prior beyond their noise (:func:`noise_of`)
+    and the measure's bias; 0 at both ends."""
     count, mean = _binned(x, residual, points)
     kern = _kernel(max(smooth, 0.5))
     half = len(kern) // 2
@@ -168,7 +174,7 @@ def _significant(x, residual, points: int, smooth: float, shrink: float) -> np.n
     with np.errstate(invalid="ignore", divide="ignore"):
         r = np.where(den > 0, num / den, 0.0)
         se = np.where(den > 0, sigma * np.sqrt(var) / den, np.inf)
-    out = np.sign(r) * np.maximum(np.abs(r) - shrink * se, 0.0)
+    out = np.sign(r) * np.maximum(np.abs(r) - shrink * se - floor, 0.0)
     out[0] = out[-1] = 0.0
     return out
 
