@@ -6,7 +6,14 @@ map (0, 0, 1), which recovers nothing; and the flat-skin false detail (the mean 
 
 Tuning seeds by default; ``--held-out`` only once the defaults are fixed (issue 38).
 
+``--where``: where the default's error is, on the tuning seeds. Its normals with only their sign
+across the crease corrected from the truth, with the true azimuth, with the true tilt; the share of
+crease pixels whose lean opposes the truth; and how well the registered ratio follows ``cos(tilt)``
+(Eq. 2 on flat skin) against ``cos(total) / cos(base)`` (the walls read on the face-like base),
+as a correlation over the crease pixels.
+
     .venv/bin/python benchmarks/second_truth.py [--held-out] [--seeds N] [--out TABLE.md]
+    .venv/bin/python benchmarks/second_truth.py --where [--out TABLE.md]
 """
 
 from __future__ import annotations
@@ -45,13 +52,79 @@ def one(family: str, seed: int, realistic: bool) -> dict:
     return {"family": family, "seed": seed, "realistic": realistic, **out}
 
 
+def _spherical(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return np.arccos(np.clip(n[..., 2], -1.0, 1.0)), np.arctan2(n[..., 1], n[..., 0])
+
+
+def _cartesian(tilt: np.ndarray, azimuth: np.ndarray) -> np.ndarray:
+    s = np.sin(tilt)
+    return np.stack([s * np.cos(azimuth), s * np.sin(azimuth), np.cos(tilt)], axis=-1).astype(np.float32)
+
+
+def where(family: str, seed: int, realistic: bool) -> dict:
+    """One pair: the default's error, then with its sign, its azimuth, its tilt taken from the truth."""
+    from wrinkles import acquire
+    from wrinkles.acquisition.ratio import luminance
+    from wrinkles.synthetic.evaluate import angular_error_deg
+
+    pair = render_second(SecondConfig(family, seed, realistic))
+    crease = pair.crease_pixels(3.0, 16)
+    res = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
+    n, truth = res.normals, pair.true_normals
+    tilt, az = _spherical(n)
+    true_tilt, true_az = _spherical(truth)
+    flipped = np.cos(az - true_az) < 0
+
+    def err(m):
+        return float(angular_error_deg(m, truth)[crease].mean())
+
+    # the ratio against what each reading predicts (crease pixels where the warp is whole)
+    ratio = luminance(res.warped) / np.maximum(luminance(pair.neutral), 1e-3)
+    whole = crease & (res.mask > 0.99)
+    ratio = ratio / np.median(ratio[res.mask > 0.99])
+    b = -pair.base_normals[..., :2] / pair.base_normals[..., 2:]  # the base's height gradient (y up)
+    c = -truth[..., :2] / truth[..., 2:]  # the creases'
+    on_base = np.sqrt(1 + (b * b).sum(-1)) / np.sqrt(1 + ((b + c) ** 2).sum(-1))
+    corr = [float(np.corrcoef(ratio[whole], p[whole])[0, 1]) for p in (truth[..., 2], on_base)]
+    return {"family": family, "realistic": realistic, "default": err(n),
+            "sign": err(_cartesian(tilt, np.where(flipped, az + np.pi, az))), "azimuth": err(_cartesian(tilt, true_az)),
+            "tilt": err(_cartesian(true_tilt, az)), "flat": err(np.broadcast_to(np.float32([0, 0, 1]), n.shape)),
+            "flipped": 100.0 * float(flipped[crease & (tilt > np.radians(1.0))].mean()), "corr": corr}  # fmt: skip
+
+
+def where_table(workers: int) -> str:
+    jobs = [(f, s, r) for f in (*PROFILES, "folds") for r in (False, True) for s in TUNING_SEEDS]
+    with cf.ProcessPoolExecutor(workers) as pool:
+        rows = list(pool.map(where, *zip(*jobs, strict=True)))
+    lines = [f"Second ground truth, tuning seeds {list(TUNING_SEEDS)}: the default's mean angular error (degrees) on "
+             "crease pixels, and with one part of its normals taken from the truth.", "",
+             "| family | camera | default | its sign corrected | true azimuth | true tilt | flat map | lean reversed "
+             "| ratio vs cos(tilt) / vs on the base (correlation) |", "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for f in (*PROFILES, "folds"):
+        for r in (False, True):
+            sel = [x for x in rows if x["family"] == f and x["realistic"] == r]
+            m = {k: float(np.mean([x[k] for x in sel])) for k in ("default", "sign", "azimuth", "tilt", "flat", "flipped")}
+            c = np.mean([x["corr"] for x in sel], axis=0)
+            lines.append(f"| {f} | {'realistic' if r else 'clean'} | {m['default']:.2f} | {m['sign']:.2f} | "
+                         f"{m['azimuth']:.2f} | {m['tilt']:.2f} | {m['flat']:.2f} | {m['flipped']:.0f} % | "
+                         f"{c[0]:.2f} / {c[1]:.2f} |")  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--held-out", action="store_true", help="the held-out seeds (once, the defaults fixed)")
     ap.add_argument("--seeds", type=int, default=4, help="seeds per family (default 4)")
     ap.add_argument("--out", type=Path, help="also write the table (Markdown) here")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--where", action="store_true", help="where the default's error is (tuning seeds)")
     args = ap.parse_args()
+    if args.where:
+        text = where_table(args.workers)
+        print(text)
+        if args.out:
+            args.out.write_text(text)
+        return
     seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
     jobs = [(f, s, r) for f in FAMILIES for r in (False, True) for s in seeds]
     with cf.ProcessPoolExecutor(args.workers) as pool:

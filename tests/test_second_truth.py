@@ -33,3 +33,24 @@ def test_the_acquisition_reads_a_folds_pair():
     n = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression,
                 options=AcquisitionOptions()).normals  # fmt: skip
     assert np.isfinite(crease_error(pair, n)) and n.shape == pair.true_normals.shape
+
+
+def test_the_walls_are_read_on_the_face_like_base():
+    """The base slopes as described (a few degrees to about ten), and the clean ratio follows the
+    creases read on it, ``cos(total) / cos(base)``, better than Eq. 2's ``cos(tilt)`` on flat skin:
+    the wall facing down the slope darkens more than the other (benchmarks/second_truth.py --where)."""
+    from wrinkles.acquisition.ratio import luminance
+
+    pair = render_second(SecondConfig("gaussian", 1, False))
+    base_tilt = np.degrees(np.arccos(np.clip(pair.base_normals[..., 2], -1, 1)))
+    assert 3.0 < base_tilt.mean() < 14.0 and np.percentile(base_tilt, 95) < 20.0
+    res = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
+    whole = pair.crease_pixels(3.0, 16) & (res.mask > 0.99)
+    ratio = luminance(res.warped) / np.maximum(luminance(pair.neutral), 1e-3)
+    ratio = ratio / np.median(ratio[res.mask > 0.99])
+    b = -pair.base_normals[..., :2] / pair.base_normals[..., 2:]
+    c = -pair.true_normals[..., :2] / pair.true_normals[..., 2:]
+    on_base = np.sqrt(1 + (b * b).sum(-1)) / np.sqrt(1 + ((b + c) ** 2).sum(-1))
+    flat = np.corrcoef(ratio[whole], pair.true_normals[..., 2][whole])[0, 1]
+    sloped = np.corrcoef(ratio[whole], on_base[whole])[0, 1]
+    assert sloped > flat + 0.1 and sloped > 0.7

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import io
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -64,6 +64,10 @@ class SecondPair:
     landmarks_expression: np.ndarray
     true_normals: np.ndarray  # (H, W, 3) float32, the creases' and folds' normals, base's tangent frame
     config: SecondConfig
+    # (H, W, 3) float32, the face-like base's own normals (dome and undulation, no relief) in the
+    # neutral frame: what a user with a scan could give acquire as its base, and what the ratio's
+    # walls are read against (one facing down the slope darkens more than it is steep, the other less)
+    base_normals: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def tilt_deg(self) -> np.ndarray:
@@ -373,4 +377,4 @@ def render_second(cfg: SecondConfig = SecondConfig()) -> SecondPair:
     jitter = float(rng.uniform(0.5, 1.0))
     lm_n = lm + rng.normal(0, jitter / math.sqrt(2), lm.shape)
     lm_e = motion(lm) + rng.normal(0, jitter / math.sqrt(2), lm.shape)
-    return SecondPair(neutral, expression, lm_n, lm_e, _normals(detail[crop]), cfg)
+    return SecondPair(neutral, expression, lm_n, lm_e, _normals(detail[crop]), cfg, _normals(base[crop]))
