@@ -10,7 +10,13 @@ It also prints how far the iris centres fall from the FRL templates' hand-placed
 and 1 of the neutral photos' .tem files), for the face mesh alone and for each step of the iris
 refinement (issue 5: each within 3 px).
 
+``--perturb``: only the iris centres, on the eight eyes changed as a held-back eye may differ
+(issue 38): the head rolled, the light brighter, dimmer, flatter or warmer, blur, noise, and the
+upper lids lowered over the iris (the band above each pupil moved down by 6 to 20 px at the
+eye's middle, tapering to the corners).
+
     .venv/bin/python benchmarks/landmarks.py [--repeats 5]
+    .venv/bin/python benchmarks/landmarks.py --perturb
 """
 
 from __future__ import annotations
@@ -31,10 +37,14 @@ FRL = Path(__file__).resolve().parents[2] / "shared" / "data" / "frl_london_neut
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--perturb", action="store_true", help="only the iris centres, on changed eyes")
     a = ap.parse_args()
     if not (FRL / "024_03.jpg").exists():
         print(f"needs {FRL} (the FRL London pairs beside the clone)")
         sys.exit(1)
+    if a.perturb:
+        perturbed_irises()
+        return
     from wrinkles.cli import main as cli_main
     from wrinkles.io import read_image
     from wrinkles.landmarks import detect_landmarks
@@ -123,6 +133,68 @@ def iris_report(detect_landmarks, read_image) -> None:
             e += list(np.linalg.norm(p[[I.EYES[0][2], I.EYES[1][2]]] - pupils, axis=1) / scale)
         label = f"the same, the face at {scale}x and off-centre (default)"
         print(f"  {label:55s} {np.mean(e):.2f} / {max(e):.2f}")
+
+
+def _rolled(img: np.ndarray, pupils: np.ndarray, deg: float):
+    h, w = img.shape[:2]
+    m = cv2.getRotationMatrix2D((w / 2, h / 2), deg, 1.0)
+    out = cv2.warpAffine(img, m, (w, h), flags=cv2.INTER_CUBIC, borderMode=cv2.BORDER_REFLECT)
+    return out, pupils @ m[:, :2].T + m[:, 2]
+
+
+def _lids_lowered(img: np.ndarray, pupils: np.ndarray, mesh: np.ndarray, k: int) -> np.ndarray:
+    """Each upper lid lowered over the iris: the band from 0.6 to 0.25 eye spans above the pupil
+    moved down by ``k`` px at the eye's middle, tapering to 0 at the corners."""
+    from wrinkles.landmarks import iris as I
+
+    out = img.copy()
+    for (ia, ib, _, _), p in zip(I.EYES, pupils, strict=False):
+        a, b = mesh[ia], mesh[ib]
+        span = abs(b[0] - a[0])
+        top, lid = int(p[1] - 0.6 * span), int(p[1] - 0.25 * span)
+        for x in range(int(min(a[0], b[0])) - 5, int(max(a[0], b[0])) + 5):
+            t = (x - (a[0] + b[0]) / 2) / (span / 2)
+            dk = int(round(k * max(0.0, 1 - t * t)))
+            if dk > 0:
+                out[top + dk : lid + dk, x] = img[top:lid, x]
+    return out
+
+
+def perturbed_irises() -> None:
+    from wrinkles.io import read_image, read_landmarks
+    from wrinkles.landmarks import detect_landmarks
+    from wrinkles.landmarks import iris as I
+
+    def tone(f):
+        return lambda im, pu, me: (np.clip(f(im.astype(np.float64)), 0, 255).astype(np.uint8), pu)
+
+    rng = np.random.default_rng(0)
+    cases = {
+        "as they are": lambda im, pu, me: (im, pu),
+        "head rolled +12 degrees": lambda im, pu, me: _rolled(im, pu, 12.0),
+        "head rolled -12 degrees": lambda im, pu, me: _rolled(im, pu, -12.0),
+        "gamma 0.6 (brighter)": tone(lambda v: 255 * (v / 255) ** 0.6),
+        "gamma 1.6 (darker)": tone(lambda v: 255 * (v / 255) ** 1.6),
+        "half the exposure": tone(lambda v: 0.5 * v),
+        "contrast 0.6": tone(lambda v: 128 + 0.6 * (v - 128)),
+        "warm light": tone(lambda v: v * np.array([1.15, 1.0, 0.8])),
+        "blur 2 px": lambda im, pu, me: (cv2.GaussianBlur(im, (0, 0), 2.0), pu),
+        "noise 6 levels": tone(lambda v: v + rng.normal(0, 6, v.shape)),
+        "upper lids lowered 6 px": lambda im, pu, me: (_lids_lowered(im, pu, me, 6), pu),
+        "upper lids lowered 12 px": lambda im, pu, me: (_lids_lowered(im, pu, me, 12), pu),
+        "upper lids lowered 20 px": lambda im, pu, me: (_lids_lowered(im, pu, me, 20), pu),
+    }
+    print("iris centre to template pupil, 8 FRL eyes changed (px): mean / worst")
+    for name, change in cases.items():
+        errors = []
+        for i in ("021", "024", "107", "136"):
+            img = read_image(FRL / f"{i}_03.jpg")
+            pupils = read_landmarks(FRL / f"{i}_03.tem")[:2].astype(np.float64)
+            mesh = detect_landmarks(img, irises=False).points
+            changed, moved = change(img, pupils, mesh)
+            p = detect_landmarks(changed).points
+            errors += list(np.linalg.norm(p[[I.EYES[0][2], I.EYES[1][2]]] - moved, axis=1))
+        print(f"  {name:28s} {np.mean(errors):.2f} / {max(errors):.2f}   [{' '.join(f'{x:.1f}' for x in errors)}]")
 
 
 if __name__ == "__main__":
