@@ -5,7 +5,7 @@ The sequences (``wrinkles.synthetic.sequence``): 40 frames of a 512x384 skin pat
 deepening along the known curve, the head turning, scaling and shifting all along, landmarks given.
 Two cameras: clean (8-bit PNG) and realistic (sensor noise, a flash 3 degrees off the axis, a
 white specular lobe, JPEG at 90). The seeds are split: ``--seeds tuning`` (1 to 4) were looked at
-while the method was chosen; ``--seeds held-out`` (14, 15, 16) only once it was fixed (5 to 13 were
+while the method was chosen; ``--seeds held-out`` (17, 18, 19) only once it was fixed (5 to 16 were
 held out for earlier versions, and measured once each).
 
     .venv/bin/python benchmarks/curve_accuracy.py [--seeds tuning|held-out] [--out TABLE.md]
@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 
 # held out before, each seen once: 5, 6, 7 (the method before its specular weights), 8, 9, 10 (weights of
-# 0.003) and 11, 12, 13 (the table's departures without their floor)
-SEEDS = {"tuning": (1, 2, 3, 4), "held-out": (14, 15, 16)}
+# 0.003), 11, 12, 13 (the table's departures without their floor), 14, 15, 16 (fits named by BIC alone)
+SEEDS = {"tuning": (1, 2, 3, 4), "held-out": (17, 18, 19)}
 TRUTHS = ("theta", "power:2.5", "power:0.6", "smoothstep", "two-stage")
 
 

@@ -44,3 +44,19 @@ def test_the_noise_is_read_apart_from_the_curve():
     x, e = _samples(lambda v: v**2.5, n=400, noise=0.02, seed=2)
     assert 0.016 < noise_of(x, e) < 0.024
     assert noise_of(x, x**5) < 1e-3  # a curve without noise
+
+
+def test_curves_too_close_to_tell_apart_take_the_simpler_name():
+    """A logistic that lies within ALIKE of Eq. 6 everywhere, sampled with almost no noise: the
+    information criterion prefers the logistic (it fits the samples exactly), the name is Eq. 6's;
+    one that bends away from Eq. 6 by more keeps its own."""
+    from wrinkles.animate.curve_fit import ALIKE, _logistic
+
+    grid = np.linspace(0, 1, 101)
+    for centre, steep, name in ((0.5, 6.2, "theta"), (0.6, 9.0, "logistic")):
+        gap = np.abs(_logistic(grid, centre, steep) - theta(grid)).max()
+        assert (gap <= ALIKE) == (name == "theta"), gap
+        x, e = _samples(lambda v, c=centre, k=steep: _logistic(v, c, k), n=200, noise=1e-4, seed=3)
+        fits = fit_curves(x, e, exponent=2.0)
+        by_score = min(fits, key=lambda f: f.score)
+        assert by_score.name == "logistic" and fits[0].name == name, [(f.name, f.score) for f in fits]

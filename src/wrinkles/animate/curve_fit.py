@@ -24,6 +24,10 @@ SHRINK = 2.5  # standard errors of the table's departures from the best fit take
 # which read as departures near the faint end, where the root magnifies them (seeds 1 to 4: the
 # table 0.033 -> 0.021 from power 2.5, the MP4 against its frames 0.030 -> 0.007)
 FLOOR = 0.003
+# fits whose curves lie this close everywhere are named by the one of fewest parameters: on the clean
+# tuning sequences from Eq. 6 the best logistic lies 0.012 to 0.025 from it; a real bend, as the
+# realistic camera's specular gives, 0.042 to 0.083
+ALIKE = 0.03
 
 
 def _power(x, p):
@@ -115,7 +119,18 @@ def fit_curves(x, y, exponent: float = 1.0) -> list[CurveFit]:
     n = max(len(x), 1)
     for f in out:
         f.score = n * np.log(max(f.rms, 1e-12) ** 2) + len(f.params) * np.log(n)
-    return sorted(out, key=lambda f: f.score)
+    return _simplest_alike(sorted(out, key=lambda f: f.score))
+
+
+def _simplest_alike(fits: list[CurveFit]) -> list[CurveFit]:
+    """``fits`` (best first) with the candidate of fewest parameters whose curve lies within
+    ``ALIKE`` of the best's everywhere moved to the front: curves that close cannot be told apart
+    at the table's precision, and the simpler name is the one the samples support."""
+    grid = np.linspace(0.0, 1.0, 101)
+    best = np.asarray(fits[0].curve(grid), np.float64)
+    alike = [f for f in fits if float(np.abs(np.asarray(f.curve(grid), np.float64) - best).max()) <= ALIKE]
+    pick = min(alike, key=lambda f: (len(f.params), f.score))
+    return [pick, *(f for f in fits if f is not pick)]
 
 
 def monotone(y: np.ndarray, weights: np.ndarray) -> np.ndarray:
