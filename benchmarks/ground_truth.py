@@ -59,6 +59,7 @@ ROWS = [
     ("robust, bilinear registration", {}, {"cubic_warp": False}),
     ("robust, grown ring read clamped", {}, {"ring_prior": None}),
     ("robust, detection level at 2 % margin", {}, {"detection_margin_noise": None}),
+    ("robust, detection at 2 and 4 noise levels", {}, {"detection": (2.0, 4.0)}),
     # not the photos alone: the skin's large-scale normals given (acquire's base, as from a scan)
     ("robust, given the base normals", {"base": "pair"}, {}),
 ]

@@ -14,6 +14,7 @@ as a correlation over the crease pixels.
 
     .venv/bin/python benchmarks/second_truth.py [--held-out] [--seeds N] [--out TABLE.md]
     .venv/bin/python benchmarks/second_truth.py --where [--out TABLE.md]
+    .venv/bin/python benchmarks/second_truth.py --detection 2 4    (another detection level)
 """
 
 from __future__ import annotations
@@ -29,10 +30,10 @@ from wrinkles.synthetic.second import FAMILIES, HELD_OUT_SEEDS, PROFILES, TUNING
 METHODS = ("robust", "literal", "flat")
 
 
-def one(family: str, seed: int, realistic: bool) -> dict:
+def one(family: str, seed: int, realistic: bool, detection: tuple[float, float] | None = None) -> dict:
     """One pair: each method's crease error (NaN on the flat family) and flat-skin false detail."""
     from wrinkles import acquire
-    from wrinkles.acquisition import AcquisitionOptions
+    from wrinkles.acquisition import AcquisitionOptions, RobustParams
     from wrinkles.synthetic.evaluate import angular_error_deg
 
     pair = render_second(SecondConfig(family, seed, realistic))
@@ -45,8 +46,9 @@ def one(family: str, seed: int, realistic: bool) -> dict:
         if method == "flat":
             n = np.broadcast_to(np.float32([0, 0, 1]), pair.true_normals.shape)
         else:
+            robust = RobustParams() if detection is None else RobustParams(detection=detection)
             n = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression,
-                        options=AcquisitionOptions(method=method)).normals  # fmt: skip
+                        options=AcquisitionOptions(method=method, robust=robust)).normals  # fmt: skip
         err = angular_error_deg(n, pair.true_normals)
         out[method] = (float(err[crease].mean()) if crease.any() else float("nan"), float(err[flat].mean()))
     return {"family": family, "seed": seed, "realistic": realistic, **out}
@@ -118,6 +120,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, help="also write the table (Markdown) here")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--where", action="store_true", help="where the default's error is (tuning seeds)")
+    ap.add_argument("--detection", type=float, nargs=2, metavar=("LO", "HI"),
+                    help="the robust method's valley detection levels (RobustParams.detection) instead of the default's")
     args = ap.parse_args()
     if args.where:
         text = where_table(args.workers)
@@ -126,7 +130,8 @@ def main() -> None:
             args.out.write_text(text)
         return
     seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
-    jobs = [(f, s, r) for f in FAMILIES for r in (False, True) for s in seeds]
+    det = None if args.detection is None else tuple(args.detection)
+    jobs = [(f, s, r, det) for f in FAMILIES for r in (False, True) for s in seeds]
     with cf.ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(one, *zip(*jobs, strict=True)))
 
