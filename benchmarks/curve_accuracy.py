@@ -8,7 +8,7 @@ white specular lobe, JPEG at 90). The seeds are split: ``--seeds tuning`` (1 to 
 while the method was chosen; ``--seeds held-out`` (17, 18, 19) only once it was fixed (5 to 16 were
 held out for earlier versions, and measured once each).
 
-    .venv/bin/python benchmarks/curve_accuracy.py [--seeds tuning|held-out] [--out TABLE.md]
+    .venv/bin/python benchmarks/curve_accuracy.py [--seeds tuning|held-out] [--red] [--out TABLE.md]
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def _curve(src: Path, landmarks: Path, mask: Path, out: Path, *extra: str) -> di
     return json.loads(out.read_text())
 
 
-def one(camera: str, truth: str, seed: int, video: bool) -> dict:
+def one(camera: str, truth: str, seed: int, video: bool, extra: tuple = ()) -> dict:
     """One sequence measured: the table's error, the fit, and (``video``) the MP4's distance."""
     from wrinkles.io.sequence import open_sequence
     from wrinkles.render.video import write_mp4
@@ -50,7 +50,7 @@ def one(camera: str, truth: str, seed: int, video: bool) -> dict:
         cfg = SequenceConfig(frames=40, truth=truth)
         cfg = replace(cfg, skin=replace(base, landmark_grid=cfg.skin.landmark_grid, seed=seed))
         write_sequence(cfg, d)
-        doc = _curve(d / "frames", d / "landmarks", d / "mask.png", d / "c.json")
+        doc = _curve(d / "frames", d / "landmarks", d / "mask.png", d / "c.json", *extra)
         x, y = np.array(doc["x"]), np.array(doc["y"])
         row = {"camera": camera, "truth": truth, "seed": seed, "error": float(np.abs(y - truth_curve(truth)(x)).max()),
                "fit": doc["fit"]["name"], "params": doc["fit"]["params"]}  # fmt: skip
@@ -61,7 +61,7 @@ def one(camera: str, truth: str, seed: int, video: bool) -> dict:
             lm.mkdir()
             for i, f in enumerate(sorted((d / "landmarks").iterdir())):
                 (lm / f"{i:05d}.json").write_text(f.read_text())
-            other = _curve(d / "s.mp4", lm, d / "mask.png", d / "v.json")
+            other = _curve(d / "s.mp4", lm, d / "mask.png", d / "v.json", *extra)
             row["mp4"] = float(np.abs(np.array(other["y"]) - y).max())
         return row
 
@@ -71,11 +71,13 @@ def main() -> None:
     ap.add_argument("--seeds", choices=sorted(SEEDS), default="tuning")
     ap.add_argument("--out", type=Path, help="also write the table (Markdown) here")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--red", action="store_true", help="curve --red: the ratio in the red channel")
     args = ap.parse_args()
-    jobs = [(c, t, s, c == "clean") for c in ("clean", "realistic") for t in TRUTHS for s in SEEDS[args.seeds]]
+    extra = ("--red",) if args.red else ()
+    jobs = [(c, t, s, c == "clean", extra) for c in ("clean", "realistic") for t in TRUTHS for s in SEEDS[args.seeds]]
     with cf.ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(one, *zip(*jobs, strict=True)))
-    lines = [f"Seeds {args.seeds} {SEEDS[args.seeds]}: the table's largest distance from the truth (max over seeds), "
+    lines = [f"Seeds {args.seeds} {SEEDS[args.seeds]}{' (curve --red)' if args.red else ''}: the table's largest distance from the truth (max over seeds), "
              "the fits chosen, and for clean sequences the MP4's distance from the frames' table.", "",
              "| known curve | clean | fits | MP4 vs frames | realistic | fits |", "|---|---|---|---|---|---|"]  # fmt: skip
     for t in TRUTHS:

@@ -239,3 +239,12 @@ def test_the_skin_under_frame_0s_highlight_is_left_out():
     assert np.median(w[:, :48]) > 0.5 and np.median(w[:, 80:]) < 0.05
     grey = np.repeat(frame.mean(axis=2, keepdims=True).astype(np.uint8), 3, axis=2)
     assert np.all(specular_weights(grey, np.ones((96, 128), np.float32)) == 1)
+
+
+def test_the_red_channel_reads_shiny_frames_closer(tmp_path_factory):
+    """--red: on frames with the realistic camera (its specular lobe, which a crease's walls lose as
+    they tilt, bends the luminance's curve), the red channel's table lies closer to the truth."""
+    d, lum = _sequence(tmp_path_factory, "theta", frames=32, exposure=0.82, flash_offset_deg=3.0, specular=0.05,
+                       noise=0.004, jpeg_quality=90)  # fmt: skip
+    red = _curve(d, "--red", out="red.json")
+    assert _error(red, "theta") < _error(lum, "theta") - 0.01, (_error(red, "theta"), _error(lum, "theta"))

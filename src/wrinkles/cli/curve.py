@@ -50,6 +50,9 @@ def add_parser(sub) -> None:
     p.add_argument("--split-specular", action="store_true",
                    help="take the flash's white specular off each pixel first (shiny skin, frames in full colour "
                         "resolution: not a 4:2:0 video)")  # fmt: skip
+    p.add_argument("--red", action="store_true",
+                   help="read the ratio in the red channel, where a white specular is a smaller share (shiny skin, "
+                        "frames in full colour resolution: a 4:2:0 video's chroma bends it)")  # fmt: skip
     p.add_argument(
         "--max-frames", type=int, default=120, metavar="N", help="measure at most N frames, evenly spread (default 120)"
     )
@@ -104,7 +107,7 @@ def run(args) -> int:
     of = landmark_source(args.landmarks_dir)
     mask = _mask(args.mask, seq.size)
     samples = measure(lambda: seq.frames(step), of, mask=mask, regions=args.regions,
-                      options=AcquisitionOptions(method=args.method), last=args.last, workers=args.workers, split_specular=args.split_specular, say=say)  # fmt: skip
+                      options=AcquisitionOptions(method=args.method), last=args.last, workers=args.workers, split_specular=args.split_specular, red=args.red, say=say)  # fmt: skip
     doc = curve_document(samples)
     from ..io import atomic_write_bytes
 

@@ -128,12 +128,13 @@ def weights(normals: np.ndarray, mask: np.ndarray) -> np.ndarray:
 _STATE: dict = {}
 
 
-def _init(frame0, points0, mask, regions, options, full, split=False) -> None:
+def _init(frame0, points0, mask, regions, options, full, split=False, red=False) -> None:
     import cv2
 
     cv2.setNumThreads(1)  # a worker a core: OpenCV's own threads would only fight the other worker's
     _STATE.clear()
-    _STATE.update(frame0=frame0, points0=points0, mask=mask, regions=regions, options=options, full=full, split=split)
+    _STATE.update(frame0=frame0, points0=points0, mask=mask, regions=regions, options=options, full=full, split=split,
+                  red=red)  # fmt: skip
 
 
 def _landmarks(image: np.ndarray, points):
@@ -169,14 +170,19 @@ def acquire_frame(image: np.ndarray, points: np.ndarray, ratio: bool = True):
     return res.normals, (diffuse_ratio(st["frame0"], res.warped, res.mask) if ratio else None), res.mask
 
 
-def diffuse_luminance(image: np.ndarray, row: np.ndarray | None) -> np.ndarray:
+def diffuse_luminance(image: np.ndarray, row: np.ndarray | None, red: bool = False) -> np.ndarray:
     """A photo's diffuse luminance per pixel, blurred by ``RATIO_BLUR``: its linear RGB projected
-    by ``row`` (:func:`wrinkles.acquisition.ratio.diffuse_projection`; None: its luminance)."""
+    by ``row`` (:func:`wrinkles.acquisition.ratio.diffuse_projection`), or its luminance (None), or
+    with ``red`` its linear red: the channel skin reflects most, in which a white specular is the
+    smallest share (grey frames: their luminance)."""
     from ..acquisition.ratio import blur, linear_rgb, luminance
 
-    if row is None or np.asarray(image).ndim == 2:
-        return blur(luminance(image), RATIO_BLUR)
-    return blur(linear_rgb(image) @ row, RATIO_BLUR)
+    colour = np.asarray(image).ndim == 3 and np.asarray(image).shape[2] >= 3
+    if row is not None and colour:
+        return blur(linear_rgb(image) @ row, RATIO_BLUR)
+    if red and colour:
+        return blur(np.ascontiguousarray(linear_rgb(image)[..., 0]), RATIO_BLUR)
+    return blur(luminance(image), RATIO_BLUR)
 
 
 def split_colour(neutral: np.ndarray, zones: np.ndarray) -> np.ndarray | None:
@@ -215,9 +221,9 @@ def diffuse_ratio(neutral: np.ndarray, warped: np.ndarray, zones: np.ndarray) ->
 
     if "d0" not in _STATE:
         _STATE["row"] = diffuse_projection_of(neutral, zones) if _STATE.get("split") else None
-        _STATE["d0"] = diffuse_luminance(neutral, _STATE["row"])
+        _STATE["d0"] = diffuse_luminance(neutral, _STATE["row"], _STATE.get("red", False))
     d0 = _STATE["d0"]
-    d = diffuse_luminance(warped, _STATE["row"])
+    d = diffuse_luminance(warped, _STATE["row"], _STATE.get("red", False))
     whole = (d0 > 1e-3) & (np.asarray(zones) > 0.99)
     r = np.where(whole, d / np.maximum(d0, 1e-3), 1.0).astype(np.float32)
     return r / max(weighted_median(r, whole.astype(np.float32)), 1e-6)
@@ -269,7 +275,8 @@ def frame_zero(frames, landmarks_of):
 
 def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.ndarray | None], *, mask=None,
             regions=None, options: AcquisitionOptions | None = None, last: bool = False, workers: int = 2,
-            split_specular: bool = False, say: Callable[[str], None] | None = None) -> Samples:  # fmt: skip
+            split_specular: bool = False, red: bool = False,
+            say: Callable[[str], None] | None = None) -> Samples:  # fmt: skip
     """Measure a sequence: progress, then intensity (two streamed passes).
 
     Parameters
@@ -290,6 +297,12 @@ def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.nda
         Take the flash's white specular off each pixel before the ratio (:func:`diffuse_ratio`):
         for shiny skin in frames of full colour resolution (a video's 4:2:0 chroma and its
         compression make the split noisier than the specular it takes off).
+    red : bool
+        Read the ratio in the linear red channel, not the luminance: a white specular is a smaller
+        share of it, which the walls' lost highlight bends the curve by less (realistic synthetic
+        frames 0.08 -> 0.05), but a video's compressed, subsampled chroma is in it too (the same
+        clean sequence as an MP4 reads 0.02 to 0.05 from its frames, against 0.01 to 0.02): for
+        frames of full colour resolution.
     say : callable, optional
         Progress lines, and a warning per skipped frame.
 
@@ -307,7 +320,7 @@ def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.nda
         skipped.append((frame.name, why))
         say(f"warning: frame {frame.name} skipped: {why}")
 
-    state: tuple = (first.image, points0, mask, regions, options, None, split_specular)
+    state: tuple = (first.image, points0, mask, regions, options, None, split_specular, red)
     jobs = ((f, None if f.image is None else (f.image, landmarks_of(f.name))) for f in it)
     for frame, out in _run(_landmarks, jobs, state, workers):
         pts, why = out if out is not None else (None, frame.problem)
@@ -334,7 +347,7 @@ def measure(frames: Callable[[], Iterable], landmarks_of: Callable[[str], np.nda
     denominator = float((darkening(ratio) * w).sum())
     if denominator <= 0:
         raise WrinklesError(f"the full expression (frame {samples[full].name}) shows no wrinkle in the zones")
-    state = (*state[:5], (w, denominator), split_specular)
+    state = (*state[:5], (w, denominator), split_specular, red)
     by_index = {s.index: s for s in samples[1:]}
     jobs = ((f, (f.image, by_index[f.index].landmarks)) for f in frames() if f.index in by_index)
     for frame, out in _run(_intensity, jobs, state, workers):
