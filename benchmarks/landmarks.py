@@ -154,7 +154,7 @@ def _lids_lowered(img: np.ndarray, pupils: np.ndarray, mesh: np.ndarray, k: int)
         top, lid = int(p[1] - 0.6 * span), int(p[1] - 0.25 * span)
         for x in range(int(min(a[0], b[0])) - 5, int(max(a[0], b[0])) + 5):
             t = (x - (a[0] + b[0]) / 2) / (span / 2)
-            dk = int(round(k * max(0.0, 1 - t * t)))
+            dk = round(k * max(0.0, 1 - t * t))
             if dk > 0:
                 out[top + dk : lid + dk, x] = img[top:lid, x]
     return out
