@@ -105,7 +105,10 @@ def where_table(workers: int) -> str:
     for f in (*PROFILES, "folds"):
         for r in (False, True):
             sel = [x for x in rows if x["family"] == f and x["realistic"] == r]
-            m = {k: float(np.mean([x[k] for x in sel])) for k in ("default", "sign", "azimuth", "tilt", "flat", "flipped")}
+            m = {
+                k: float(np.mean([x[k] for x in sel]))
+                for k in ("default", "sign", "azimuth", "tilt", "flat", "flipped")
+            }
             c = np.mean([x["corr"] for x in sel], axis=0)
             lines.append(f"| {f} | {'realistic' if r else 'clean'} | {m['default']:.2f} | {m['sign']:.2f} | "
                          f"{m['azimuth']:.2f} | {m['tilt']:.2f} | {m['flat']:.2f} | {m['flipped']:.0f} % | "
@@ -120,8 +123,13 @@ def main() -> None:
     ap.add_argument("--out", type=Path, help="also write the table (Markdown) here")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--where", action="store_true", help="where the default's error is (tuning seeds)")
-    ap.add_argument("--detection", type=float, nargs=2, metavar=("LO", "HI"),
-                    help="the robust method's valley detection levels (RobustParams.detection) instead of the default's")
+    ap.add_argument(
+        "--detection",
+        type=float,
+        nargs=2,
+        metavar=("LO", "HI"),
+        help="the robust method's valley detection levels (RobustParams.detection) instead of the default's",
+    )
     args = ap.parse_args()
     if args.where:
         text = where_table(args.workers)
