@@ -1,4 +1,4 @@
-"""`wrinkles curve` (issue 36, begun): the modulation curve captured from a sequence, on synthetic
+"""`wrinkles curve` (issue 36): the modulation curve captured from a sequence, on synthetic
 sequences whose creases deepen along a known curve of the progress, with the head moving."""
 
 import json
