@@ -84,10 +84,7 @@ def where(family: str, seed: int, realistic: bool) -> dict:
     ratio = luminance(res.warped) / np.maximum(luminance(pair.neutral), 1e-3)
     whole = crease & (res.mask > 0.99)
     ratio = ratio / np.median(ratio[res.mask > 0.99])
-    b = -pair.base_normals[..., :2] / pair.base_normals[..., 2:]  # the base's height gradient (y up)
-    c = -truth[..., :2] / truth[..., 2:]  # the creases'
-    on_base = np.sqrt(1 + (b * b).sum(-1)) / np.sqrt(1 + ((b + c) ** 2).sum(-1))
-    corr = [float(np.corrcoef(ratio[whole], p[whole])[0, 1]) for p in (truth[..., 2], on_base)]
+    corr = [float(np.corrcoef(ratio[whole], p[whole])[0, 1]) for p in (truth[..., 2], pair.sloped_ratio())]
     return {"family": family, "realistic": realistic, "default": err(n),
             "sign": err(_cartesian(tilt, np.where(flipped, az + np.pi, az))), "azimuth": err(_cartesian(tilt, true_az)),
             "tilt": err(_cartesian(true_tilt, az)), "flat": err(np.broadcast_to(np.float32([0, 0, 1]), n.shape)),
@@ -132,10 +129,7 @@ def main() -> None:
     )
     args = ap.parse_args()
     if args.where:
-        text = where_table(args.workers)
-        print(text)
-        if args.out:
-            args.out.write_text(text)
+        _emit(where_table(args.workers), args.out)
         return
     seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
     det = None if args.detection is None else tuple(args.detection)
@@ -157,10 +151,14 @@ def main() -> None:
         five = [np.mean([mean(f, r, m) for f in PROFILES]) for r in (False, True)]
         false = f"{mean('flat', False, m, 1):.2f} / {mean('flat', True, m, 1):.2f}"
         lines.append(f"| {m} | {vals} | {five[0]:.2f} | {five[1]:.2f} | {false} |")
-    text = "\n".join(lines) + "\n"
+    _emit("\n".join(lines) + "\n", args.out)
+
+
+def _emit(text: str, out: Path | None) -> None:
+    """The table printed, and written to ``out`` too."""
     print(text)
-    if args.out:
-        args.out.write_text(text)
+    if out:
+        out.write_text(text)
 
 
 if __name__ == "__main__":

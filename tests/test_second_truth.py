@@ -48,9 +48,7 @@ def test_the_walls_are_read_on_the_face_like_base():
     whole = pair.crease_pixels(3.0, 16) & (res.mask > 0.99)
     ratio = luminance(res.warped) / np.maximum(luminance(pair.neutral), 1e-3)
     ratio = ratio / np.median(ratio[res.mask > 0.99])
-    b = -pair.base_normals[..., :2] / pair.base_normals[..., 2:]
-    c = -pair.true_normals[..., :2] / pair.true_normals[..., 2:]
-    on_base = np.sqrt(1 + (b * b).sum(-1)) / np.sqrt(1 + ((b + c) ** 2).sum(-1))
+    on_base = pair.sloped_ratio()
     flat = np.corrcoef(ratio[whole], pair.true_normals[..., 2][whole])[0, 1]
     sloped = np.corrcoef(ratio[whole], on_base[whole])[0, 1]
     assert sloped > flat + 0.1 and sloped > 0.7

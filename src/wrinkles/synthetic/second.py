@@ -81,6 +81,15 @@ class SecondPair:
             m[:border], m[-border:], m[:, :border], m[:, -border:] = False, False, False, False
         return m
 
+    def sloped_ratio(self) -> np.ndarray:
+        """The ratio a frontal flash gives of the creases read on the base: ``cos(total) / cos(base)``,
+        ``sqrt(1 + |b|^2) / sqrt(1 + |b + c|^2)`` with ``b`` and ``c`` the base's and the creases'
+        height gradients (Eq. 2's ``cos(tilt)`` is the flat base's case)."""
+        assert self.base_normals is not None
+        b = -self.base_normals[..., :2] / self.base_normals[..., 2:]
+        c = -self.true_normals[..., :2] / self.true_normals[..., 2:]
+        return (np.sqrt(1 + (b * b).sum(-1)) / np.sqrt(1 + ((b + c) ** 2).sum(-1))).astype(np.float32)
+
 
 # -- profiles: f(u) on |u| <= 1 (u = distance / half-width), 1 at the floor, 0 at the edge ---------
 def _smootherstep(t):
