@@ -2,7 +2,8 @@
 from the project's own generator: the mean angular error (degrees) on crease pixels (true tilt over
 3 degrees) per family, clean and realistic, for the default (robust), the literal method and a flat
 map (0, 0, 1), which recovers nothing; and the flat-skin false detail (the mean tilt read on the
-``flat`` family, which has no crease).
+``flat`` family, which has no crease). The last row is not the photos alone: it is given the
+pair's base normals (the face-like base's own, as a scan would give them; ``acquire``'s ``base``).
 
 Tuning seeds by default; ``--held-out`` only once the defaults are fixed (issue 38).
 
@@ -27,7 +28,7 @@ import numpy as np
 
 from wrinkles.synthetic.second import FAMILIES, HELD_OUT_SEEDS, PROFILES, TUNING_SEEDS, SecondConfig, render_second
 
-METHODS = ("robust", "literal", "flat")
+METHODS = ("robust", "literal", "flat", "robust, given the base normals")
 
 
 def one(family: str, seed: int, realistic: bool, detection: tuple[float, float] | None = None) -> dict:
@@ -45,10 +46,11 @@ def one(family: str, seed: int, realistic: bool, detection: tuple[float, float] 
     for method in METHODS:
         if method == "flat":
             n = np.broadcast_to(np.float32([0, 0, 1]), pair.true_normals.shape)
-        else:
+        else:  # (the last row is not the photos alone: given the skin's base normals, as from a scan)
             robust = RobustParams() if detection is None else RobustParams(detection=detection)
-            n = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression,
-                        options=AcquisitionOptions(method=method, robust=robust)).normals  # fmt: skip
+            base = pair.base_normals if method.endswith("base normals") else None
+            n = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, base=base,
+                        options=AcquisitionOptions(method=method.split(",")[0], robust=robust)).normals  # fmt: skip
         err = angular_error_deg(n, pair.true_normals)
         out[method] = (float(err[crease].mean()) if crease.any() else float("nan"), float(err[flat].mean()))
     return {"family": family, "seed": seed, "realistic": realistic, **out}

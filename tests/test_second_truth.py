@@ -52,3 +52,19 @@ def test_the_walls_are_read_on_the_face_like_base():
     flat = np.corrcoef(ratio[whole], pair.true_normals[..., 2][whole])[0, 1]
     sloped = np.corrcoef(ratio[whole], on_base[whole])[0, 1]
     assert sloped > flat + 0.1 and sloped > 0.7
+
+
+def test_given_the_base_the_sign_is_read_up_its_slope():
+    """With the skin's base normals given (as from a scan), each valley's sign is read up the slope
+    (``RobustParams.slope_shift``): its centre line moves off the darker wall onto the floor. Without
+    that, the base given reads worse than no base at all (the lean it is read along is the wrong way
+    round on a quarter of the crease pixels)."""
+    from wrinkles.acquisition import RobustParams
+
+    pair = render_second(SecondConfig("flat-u", 1, False))
+    args = (pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
+    alone = crease_error(pair, acquire(*args).normals)
+    read_up = crease_error(pair, acquire(*args, base=pair.base_normals).normals)
+    unshifted = AcquisitionOptions(robust=RobustParams(slope_shift=0.0))
+    as_before = crease_error(pair, acquire(*args, base=pair.base_normals, options=unshifted).normals)
+    assert read_up < as_before - 1.0 and read_up < alone - 0.8

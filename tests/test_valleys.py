@@ -256,3 +256,23 @@ def test_a_narrow_faint_crease_has_its_sign_on_both_walls():
     assert np.mean(np.sign(sy[walls]) == np.sign(truth[walls])) > 0.97
     _, sy = valleys.valley_sign(r, 0.004, 3.5, 1.5, params=replace(P, near_band=0))
     assert np.mean(np.abs(sy[outside]) > 1e-6) < 0.05
+
+
+def test_the_sign_read_up_the_slope_moves_the_centre_line_down_it():
+    """:func:`valleys.read_up_slope`: a band's sign field, read ``slope_shift`` px per unit of slope up
+    the skin's slope, turns round that far down the slope; flat skin leaves it as it was, and the
+    shift stops at ``slope_shift_max``."""
+    h, w = 40, 60
+    x = np.arange(w, dtype=np.float32)
+    sx = np.broadcast_to(np.where(x < 30, 1.0, -1.0).astype(np.float32), (h, w)).copy()  # centre line x = 29.5
+    sy = np.zeros((h, w), np.float32)
+    p = replace(P, slope_shift=10.0, slope_shift_max=4.0)
+
+    def turn(bx):
+        out = valleys.read_up_slope(sx, sy, np.full((h, w), bx, np.float32), np.zeros((h, w), np.float32), params=p)[0]
+        return int(np.argmax(out[h // 2] < 0))  # the first column leaning the other way
+
+    assert turn(0.0) == 30
+    assert turn(0.2) == 28  # rising to the right: read 2 px to the right, the turn 2 px to the left
+    assert turn(-0.2) == 32
+    assert turn(1.0) == 26  # 10 px asked, 4 allowed

@@ -100,6 +100,11 @@ class RobustParams:
         is one. None: the ring is read as flat skin would be.
     max_wall_slope : float
         With base normals given, a lean against a slope steeper than this (tan) is taken the wrong way round.
+    slope_shift : float
+        With base normals given, each valley's sign is read this many px per unit of the skin's slope
+        up it (the centre line moved down onto the floor); 0: off.
+    slope_shift_max : float
+        At most this far (px).
     """
 
     tilt_blur: float = 0.75
@@ -140,6 +145,8 @@ class RobustParams:
     posterior_tilt: bool = True
     ring_prior: float | None = 0.5
     max_wall_slope: float = 1.0
+    slope_shift: float = 16.0
+    slope_shift_max: float = 6.0
 
     def __post_init__(self) -> None:
         for f in fields(self):

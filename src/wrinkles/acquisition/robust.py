@@ -70,6 +70,7 @@ def clean_ratio(
     opts: AcquisitionOptions,
     scale: float = 1.0,
     detect: np.ndarray | None = None,
+    base: np.ndarray | None = None,
 ) -> CleanRatio:
     """Normalise the raw ratio (Eq. 1) and clean it: medians, flattening, the valley fields
     (:func:`.valleys.valley_fields`), the broad darkening's envelope, the tilt's smoothing.
@@ -78,7 +79,8 @@ def clean_ratio(
     ``scale``: the face's size over the reference's (:func:`.multiscale.scale_of`); every blur is
     multiplied by it. ``detect``: the raw ratio the valleys are detected on
     (:func:`.ratio.shared_specular_ratio`; None: ``ratio``), normalised alike and flattened as
-    :func:`detection_ratio` says; consumed too.
+    :func:`detection_ratio` says; consumed too. ``base``: the skin's large-scale height gradient
+    ``(H, W, 2)`` where base normals were given: the valleys' sign is read on its slope.
     """
     assert opts.blur is not None and opts.flatten is not None and opts.direction_blur is not None
     p = opts.robust
@@ -88,6 +90,10 @@ def clean_ratio(
     k, f = scale, field_factor(scale)
     # the fields are read at the reference's resolution; without a ratio of its own, the valleys
     # are detected on the tilt's, flattened as the detection's would be
+    slope = None
+    if base is not None:  # the skin's slope, which the valleys' sign is read up
+        bx, by = _at_field_resolution([np.ascontiguousarray(base[..., i]) for i in (0, 1)], f)
+        slope = (bx, by)
     mid, mid_w, *rest = _at_field_resolution([ratio, mask, *([] if detect is None else [detect])], f)
     mid_d = rest[0] if rest else mid
     transfer = None
@@ -103,7 +109,9 @@ def clean_ratio(
         ratio /= np.maximum(cv2.resize(trimmed, shape, interpolation=cv2.INTER_LINEAR), np.float32(1e-3))
         del trimmed
     del detect, rest
-    fields = valleys.valley_fields(mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d, transfer, params=p)
+    fields = valleys.valley_fields(
+        mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d, transfer, slope, params=p
+    )
     del transfer, mid, mid_w, mid_d
     if fields.level is not None:  # broad shading or hair: the tilt too against its envelope
         ratio /= fields.level
@@ -193,7 +201,7 @@ def robust_ratio(
     if colour is not None and p.specular_fine_sigma > 0:
         assert opts.blur is not None
         fine = fine_specular(inputs, reg, colour, opts.linear, raw, scales, opts.blur * scale, p)
-    ratio = clean_ratio(raw, mask, reg.valid, zones, opts, scale, detect)
+    ratio = clean_ratio(raw, mask, reg.valid, zones, opts, scale, detect, inputs.base)
     del raw, detect
     if fine is not None and ratio.fade is not None:  # in the valleys: the finer specular's ratio
         fine -= np.float32(1.0)

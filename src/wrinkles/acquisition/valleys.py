@@ -91,6 +91,7 @@ def valley_fields(
     shape: tuple[int, int] | None = None,
     detect: np.ndarray | None = None,
     transfer: np.ndarray | None = None,
+    slope: tuple[np.ndarray, np.ndarray] | None = None,
     *,
     params: RobustParams = DEFAULTS,
 ) -> ValleyFields:
@@ -114,7 +115,9 @@ def valley_fields(
     ``ratio``'s. ``transfer``: where the tilt's ratio is flattened by another level than ``detect``
     (or ``ratio``), that one's level over the tilt's, at ``ratio``'s resolution: the broad
     darkening's level returned is then the envelope times it, the envelope as the tilt's ratio sees
-    it (the fields are still read against the envelope alone).
+    it (the fields are still read against the envelope alone). ``slope``: the skin's large-scale
+    height gradient (x, y; normal frame) at ``ratio``'s resolution, where base normals were given;
+    the sign is then read up it (:func:`read_up_slope`).
     """
     detect = ratio if detect is None else detect
     ax, ay = crease_axis(ratio, params=params)
@@ -139,6 +142,8 @@ def valley_fields(
     found = grown
     del grown
     sx, sy = valley_sign(ratio, noise, coarse, params=params)
+    if slope is not None and params.slope_shift > 0:
+        sx, sy = read_up_slope(sx, sy, *slope, params=params)
     none = (sx == 0) & (sy == 0)
     fallback = none & found  # a valley too shallow for the sign's darkened regions: its own region's
     if fallback.any():
@@ -293,6 +298,32 @@ def valley_sign(
         near = ~dark_f & ~dark_c & (d <= params.near_band) & ((gx != 0) | (gy != 0))
         sx[near], sy[near] = -gx[near], -gy[near]
     return sx, sy
+
+
+def read_up_slope(
+    sx: np.ndarray, sy: np.ndarray, bx: np.ndarray, by: np.ndarray, *, params: RobustParams = DEFAULTS
+) -> tuple[np.ndarray, np.ndarray]:
+    """The sign field (:func:`valley_sign`) read a little up the skin's slope ``(bx, by)`` (its
+    height gradient, normal frame): ``params.slope_shift`` px per unit of slope, at most
+    ``params.slope_shift_max`` px.
+
+    On a slope the wall facing down it darkens more than it is steep and the other less (the
+    ratio is ``cos(total) / cos(base)``): the darkened band is mostly the one wall, and the centre
+    line the sign turns round on lies inside it, up the slope from the floor. Each pixel taking
+    the sign of the point that far up the slope moves that line down it, onto the floor.
+    """
+    k = np.float32(params.slope_shift)
+    dx, dy = k * bx, k * by
+    length = np.sqrt(dx * dx + dy * dy)
+    over = length > params.slope_shift_max
+    if over.any():
+        cut = np.float32(params.slope_shift_max) / np.maximum(length, np.float32(1e-6))
+        dx, dy = np.where(over, dx * cut, dx), np.where(over, dy * cut, dy)
+    h, w = sx.shape
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    mx, my = (xx + dx).astype(np.float32), (yy - dy).astype(np.float32)  # (normal frame: y up)
+    how = dict(interpolation=cv2.INTER_NEAREST, borderMode=cv2.BORDER_REPLICATE)
+    return cv2.remap(sx, mx, my, **how), cv2.remap(sy, mx, my, **how)
 
 
 def _box(inside: np.ndarray, margin: int) -> tuple[slice, slice]:
