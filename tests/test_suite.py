@@ -327,9 +327,12 @@ def test_without_the_undulation_the_base_is_flat_and_the_creases_stay():
 def test_given_the_base_normals_shallow_creases_read_their_true_tilt(realistic):
     """On skin that is not flat, the ratio reads a crease's wall that faces down the slope darker
     than it is steep and the other lighter: on the 5 degree sweep pair, whose undulation slopes 2
-    to 4 degrees, the photos alone read 0.70 of the true tilt clean (seed 100). Given the skin's
-    large-scale normals (``base``), the tilt is read against them (0.87 clean, 1.09 realistic,
-    against 0.70 and 0.99: the realistic pair's walls also lose the highlight, and read darker)."""
+    to 4 degrees, the photos alone read 0.74 of the true tilt clean (seed 100). Given the skin's
+    large-scale normals (``base``), the tilt is read against them (0.86 clean, 1.08 realistic,
+    against 0.74 and 1.02: the realistic pair's walls also lose the highlight, and read darker).
+    With the sign read up the slope too, fewer walls are read against the slope the wrong way
+    round, which had made them steeper: realistic, the base raises the reading by 0.05 (0.11
+    without that)."""
     pair = render_pair(sweep_config(5.0, 100, realistic))
     sel = pair.crease_pixels(3.0, 16)
 
@@ -338,5 +341,5 @@ def test_given_the_base_normals_shallow_creases_read_their_true_tilt(realistic):
         return np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))[sel].mean() / pair.tilt_deg[sel].mean()
 
     plain, based = read(), read(base=pair.base_normals)
-    assert based > plain + 0.08, (based, plain)
+    assert based > plain + (0.03 if realistic else 0.08), (based, plain)
     assert 0.7 <= based <= 1.25, based
