@@ -15,7 +15,8 @@ azimuth is split in two:
   holds one without holes (it places a sharp valley's centre line best) or three or more (a tight
   set of creases, merged at the coarse scale), and where no coarse band holds it. Just outside
   both (a wall's shallow end, or the lighter wall of a crease on sloping skin), toward the nearest
-  fine band.
+  fine band. Where the skin's slope is known (base normals given), the sign is read a little up it
+  (:func:`read_up_slope`): the darkened band is then mostly the wall facing down the slope.
 
 Noise: a valley is kept or left out whole, not faded pixel by pixel (:func:`detected`). It is
 found in the ratio smoothed along the creases (:func:`.oriented.oriented_blur`), by hysteresis: a
