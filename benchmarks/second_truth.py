@@ -28,7 +28,8 @@ import numpy as np
 
 from wrinkles.synthetic.second import FAMILIES, HELD_OUT_SEEDS, PROFILES, TUNING_SEEDS, SecondConfig, render_second
 
-METHODS = ("robust", "literal", "flat", "robust, given the base normals")
+GIVEN_BASE = "robust, given the base normals"  # not the photos alone: the pair's base normals given
+METHODS = ("robust", "literal", "flat", GIVEN_BASE)
 
 
 def one(family: str, seed: int, realistic: bool, detection: tuple[float, float] | None = None) -> dict:
@@ -46,11 +47,11 @@ def one(family: str, seed: int, realistic: bool, detection: tuple[float, float] 
     for method in METHODS:
         if method == "flat":
             n = np.broadcast_to(np.float32([0, 0, 1]), pair.true_normals.shape)
-        else:  # (the last row is not the photos alone: given the skin's base normals, as from a scan)
+        else:
             robust = RobustParams() if detection is None else RobustParams(detection=detection)
-            base = pair.base_normals if method.endswith("base normals") else None
+            base, how = (pair.base_normals, "robust") if method == GIVEN_BASE else (None, method)
             n = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, base=base,
-                        options=AcquisitionOptions(method=method.split(",")[0], robust=robust)).normals  # fmt: skip
+                        options=AcquisitionOptions(method=how, robust=robust)).normals  # fmt: skip
         err = angular_error_deg(n, pair.true_normals)
         out[method] = (float(err[crease].mean()) if crease.any() else float("nan"), float(err[flat].mean()))
     return {"family": family, "seed": seed, "realistic": realistic, **out}
