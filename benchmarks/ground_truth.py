@@ -6,9 +6,11 @@ family on a curved base, clean and realistic (JPEG 4:2:0 q90, sensor noise, expo
 off axis, specular): the mean angular error in degrees on crease pixels (true tilt > 3 deg), then the
 mean over the five profile families. Then the flat-skin false detail (mean tilt measured where the
 truth is flat, every family and a patch with no crease at all), and the depth sweep: the mean tilt
-measured on crease pixels against the true one, for walls 5 to 30 degrees steep. The last row is not
-the photos alone: it is given the skin's large-scale normals (its undulation and, on the curved base,
-the dome), which the ratio's tilt is read against (``acquire``'s ``base``).
+measured on crease pixels against the true one, for walls 5 to 30 degrees steep. The last two rows
+are not the photos alone: one is given where the realistic pairs' flash sits (``acquire``'s
+``flash_offset``; the clean pairs' flash is on the axis), the other the skin's large-scale normals
+(its undulation and, on the curved base, the dome), which the ratio's tilt is read against
+(``acquire``'s ``base``).
 
 Tuning seeds by default; ``--held-out`` measures the held-out seeds (never used to choose a default).
 ``--sweep-only`` measures the depth sweep alone; ``--highlight S`` renders the realistic pairs with
@@ -60,10 +62,12 @@ ROWS = [
     ("robust, grown ring read clamped", {}, {"ring_prior": None}),
     ("robust, detection level at 2 % margin", {}, {"detection_margin_noise": None}),
     ("robust, detection at 2 and 4 noise levels", {}, {"detection": (2.0, 4.0)}),
+    # not the photos alone: where the flash sits (acquire's flash_offset, as the camera's user knows it)
+    ("robust, given the flash offset", {"flash_offset": "pair"}, {}),
     # not the photos alone: the skin's large-scale normals given (acquire's base, as from a scan)
     ("robust, given the base normals", {"base": "pair"}, {}),
 ]
-SWEEP_ROWS = (0, 1, len(ROWS) - 1)  # the rows measured on the depth sweep
+SWEEP_ROWS = (0, 1, len(ROWS) - 2, len(ROWS) - 1)  # the rows measured on the depth sweep
 
 
 def row_options(kw: dict, tuning: dict) -> dict:
@@ -79,9 +83,12 @@ def flat_error(pair, normals, border=40):
 
 
 def run(pair, **kw):
-    """The normals ``acquire`` makes of a pair; ``base="pair"``: given the pair's true base normals."""
+    """The normals ``acquire`` makes of a pair; ``base="pair"``: given the pair's true base normals;
+    ``flash_offset="pair"``: where its flash is (none on a clean pair)."""
     if isinstance(kw.get("base"), str) and kw["base"] == "pair":
         kw = {**kw, "base": pair.base_normals}
+    if kw.get("flash_offset") == "pair":
+        kw = {**kw, "flash_offset": pair.config.flash_offset}
     return acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, **kw).normals
 
 

@@ -2,8 +2,10 @@
 from the project's own generator: the mean angular error (degrees) on crease pixels (true tilt over
 3 degrees) per family, clean and realistic, for the default (robust), the literal method and a flat
 map (0, 0, 1), which recovers nothing; and the flat-skin false detail (the mean tilt read on the
-``flat`` family, which has no crease). The last row is not the photos alone: it is given the
-pair's base normals (the face-like base's own, as a scan would give them; ``acquire``'s ``base``).
+``flat`` family, which has no crease). The last three rows are not the photos alone: they are given
+where the pair's flash is (``acquire``'s ``flash_offset``, as the camera's user knows it; the clean
+pairs' is on the axis), the pair's base normals (the face-like base's own, as a scan would give
+them; ``acquire``'s ``base``), or both.
 
 Tuning seeds by default; ``--held-out`` only once the defaults are fixed (issue 38).
 
@@ -28,8 +30,11 @@ import numpy as np
 
 from wrinkles.synthetic.second import FAMILIES, HELD_OUT_SEEDS, PROFILES, TUNING_SEEDS, SecondConfig, render_second
 
-GIVEN_BASE = "robust, given the base normals"  # not the photos alone: the pair's base normals given
-METHODS = ("robust", "literal", "flat", GIVEN_BASE)
+# not the photos alone: where the pair's flash is, its base normals, or both given
+GIVEN_FLASH = "robust, given the flash offset"
+GIVEN_BASE = "robust, given the base normals"
+GIVEN_BOTH = "robust, given both"
+METHODS = ("robust", "literal", "flat", GIVEN_FLASH, GIVEN_BASE, GIVEN_BOTH)
 
 
 def one(family: str, seed: int, realistic: bool, detection: tuple[float, float] | None = None) -> dict:
@@ -49,9 +54,14 @@ def one(family: str, seed: int, realistic: bool, detection: tuple[float, float] 
             n = np.broadcast_to(np.float32([0, 0, 1]), pair.true_normals.shape)
         else:
             robust = RobustParams() if detection is None else RobustParams(detection=detection)
-            base, how = (pair.base_normals, "robust") if method == GIVEN_BASE else (None, method)
+            how = "robust" if method.startswith("robust") else method
+            base = pair.base_normals if method in (GIVEN_BASE, GIVEN_BOTH) else None
+            flash = pair.flash_offset_deg if method in (GIVEN_FLASH, GIVEN_BOTH) else (0.0, 0.0)
+            if method in (GIVEN_FLASH, GIVEN_BOTH) and not any(pair.flash_offset_deg):  # (a clean pair's)
+                out[method] = out["robust" if method == GIVEN_FLASH else GIVEN_BASE]
+                continue
             n = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression, base=base,
-                        options=AcquisitionOptions(method=how, robust=robust)).normals  # fmt: skip
+                        options=AcquisitionOptions(method=how, robust=robust, flash_offset=flash)).normals  # fmt: skip
         err = angular_error_deg(n, pair.true_normals)
         out[method] = (float(err[crease].mean()) if crease.any() else float("nan"), float(err[flat].mean()))
     return {"family": family, "seed": seed, "realistic": realistic, **out}

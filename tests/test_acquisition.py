@@ -230,6 +230,53 @@ def test_the_tilt_read_against_a_sloped_base_is_exact():
     assert flip.all() and np.abs(np.sqrt(1 / read**2 - 1) - t).max() < 2e-3
 
 
+def test_a_flash_off_the_axis_reads_as_a_slope():
+    """Under a light along ``l`` off the lens axis, a wall of gradient ``c`` on flat skin reads
+    ``(1 - c . l_xy / l_z) / sqrt(1 + |c|^2)``; ``flash_slope`` is the surface gradient whose reading
+    under a flash on the axis agrees with it to second order in ``c``. What is left is a small part
+    of what reading it as flat skin under a flash on the axis leaves: under a sixth for walls of
+    slope 0.2, under a twentieth for 0.1. Degrees right and up are the normal frame's +x and +y, and
+    ``surface_slope`` adds the offset to a base, or makes a uniform one."""
+    from wrinkles.acquisition.normals import flash_slope, surface_slope
+
+    rng = np.random.default_rng(1)
+    tau = flash_slope((3.0, 5.0))
+    assert tau == pytest.approx([np.tan(np.radians(3.0)), np.tan(np.radians(5.0))], rel=1e-6)
+    light = np.array([tau[0], tau[1], 1.0]) / np.hypot(1.0, np.hypot(*tau))
+    for scale, part in ((0.2, 1 / 6), (0.1, 1 / 20)):
+        c = rng.normal(0, scale, (2000, 2))
+        n = np.c_[-c, np.ones(len(c))] / np.sqrt(1 + (c**2).sum(1))[:, None]
+        lit = (n @ light) / light[2]  # the ratio, the neutral flat skin reading l_z
+        sloped = np.sqrt(1 + tau @ tau) / np.sqrt(1 + ((tau + c) ** 2).sum(1))
+        on_axis = n[:, 2]  # the flash taken to be on the axis, the skin flat
+        assert np.abs(lit - sloped).mean() < part * np.abs(lit - on_axis).mean()
+    assert surface_slope(None, (0.0, 0.0), (3, 4)) is None
+    base = rng.normal(0, 0.1, (3, 4, 2)).astype(np.float32)
+    assert surface_slope(base, (0.0, 0.0), (3, 4)) is base
+    assert np.allclose(surface_slope(base, (3.0, 5.0), (3, 4)), base + tau)
+    assert np.allclose(surface_slope(None, (3.0, 5.0), (3, 4)), np.broadcast_to(tau, (3, 4, 2)))
+
+
+@pytest.mark.parametrize(
+    "offset, words",
+    [
+        ((0.0, 25.0), "off the lens axis"),
+        ("4", "two numbers"),
+        ((1.0, float("nan")), "two numbers"),
+        ((1, 2, 3), "two numbers"),
+    ],
+)
+def test_bad_flash_offsets(offset, words):
+    from wrinkles.acquisition import AcquisitionOptions
+    from wrinkles.errors import WrinklesError
+
+    with pytest.raises(WrinklesError, match=words):
+        AcquisitionOptions(flash_offset=offset)
+    with pytest.raises(WrinklesError, match="robust method"):
+        AcquisitionOptions(method="literal", flash_offset=(0.0, 3.0))
+    assert AcquisitionOptions(method="literal").flash_offset == (0.0, 0.0)
+
+
 def test_the_posterior_tilt_is_the_mean_the_reading_allows():
     """``posterior_ratio``: given a reading ``z`` noise levels dark, the darkening is a Gaussian about
     it cut at 0, and the tilt is the mean of ``sqrt(2 d)`` over it. Checked against that mean drawn

@@ -264,3 +264,25 @@ def test_refine_on_the_command_line_is_recorded_and_keeps_the_map_good(files, pa
     rep = json.loads((files / "ref" / "report.json").read_text())
     assert rep["parameters"]["refine"] is True
     assert crease_error(pair, read_normal_map(files / "refined.png"), border=12) < 12
+
+
+def test_flash_offset_is_recorded_and_read(files):
+    """--flash-offset RIGHT,UP reads the creases on the slope the flash acts as; the report records it."""
+    assert main([*base_args(files, "f.png"), "--flash-offset", "0,4", "--intermediates", str(files / "i")]) == 0
+    assert json.loads((files / "i" / "report.json").read_text())["parameters"]["flash_offset"] == [0.0, 4.0]
+    assert main(base_args(files, "plain.png")) == 0
+    assert np.abs(read_normal_map(files / "f.png") - read_normal_map(files / "plain.png")).max() > 0.02
+
+
+@pytest.mark.parametrize(
+    "value, extra, words",
+    [
+        ("4", [], "RIGHT,UP"),
+        ("up,4", [], "RIGHT,UP"),
+        ("nan,1", [], "finite"),
+        ("0,25", [], "off the lens axis"),
+        ("0,4", ["--method", "literal"], "robust method"),
+    ],
+)
+def test_bad_flash_offset(files, capsys, value, extra, words):
+    _expect_error(capsys, [*base_args(files), "--flash-offset", value, *extra], words, files)

@@ -68,3 +68,18 @@ def test_given_the_base_the_sign_is_read_up_its_slope():
     unshifted = AcquisitionOptions(robust=RobustParams(slope_shift=0.0))
     as_before = crease_error(pair, acquire(*args, base=pair.base_normals, options=unshifted).normals)
     assert read_up < as_before - 1.0 and read_up < alone - 0.8
+
+
+def test_given_where_the_flash_is_a_realistic_pair_reads_closer():
+    """A flash off the lens axis acts on a crease's walls as a slope does: the wall facing away
+    from it darkens more than it is steep. Given where the flash is (``flash_offset``, as the
+    camera's user knows it), the creases are read on that slope: closer to the truth, and the
+    opposite offset reads further from it (the convention's sign: degrees right and up)."""
+    pair = render_second(SecondConfig("gaussian", 1, True))
+    right, up = pair.flash_offset_deg
+    assert 2.0 <= np.hypot(right, up) <= 6.0  # as the description says
+    args = (pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
+    alone = crease_error(pair, acquire(*args).normals)
+    given = crease_error(pair, acquire(*args, flash_offset=(right, up)).normals)
+    opposite = crease_error(pair, acquire(*args, flash_offset=(-right, -up)).normals)
+    assert given < alone - 0.8 and opposite > alone + 0.8

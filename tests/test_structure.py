@@ -214,6 +214,7 @@ def test_the_constant_patch_check_catches_one(tmp_path):
 ACQUISITION_CONSTANTS = {
     "BLOCK_ROWS", "WORK_SIZE", "SKIN_WORK_SIZE", "SIGNS", "POSTERIOR_Z", "INTERMEDIATES", "METHODS",
     "RATIO_CONTRAST", "EPS", "MEDIAN_SAMPLES", "DEFAULTS", "LITERAL_BLUR", "DETECTED_SMOOTHING", "ImageLike",
+    "MAX_FLASH_OFFSET",
 }  # fmt: skip
 
 

@@ -221,6 +221,34 @@ def base_gradient(base_normals: np.ndarray, min_z: float = 0.1) -> np.ndarray:
     return np.stack([-n[..., 0] / z, -n[..., 1] / z], axis=-1).astype(np.float32)
 
 
+def flash_slope(offset_deg: tuple[float, float]) -> np.ndarray:
+    """The uniform slope ``(2,)`` float32 (normal frame) a flash off the lens axis acts as.
+
+    ``offset_deg``: where the flash is, seen from the face, against the lens: degrees toward the
+    image's right and top. Under a light along ``l``, a crease wall of height gradient ``c`` on
+    flat skin reads ``(1 - c . l_xy / l_z) / sqrt(1 + |c|^2)``; on a surface of gradient ``b``
+    under a flash on the axis it reads ``sqrt(1 + |b|^2) / sqrt(1 + |b + c|^2)``. The two agree to
+    second order when ``b = l_xy / l_z``, so the flash's offset is added to the base's slope
+    (:func:`ratio_on_base`, :func:`~wrinkles.acquisition.valleys.read_up_slope`): the wall facing
+    away from the flash darkens more than it is steep, as the wall facing down a slope does.
+    """
+    right, up = (math.radians(float(a)) for a in offset_deg)
+    return np.array([math.tan(right), math.tan(up)], dtype=np.float32)
+
+
+def surface_slope(
+    base: np.ndarray | None, offset_deg: tuple[float, float], shape: tuple[int, int]
+) -> np.ndarray | None:
+    """The slope the creases are read on ``(H, W, 2)``: the base's height gradient (or none) plus
+    the flash's offset (:func:`flash_slope`); None when there is neither."""
+    if not any(offset_deg):
+        return base
+    t = flash_slope(offset_deg)
+    if base is None:
+        return np.broadcast_to(t, (*shape, 2)).copy()
+    return (base + t).astype(np.float32)
+
+
 def ratio_on_base(
     ratio_tilt: np.ndarray,
     lean_x: np.ndarray,

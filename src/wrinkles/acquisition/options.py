@@ -10,6 +10,7 @@ from ..errors import WrinklesError
 from .params import DETECTED_SMOOTHING, LITERAL_BLUR, RobustParams
 
 METHODS = ACQUISITION_METHODS
+MAX_FLASH_OFFSET = 20.0  # degrees; the flash's offset is read as a slope to second order
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,11 @@ class AcquisitionOptions:
         Divide the ratio by its median over the mask (exposure differences between the shots).
     grid_step : int
         Spacing (px) of the coarse grid the warp is evaluated on (default: about 256 cells a side).
+    flash_offset : (float, float)
+        (robust) where the flash is against the lens, seen from the face: degrees toward the
+        image's right and top (a flash on a hot shoe 10 cm above the lens, 1 m away: ``(0, 5.7)``).
+        The creases are read on the slope it acts as (:func:`~wrinkles.acquisition.normals.flash_slope`);
+        ``(0, 0)``: on the axis, the paper's assumption.
     robust : RobustParams
         The robust method's tuning (:class:`~wrinkles.acquisition.params.RobustParams`).
     """
@@ -67,6 +73,7 @@ class AcquisitionOptions:
     linear: bool = False
     normalize: bool = True
     grid_step: int | None = None
+    flash_offset: tuple[float, float] = (0.0, 0.0)
     robust: RobustParams = field(default_factory=RobustParams)
 
     def __post_init__(self) -> None:
@@ -78,6 +85,18 @@ class AcquisitionOptions:
             v = getattr(self, name)
             if v is not None and (not math.isfinite(v) or v < 0):
                 raise WrinklesError(f"{name} must be a number >= 0, got {v}")
+        off = _two_numbers(self.flash_offset)
+        if off is None:
+            raise WrinklesError(f"flash_offset must be two numbers (degrees right, up), got {self.flash_offset!r}")
+        if math.hypot(*off) > MAX_FLASH_OFFSET:
+            raise WrinklesError(
+                f"flash offset {math.hypot(*off):.1f} degrees is more than {MAX_FLASH_OFFSET:g} off the lens axis "
+                "(the ratio's model needs the flash near the lens)"
+            )
+        if self.literal and any(off):
+            raise WrinklesError("the literal method assumes the flash on the lens axis (section 3.1): "
+                                "a flash offset needs the robust method")  # fmt: skip
+        object.__setattr__(self, "flash_offset", off)
         if not isinstance(self.robust, RobustParams):
             raise WrinklesError(f"robust must be a RobustParams, got {type(self.robust).__name__}")
 
@@ -100,3 +119,14 @@ class AcquisitionOptions:
             flatten=0.0 if lit else (p.flatten if self.flatten is None else float(self.flatten)),
             smoothing=(DETECTED_SMOOTHING if detected else 0.0) if self.smoothing is None else float(self.smoothing),
         )
+
+
+def _two_numbers(x) -> tuple[float, float] | None:
+    """``x`` as two finite floats, or None."""
+    if isinstance(x, (str, bytes)):
+        return None
+    try:
+        a, b = (float(v) for v in x)
+    except (TypeError, ValueError):
+        return None
+    return (a, b) if math.isfinite(a) and math.isfinite(b) else None

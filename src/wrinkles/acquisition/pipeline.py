@@ -22,6 +22,7 @@ from . import masks as _masks
 from .inputs import Inputs, read_inputs
 from .literal import literal_normals
 from .multiscale import enlarge_image, enlarge_map, enlarge_normals, reduced_inputs, scale_of, work_factor
+from .normals import surface_slope
 from .options import METHODS, AcquisitionOptions
 from .ratio import CleanRatio
 from .registration import Registration, detail_mask, refine_registration, register, skin_test
@@ -166,9 +167,12 @@ def _method(
     scales = (scale, scale_of(_masks.face_span(inputs.points_expression), opts.robust))
     if opts.literal:
         return _literal(inputs, reg, m, opts, scales, clock, say)
-    ratio, split = robust_ratio(inputs, reg, m, zones, opts, scales, clock, say)
+    # the slope the creases are read on: the base's, and the one a flash off the axis acts as
+    slope = surface_slope(inputs.base, opts.flash_offset, inputs.neutral.shape[:2])
+    ratio, split = robust_ratio(inputs, reg, m, zones, opts, scales, clock, say, slope)
     say("normals")
-    return robust_normals(ratio, m, inputs.nz, opts, inputs.base), ratio, split
+    nz = 1.0 if inputs.base is not None else inputs.nz  # (the normals are then in the base's frame)
+    return robust_normals(ratio, m, nz, opts, slope), ratio, split
 
 
 def acquire(

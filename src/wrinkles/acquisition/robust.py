@@ -161,6 +161,7 @@ def robust_ratio(
     scales: tuple[float, float],
     clock: Clock,
     say: Callable[[str], None],
+    slope: np.ndarray | None = None,
 ) -> tuple[CleanRatio, bool]:
     """The robust method's stages "luminance", "warp" and "ratio": the clean ratio, and whether the
     specular was split off.
@@ -169,8 +170,9 @@ def robust_ratio(
     bicubically; Eq. 1; the valleys detected on the ratio less a specular estimate shared by both
     photos (:func:`detection_input`); the ratio cleaned (:func:`clean_ratio`); inside the valleys,
     the finer specular's correction (:func:`.specular.fine_specular`). ``scales``: the neutral's and
-    the expression's face size over the reference's. Each photo-sized array is let go as soon as
-    the next stage no longer needs it.
+    the expression's face size over the reference's. ``slope``: the surface's height gradient the
+    valleys' sign is read up (:func:`.normals.surface_slope`; None: none). Each photo-sized array is
+    let go as soon as the next stage no longer needs it.
     """
     p, scale = opts.robust, scales[0]
     split = bool(opts.specular) and inputs.neutral.ndim == 3 == inputs.expression.ndim
@@ -201,7 +203,7 @@ def robust_ratio(
     if colour is not None and p.specular_fine_sigma > 0:
         assert opts.blur is not None
         fine = fine_specular(inputs, reg, colour, opts.linear, raw, scales, opts.blur * scale, p)
-    ratio = clean_ratio(raw, mask, reg.valid, zones, opts, scale, detect, inputs.base)
+    ratio = clean_ratio(raw, mask, reg.valid, zones, opts, scale, detect, slope)
     del raw, detect
     if fine is not None and ratio.fade is not None:  # in the valleys: the finer specular's ratio
         fine -= np.float32(1.0)
@@ -224,10 +226,11 @@ def robust_normals(
 
     In the valleys the tilt is the mean its noisy reading allows (:func:`.normals.posterior_ratio`),
     in the ring grown around them that times how likely a wall is there
-    (:func:`.normals.crease_probability`). ``base``: the neutral skin's large-scale height gradient;
-    the tilt is then read against it (:func:`.normals.ratio_on_base`) and ``nz`` (its z) is not
-    applied again. The tilt ratio is then replaced (in place) by the normals' z, so that it shows
-    what they show.
+    (:func:`.normals.crease_probability`). ``base``: the slope the creases are read on, the neutral
+    skin's large-scale height gradient and a flash's offset (:func:`.normals.surface_slope`); the
+    tilt is then read against it (:func:`.normals.ratio_on_base`). ``nz``: the neutral normal's z
+    applied to the result (1 where base normals were given: the normals are then in their frame).
+    The tilt ratio is then replaced (in place) by the normals' z, so that it shows what they show.
     """
     assert ratio.azimuth is not None
     p = opts.robust
@@ -248,7 +251,6 @@ def robust_normals(
         ratio.tilt[...], flip = ratio_on_base(ratio.tilt, ax, ay, base, p.max_wall_slope)
         if flip.any():
             ax, ay = np.where(flip, -ax, ax), np.where(flip, -ay, ay)
-        nz = 1.0
     fade = mask if ratio.fade is None else np.multiply(ratio.fade, mask, out=ratio.fade)
     if ring is not None and ring.any():  # a wall's shallow end or flat skin: the tilt times how likely a wall
         fade = fade.copy() if fade is mask else fade

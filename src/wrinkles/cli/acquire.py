@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -72,20 +73,7 @@ def _add_extraction_args(g) -> None:
         f"{DEFAULTS.along_blur:g} px along them (robust, default {DEFAULTS.tilt_blur:g}); "
         f"round (literal, default {LITERAL_BLUR:g})",
     )
-    g.add_argument(
-        "--nz",
-        type=number_or_path,
-        default=1.0,
-        metavar="V|F",
-        help="neutral normal z, a number in (0, 1] or a grey image (default 1)",
-    )
-    g.add_argument(
-        "--base-normals",
-        type=Path,
-        metavar="F",
-        help="the neutral face's large-scale normals in the photo (an OpenGL normal map, the neutral's size, "
-        "e.g. rendered from a scan): robust reads each crease's tilt against their slope; literal takes their z as --nz",
-    )
+    _add_capture_args(g)
     g.add_argument(
         "--sign", choices=choices.SIGNS, default="valley", help="valleys tilt toward the darker side (default)"
     )
@@ -133,6 +121,31 @@ def _add_extraction_args(g) -> None:
     )
 
 
+def _add_capture_args(g) -> None:
+    """What the user knows of the capture: the neutral skin's plane or normals, the flash's place."""
+    g.add_argument(
+        "--nz",
+        type=number_or_path,
+        default=1.0,
+        metavar="V|F",
+        help="neutral normal z, a number in (0, 1] or a grey image (default 1)",
+    )
+    g.add_argument(
+        "--base-normals",
+        type=Path,
+        metavar="F",
+        help="the neutral face's large-scale normals in the photo (an OpenGL normal map, the neutral's size, "
+        "e.g. rendered from a scan): robust reads each crease's tilt against their slope; literal takes their z as --nz",
+    )
+    g.add_argument(
+        "--flash-offset",
+        metavar="RIGHT,UP",
+        help="(robust) where the flash is against the lens, as the face sees it: degrees toward the image's right "
+        "and top (a flash 10 cm above the lens at 1 m: 0,5.7; left of it: --flash-offset=-3,0); the creases are "
+        "read on the slope it acts as (default 0,0: on the axis)",
+    )
+
+
 def _add_output_args(o) -> None:
     o.add_argument(
         "--convention",
@@ -170,7 +183,21 @@ def options_from_args(args):
         sign=args.sign,
         linear=args.linear,
         normalize=not args.no_normalize,
+        flash_offset=parse_flash_offset(args.flash_offset),
     )
+
+
+def parse_flash_offset(text: str | None) -> tuple[float, float]:
+    """``--flash-offset RIGHT,UP`` (degrees) to a pair; None: on the axis."""
+    if text is None:
+        return (0.0, 0.0)
+    try:
+        right, up = (float(v) for v in text.split(","))
+    except ValueError:
+        raise WrinklesError(f"--flash-offset {text!r}: give RIGHT,UP in degrees, e.g. 0,5") from None
+    if not (math.isfinite(right) and math.isfinite(up)):
+        raise WrinklesError(f"--flash-offset {text!r}: give finite degrees")
+    return (right, up)
 
 
 def _check_paths(args) -> tuple[Path, Path | None]:

@@ -68,6 +68,9 @@ class SecondPair:
     # neutral frame: what a user with a scan could give acquire as its base, and what the ratio's
     # walls are read against (one facing down the slope darkens more than it is steep, the other less)
     base_normals: np.ndarray | None = field(default=None, repr=False)
+    # where the flash is against the lens, degrees toward the image's right and top: what a user
+    # who knows the camera could give acquire as its flash_offset ((0, 0) on the clean pairs)
+    flash_offset_deg: tuple[float, float] = (0.0, 0.0)
 
     @property
     def tilt_deg(self) -> np.ndarray:
@@ -386,4 +389,6 @@ def render_second(cfg: SecondConfig = SecondConfig()) -> SecondPair:
     jitter = float(rng.uniform(0.5, 1.0))
     lm_n = lm + rng.normal(0, jitter / math.sqrt(2), lm.shape)
     lm_e = motion(lm) + rng.normal(0, jitter / math.sqrt(2), lm.shape)
-    return SecondPair(neutral, expression, lm_n, lm_e, _normals(detail[crop]), cfg, _normals(base[crop]))
+    lx, ly, lz = (float(v) for v in look["light"])  # (camera frame, y down)
+    flash = (math.degrees(math.atan2(lx, lz)), math.degrees(math.atan2(-ly, lz)))
+    return SecondPair(neutral, expression, lm_n, lm_e, _normals(detail[crop]), cfg, _normals(base[crop]), flash)

@@ -86,6 +86,20 @@ class SkinConfig:
     landmark_grid: tuple[int, int] = (6, 8)
     lens_blur: float = 0.5
 
+    def flash_light(self) -> np.ndarray:
+        """The flash's unit direction (camera frame, y down): ``flash_offset_deg`` off the axis,
+        mostly to the right and a little up."""
+        a = math.radians(self.flash_offset_deg)
+        light = np.array([math.sin(a), -0.3 * math.sin(a), math.cos(a)])
+        return light / np.linalg.norm(light)
+
+    @property
+    def flash_offset(self) -> tuple[float, float]:
+        """Where the flash is against the lens, degrees toward the image's right and top: what
+        ``acquire``'s ``flash_offset`` takes."""
+        lx, ly, lz = (float(v) for v in self.flash_light())
+        return (math.degrees(math.atan2(lx, lz)), math.degrees(math.atan2(-ly, lz)))
+
 
 CLEAN = SkinConfig()
 REALISTIC = replace(SkinConfig(), exposure=0.82, flash_offset_deg=3.0, specular=0.05, noise=0.004, jpeg_quality=90)
@@ -235,9 +249,7 @@ def _shade(height: np.ndarray, albedo: np.ndarray, spec_map: np.ndarray, cfg: Sk
     # camera frame, y down: the normal of z = h(x, y) is (-h_x, -h_y, 1)
     n = np.stack([-gx, -gy, np.ones_like(gx)], axis=-1)
     n /= np.linalg.norm(n, axis=-1, keepdims=True)
-    a = math.radians(cfg.flash_offset_deg) if flash else 0.0
-    light = np.array([math.sin(a), -0.3 * math.sin(a), math.cos(a)])
-    light /= np.linalg.norm(light)
+    light = cfg.flash_light() if flash else np.array([0.0, 0.0, 1.0])
     ndl = np.clip(n @ light, 0.0, None)
     img = albedo * ndl[..., None]
     if cfg.specular > 0:
