@@ -11,6 +11,8 @@ the truth's. A measurement, not a method: ``acquire`` takes the flash offset fro
 
 from __future__ import annotations
 
+import argparse
+
 import cv2
 import numpy as np
 
@@ -48,6 +50,7 @@ def cosine(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args()
     print(f"the neutral's dimples' mean dipole against the true slope, {FAMILIES}, seeds {list(TUNING_SEEDS)}")
     for realistic in (False, True):
         whole, windows, length = [], [], []

@@ -83,3 +83,22 @@ def test_given_where_the_flash_is_a_realistic_pair_reads_closer():
     given = crease_error(pair, acquire(*args, flash_offset=(right, up)).normals)
     opposite = crease_error(pair, acquire(*args, flash_offset=(-right, -up)).normals)
     assert given < alone - 0.8 and opposite > alone + 0.8
+
+
+def test_the_clean_flat_skin_shows_less_false_detail_with_faint_valleys_held_to_more():
+    """The clean flat family has no crease; the noise's valleys there are faint (under 3 % darker)
+    and most reach fewer than 5 noise levels, which ``RobustParams.faint_valley`` then asks of them:
+    seed 1 reads 0.64 degree of mean tilt against 1.44 without it, and a wall steeper than 1 degree
+    on 13 % of the skin against 29 %."""
+    from wrinkles.acquisition import RobustParams
+
+    pair = render_second(SecondConfig("flat", 1, False))
+    args = (pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
+
+    def tilt(faint):
+        n = acquire(*args, options=AcquisitionOptions(robust=RobustParams(faint_valley=faint))).normals
+        return np.degrees(np.arccos(np.clip(n[40:-40, 40:-40, 2], -1, 1)))
+
+    held, plain = tilt(RobustParams().faint_valley), tilt(None)
+    assert held.mean() < 0.8 < plain.mean() - 0.4
+    assert (held > 1).mean() < 0.6 * (plain > 1).mean()

@@ -132,6 +132,23 @@ def test_detection_keeps_a_clear_and_a_shallow_crease_whole_and_leaves_noise_out
     assert found[120:141, 40:160][shallow].mean() > 0.9
 
 
+def test_a_faint_valley_must_stand_out_further_from_the_noise():
+    """``RobustParams.faint_valley``: a region that darkens less than 3 % everywhere must reach 5 noise
+    levels, not 3. On a clean photo the noise's own valleys are that faint (the second ground
+    truth's flat skin: 1.27 degrees of false detail before, 0.65 after); a real photo's valleys,
+    against its wider noise, are deeper than that and are kept as they were."""
+    assert P.faint_valley == (0.03, 5.0)
+    smooth = np.ones((40, 120), np.float32)
+    smooth[5:10, 10:30] = 1 - 0.028  # 2.8 %, 3.5 noise levels of 0.008: faint, and not clear enough
+    smooth[15:20, 10:30] = 1 - 0.036  # 3.6 %, 4.5 noise levels: deep enough as it is
+    for noise, kept in ((0.008, (False, True)), (0.004, (True, True))):  # (at 0.004: 7 and 9 levels)
+        plain = valleys._hysteresis(smooth, np.float32(noise), P.detection)
+        assert plain[7, 20] and plain[17, 20]
+        found = valleys._hysteresis(smooth, np.float32(noise), P.detection, P.faint_valley)
+        assert (bool(found[7, 20]), bool(found[17, 20])) == kept, noise
+        assert not found[25:].any()  # flat skin stays out either way
+
+
 def test_a_whole_valley_keeps_the_fine_scale_a_split_one_the_coarse():
     """A V crease is one fine band without holes: the fine scale places its centre line. A wide
     flat-floored U splits into its two walls at the fine scale: the coarse band gives their sign."""

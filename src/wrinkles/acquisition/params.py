@@ -79,6 +79,10 @@ class RobustParams:
         Pixels outside both darkened regions lean toward the nearest fine band up to this far (px); 0: off.
     detection : (float, float)
         Hysteresis of the valleys' detection: darker than the first many noise levels, the second somewhere.
+    faint_valley : (float, float) or None
+        A valley that darkens less than the first (a fraction) everywhere must reach the second many
+        noise levels somewhere, not ``detection[1]``: the noise's own valleys are that faint where it
+        is fine. None: every valley as ``detection`` says.
     detect_along : float
         Sigma (px) along the crease of the smoothing the valleys are detected on.
     detect_reduce : int
@@ -135,6 +139,7 @@ class RobustParams:
     fine_band_fraction: float = 0.03
     near_band: int = 3
     detection: tuple[float, float] = (1.0, 3.0)
+    faint_valley: tuple[float, float] | None = (0.03, 5.0)
     detect_along: float = 8.0
     detect_reduce: int = 2
     detect_pre_blur: float = 1.5

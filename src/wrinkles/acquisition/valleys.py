@@ -124,13 +124,13 @@ def valley_fields(
     ax, ay = crease_axis(ratio, params=params)
     # detected on the ratio blurred as the tilt will be, and 2 px more across the crease
     smooth, smooth_noise = smoothed_along(detect, weight, ax, ay, float(np.hypot(tilt_blur, 2.0)), params=params)
-    found = _hysteresis(smooth, smooth_noise, params.detection)
+    found = _hysteresis(smooth, smooth_noise, params.detection, params.faint_valley)
     env = broad_envelope(detect, found, params=params)
     level = None if env is None else _level(detect.shape, *env)
     if level is not None:  # read again against the envelope of the broad darkening (smooth, so the
         ratio = ratio / level  # smoothing along the creases commutes with it, and the axis stays)
         smooth /= level
-        found = _hysteresis(smooth, smooth_noise, params.detection)
+        found = _hysteresis(smooth, smooth_noise, params.detection, params.faint_valley)
     tilt_level = None if env is None or transfer is None else _level(detect.shape, *env, transfer)
     del detect, env
     dark = np.where(found, np.float32(1.0) - smooth, np.float32(0.0)).astype(np.float32)
@@ -456,15 +456,25 @@ def smoothed_along(
     return r, np.float32(max(1.4826 * spread(r, weight), 1e-5))
 
 
-def _hysteresis(smooth: np.ndarray, noise: np.float32, levels: tuple[float, float]) -> np.ndarray:
+def _hysteresis(
+    smooth: np.ndarray,
+    noise: np.float32,
+    levels: tuple[float, float],
+    faint: tuple[float, float] | None = None,
+) -> np.ndarray:
     """The connected regions of ``smooth`` (:func:`smoothed_along`) darker than ``levels``
-    [0] noise levels that hold a pixel darker than [1]."""
+    [0] noise levels that hold a pixel darker than [1]; with ``faint`` (``RobustParams.faint_valley``),
+    a region darker than ``faint[0]`` nowhere must hold one darker than ``faint[1]`` noise levels."""
     lo, hi = levels
-    z = np.float32(1.0) - smooth
-    z /= noise  # how many noise levels darker
+    dark = np.float32(1.0) - smooth
+    z = dark / noise  # how many noise levels darker
     n, lab = cv2.connectedComponents((z > lo).view(np.uint8), connectivity=8)
     keep = np.zeros(n, bool)
     keep[np.unique(lab[z > hi])] = True
+    if faint is not None and n > 1:  # deep enough somewhere, or clear of the noise by more
+        sure = np.zeros(n, bool)
+        sure[np.unique(lab[(dark >= faint[0]) | (z > faint[1])])] = True
+        keep &= sure
     keep[0] = False
     return keep[lab]
 
@@ -483,5 +493,7 @@ def detected(
     connected regions darker than ``params.detection`` [0] noise levels holding a pixel darker than [1]
     (:func:`_hysteresis`), grown by ``params.detect_grow`` pixels inside ``weight > 0`` (``grow``
     False: not grown)."""
-    found = _hysteresis(*smoothed_along(ratio, weight, axis_x, axis_y, sigma, params=params), params.detection)
+    found = _hysteresis(
+        *smoothed_along(ratio, weight, axis_x, axis_y, sigma, params=params), params.detection, params.faint_valley
+    )
     return _grown(found, weight, params.detect_grow) if grow else found
