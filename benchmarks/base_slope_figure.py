@@ -9,26 +9,23 @@ around its first crease, with the mean tilt of each wall printed. Tilt scale: bl
 
 from __future__ import annotations
 
-import argparse
 import math
-from pathlib import Path
 
 import cv2
 import numpy as np
 
-from ground_truth import tilt as tilt_deg  # (this folder: run as a script)
+from figure_tiles import DOCS, labelled_tile, output_path  # (this folder: run as a script)
+from ground_truth import tilt as tilt_deg
 from wrinkles import acquire
 from wrinkles.io import write_png
 from wrinkles.synthetic import render_pair
 from wrinkles.synthetic.suite import sweep_config
 
-OUT = Path(__file__).resolve().parents[1] / "docs" / "base-slope.png"
+OUT = DOCS / "base-slope.png"
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("out", nargs="?", type=Path, default=OUT, metavar="OUT.png", help="default: docs/")
-    out = ap.parse_args().out
+    out = output_path(__doc__, OUT)
     pair = render_pair(sweep_config(5.0, 100))
     args = (pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
     maps = {
@@ -52,10 +49,7 @@ def main() -> None:
     tiles = []
     for name, m in maps.items():
         crop = np.clip(m[y0 : y0 + 60, x0 : x0 + 120] / 8.0 * 255.0, 0, 255).astype(np.uint8)
-        tile = cv2.resize(crop, (360, 180), interpolation=cv2.INTER_NEAREST)
-        tile = cv2.cvtColor(tile, cv2.COLOR_GRAY2RGB)
-        cv2.putText(tile, name, (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 200, 0), 1, cv2.LINE_AA)
-        tiles.append(np.pad(tile, ((0, 0), (0, 4), (0, 0))))
+        tiles.append(labelled_tile(cv2.resize(crop, (360, 180), interpolation=cv2.INTER_NEAREST), name))
     write_png(out, np.hstack(tiles))
     print(f"wrote {out}")
 

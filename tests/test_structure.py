@@ -313,7 +313,10 @@ def test_the_reference_pages_are_what_the_code_says():
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "script", sorted(p.name for p in (ROOT / "benchmarks").glob("*.py") if p.name != "validation_page.py")
+    "script",
+    sorted(
+        p.name for p in (ROOT / "benchmarks").glob("*.py") if p.name not in ("validation_page.py", "figure_tiles.py")
+    ),
 )
 def test_every_benchmark_script_starts(script):
     """A benchmark's ``--help`` runs: its imports still resolve after the library moves."""
