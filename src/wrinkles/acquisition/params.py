@@ -103,9 +103,9 @@ class RobustParams:
         Prior odds that a pixel of the grown ring is a wall; its tilt is then scaled by how likely it
         is one. None: the ring is read as flat skin would be.
     max_wall_slope : float
-        With base normals given, a lean against a slope steeper than this (tan) is taken the wrong way round.
+        With a slope given (base normals or a flash's offset), a lean against a slope steeper than this (tan) is taken the wrong way round.
     slope_shift : float
-        With base normals given, each valley's sign is read this many px per unit of the skin's slope
+        With a slope given (base normals or a flash's offset), each valley's sign is read this many px per unit of the skin's slope
         up it (the centre line moved down onto the floor); 0: off.
     slope_shift_max : float
         At most this far (px).

@@ -70,7 +70,7 @@ def clean_ratio(
     opts: AcquisitionOptions,
     scale: float = 1.0,
     detect: np.ndarray | None = None,
-    base: np.ndarray | None = None,
+    slope: np.ndarray | None = None,
 ) -> CleanRatio:
     """Normalise the raw ratio (Eq. 1) and clean it: medians, flattening, the valley fields
     (:func:`.valleys.valley_fields`), the broad darkening's envelope, the tilt's smoothing.
@@ -79,8 +79,9 @@ def clean_ratio(
     ``scale``: the face's size over the reference's (:func:`.multiscale.scale_of`); every blur is
     multiplied by it. ``detect``: the raw ratio the valleys are detected on
     (:func:`.ratio.shared_specular_ratio`; None: ``ratio``), normalised alike and flattened as
-    :func:`detection_ratio` says; consumed too. ``base``: the skin's large-scale height gradient
-    ``(H, W, 2)`` where base normals were given: the valleys' sign is read on its slope.
+    :func:`detection_ratio` says; consumed too. ``slope``: the surface's height gradient ``(H, W, 2)``
+    the creases are read on (:func:`.normals.surface_slope`: the base normals', a flash's offset, or
+    both; None: neither): the valleys' sign is read up it.
     """
     assert opts.blur is not None and opts.flatten is not None and opts.direction_blur is not None
     p = opts.robust
@@ -90,10 +91,10 @@ def clean_ratio(
     k, f = scale, field_factor(scale)
     # the fields are read at the reference's resolution; without a ratio of its own, the valleys
     # are detected on the tilt's, flattened as the detection's would be
-    slope = None
-    if base is not None:  # the skin's slope, which the valleys' sign is read up
-        bx, by = _at_field_resolution([np.ascontiguousarray(base[..., i]) for i in (0, 1)], f)
-        slope = (bx, by)
+    field_slope = None
+    if slope is not None:  # the surface's slope, which the valleys' sign is read up
+        bx, by = _at_field_resolution([np.ascontiguousarray(slope[..., i]) for i in (0, 1)], f)
+        field_slope = (bx, by)
     mid, mid_w, *rest = _at_field_resolution([ratio, mask, *([] if detect is None else [detect])], f)
     mid_d = rest[0] if rest else mid
     transfer = None
@@ -110,7 +111,7 @@ def clean_ratio(
         del trimmed
     del detect, rest
     fields = valleys.valley_fields(
-        mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d, transfer, slope, params=p
+        mid, mid_w, opts.direction_blur, opts.blur, ratio.shape, mid_d, transfer, field_slope, params=p
     )
     del transfer, mid, mid_w, mid_d
     if fields.level is not None:  # broad shading or hair: the tilt too against its envelope

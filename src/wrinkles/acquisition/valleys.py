@@ -15,8 +15,9 @@ azimuth is split in two:
   holds one without holes (it places a sharp valley's centre line best) or three or more (a tight
   set of creases, merged at the coarse scale), and where no coarse band holds it. Just outside
   both (a wall's shallow end, or the lighter wall of a crease on sloping skin), toward the nearest
-  fine band. Where the skin's slope is known (base normals given), the sign is read a little up it
-  (:func:`read_up_slope`): the darkened band is then mostly the wall facing down the slope.
+  fine band. Where the surface's slope is known (base normals or a flash's offset given), the sign
+  is read a little up it (:func:`read_up_slope`): the darkened band is then mostly the wall facing
+  down the slope.
 
 Noise: a valley is kept or left out whole, not faded pixel by pixel (:func:`detected`). It is
 found in the ratio smoothed along the creases (:func:`.oriented.oriented_blur`), by hysteresis: a
@@ -116,9 +117,9 @@ def valley_fields(
     ``ratio``'s. ``transfer``: where the tilt's ratio is flattened by another level than ``detect``
     (or ``ratio``), that one's level over the tilt's, at ``ratio``'s resolution: the broad
     darkening's level returned is then the envelope times it, the envelope as the tilt's ratio sees
-    it (the fields are still read against the envelope alone). ``slope``: the skin's large-scale
-    height gradient (x, y; normal frame) at ``ratio``'s resolution, where base normals were given;
-    the sign is then read up it (:func:`read_up_slope`).
+    it (the fields are still read against the envelope alone). ``slope``: the surface's height
+    gradient (x, y; normal frame) at ``ratio``'s resolution, where base normals or a flash's offset
+    were given; the sign is then read up it (:func:`read_up_slope`).
     """
     detect = ratio if detect is None else detect
     ax, ay = crease_axis(ratio, params=params)
