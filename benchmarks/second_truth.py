@@ -18,6 +18,12 @@ as a correlation over the crease pixels.
     .venv/bin/python benchmarks/second_truth.py [--held-out] [--seeds N] [--out TABLE.md]
     .venv/bin/python benchmarks/second_truth.py --where [--out TABLE.md]
     .venv/bin/python benchmarks/second_truth.py --detection 2 4    (another detection level)
+    .venv/bin/python benchmarks/second_truth.py --costs [--out TABLE.md]
+
+``--costs``: what each part of the realistic camera costs the default, on the tuning seeds: the
+realistic pairs rendered with one part alone (``SecondConfig.parts``; the flash off the axis, the
+specular lobe, the fall-off, the exposure change, the lens blur, the noise, JPEG), against none of
+them and all of them, on the same skin, creases and motion.
 """
 
 from __future__ import annotations
@@ -28,7 +34,15 @@ from pathlib import Path
 
 import numpy as np
 
-from wrinkles.synthetic.second import FAMILIES, HELD_OUT_SEEDS, PROFILES, TUNING_SEEDS, SecondConfig, render_second
+from wrinkles.synthetic.second import (
+    CAMERA_PARTS,
+    FAMILIES,
+    HELD_OUT_SEEDS,
+    PROFILES,
+    TUNING_SEEDS,
+    SecondConfig,
+    render_second,
+)
 
 # not the photos alone: where the pair's flash is, its base normals, or both given
 GIVEN_FLASH = "robust, given the flash offset"
@@ -126,6 +140,44 @@ def where_table(workers: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+def cost(family: str, seed: int, parts: tuple[str, ...] | None) -> dict:
+    """One realistic pair with only ``parts`` of its camera (None: all): the default's crease error."""
+    from wrinkles import acquire
+    from wrinkles.synthetic.evaluate import angular_error_deg
+
+    pair = render_second(SecondConfig(family, seed, True, parts=parts))
+    crease = pair.crease_pixels(3.0, 16)
+    n = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression).normals
+    return {"family": family, "parts": parts, "error": float(angular_error_deg(n, pair.true_normals)[crease].mean())}
+
+
+def costs_table(workers: int) -> str:
+    cameras: list[tuple[str, tuple[str, ...] | None]] = [
+        ("none (the realistic pairs' skin and motion, the clean camera)", ()),
+        *((f"{part} alone", (part,)) for part in CAMERA_PARTS),
+        ("all (the realistic pairs)", None),
+    ]
+    fams = (*PROFILES, "folds")
+    jobs = [(f, s, parts) for f in fams for _, parts in cameras for s in TUNING_SEEDS]
+    with cf.ProcessPoolExecutor(workers) as pool:
+        rows = list(pool.map(cost, *zip(*jobs, strict=True)))
+
+    def mean(family, parts):
+        return float(np.mean([r["error"] for r in rows if r["family"] == family and r["parts"] == parts]))
+
+    lines = [f"Second ground truth, tuning seeds {list(TUNING_SEEDS)}: the default's mean angular error (degrees) on "
+             "crease pixels with each part of the realistic camera alone, and what it adds to none.", "",
+             "| camera | " + " | ".join(fams) + " | mean of five |", "|" + "---|" * (len(fams) + 2)]  # fmt: skip
+    for name, parts in cameras:
+        cells = []
+        for f in (*fams, None):
+            fs = PROFILES if f is None else (f,)
+            v, v0 = (float(np.mean([mean(g, q) for g in fs])) for q in (parts, ()))
+            cells.append(f"{v:.2f}" if parts == () else f"{v:.2f} ({v - v0:+.2f})")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--held-out", action="store_true", help="the held-out seeds (once, the defaults fixed)")
@@ -133,6 +185,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, help="also write the table (Markdown) here")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--where", action="store_true", help="where the default's error is (tuning seeds)")
+    ap.add_argument("--costs", action="store_true", help="what each part of the realistic camera costs (tuning seeds)")
     ap.add_argument(
         "--detection",
         type=float,
@@ -141,8 +194,8 @@ def main() -> None:
         help="the robust method's valley detection levels (RobustParams.detection) instead of the default's",
     )
     args = ap.parse_args()
-    if args.where:
-        _emit(where_table(args.workers), args.out)
+    if args.where or args.costs:
+        _emit((where_table if args.where else costs_table)(args.workers), args.out)
         return
     seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
     det = None if args.detection is None else tuple(args.detection)

@@ -7,7 +7,7 @@ import pytest
 from wrinkles import acquire
 from wrinkles.acquisition import AcquisitionOptions
 from wrinkles.synthetic.evaluate import crease_error
-from wrinkles.synthetic.second import FAMILIES, SecondConfig, render_second
+from wrinkles.synthetic.second import CAMERA_PARTS, FAMILIES, SecondConfig, render_second
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -26,6 +26,25 @@ def test_each_family_renders_as_described(family):
     # the expression differs from the neutral by the motion and the creases: landmarks moved a little
     moved = np.linalg.norm(clean.landmarks_expression - clean.landmarks_neutral, axis=1)
     assert 0.2 < np.median(moved) < 15
+
+
+def test_the_cameras_parts_switch_one_at_a_time_on_the_same_draws():
+    """``parts`` keeps some of the realistic camera: all of them is the realistic pair itself, none
+    of them the clean camera on the same skin and motion, and the flash alone is the same flash."""
+    real = render_second(SecondConfig("gaussian", 1, True))
+    every = render_second(SecondConfig("gaussian", 1, True, parts=CAMERA_PARTS))
+    assert np.array_equal(real.expression, every.expression) and np.array_equal(real.neutral, every.neutral)
+    bare = render_second(SecondConfig("gaussian", 1, True, parts=()))
+    flash = render_second(SecondConfig("gaussian", 1, True, parts=("flash",)))
+    assert bare.flash_offset_deg == (0.0, 0.0) and flash.flash_offset_deg == real.flash_offset_deg
+    assert 2.0 <= np.hypot(*real.flash_offset_deg) <= 6.0
+    # the same motion: the landmarks do not depend on the camera
+    assert np.array_equal(bare.landmarks_expression, real.landmarks_expression)
+    # the noise and JPEG roughen the photo from pixel to pixel
+    rough = [float(np.abs(np.diff(p.neutral[100:140, 100:140, 1].astype(float), axis=1)).mean()) for p in (bare, real)]
+    assert rough[1] > rough[0]
+    with pytest.raises(ValueError, match="unknown camera part"):
+        SecondConfig("gaussian", 1, True, parts=("bloom",))
 
 
 def test_the_acquisition_reads_a_folds_pair():

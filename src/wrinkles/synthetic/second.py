@@ -41,6 +41,8 @@ PROFILES = ("gaussian", "v", "flat-u", "sharp-quadratic", "mixed")
 FAMILIES = (*PROFILES, "folds", "flat")
 TUNING_SEEDS = (1, 2, 3, 4)
 HELD_OUT_SEEDS = (201, 202, 203, 204)  # measured once, the defaults fixed
+# the realistic camera's parts, each of which SecondConfig.parts can keep or leave out
+CAMERA_PARTS = ("flash", "specular", "falloff", "exposure", "blur", "noise", "jpeg")
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,19 @@ class SecondConfig:
     realistic: bool = False
     height: int = 384
     width: int = 512
+    # realistic pairs only: the camera's parts kept (of CAMERA_PARTS; None: all). The others are
+    # left as the clean pair has them, the random draws unchanged, so that one part's cost is read
+    # on the same skin, creases and motion as the whole camera's.
+    parts: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        unknown = set(self.parts or ()) - set(CAMERA_PARTS)
+        if unknown:
+            raise ValueError(f"unknown camera part(s) {sorted(unknown)} (use: {', '.join(CAMERA_PARTS)})")
+
+    def has(self, part: str) -> bool:
+        """Whether the pair's camera has ``part`` (never on a clean pair)."""
+        return self.realistic and (self.parts is None or part in self.parts)
 
 
 @dataclass
@@ -278,21 +293,24 @@ def _shade(height, albedo, oil, cfg: SecondConfig, look) -> np.ndarray:
     n /= np.linalg.norm(n, axis=-1, keepdims=True)
     light = look["light"]
     img = albedo * np.clip(n @ light, 0, None)[..., None]
-    if cfg.realistic:
+    if cfg.has("specular"):
         half = light + np.array([0.0, 0.0, 1.0])
         half /= np.linalg.norm(half)
         img = img + (look["spec"] * oil * np.clip(n @ half, 0, None) ** look["shine"])[..., None]
+    if cfg.has("falloff"):
         img = img * look["falloff"][..., None]
     return img.astype(np.float32)
 
 
 def _camera(img: np.ndarray, cfg: SecondConfig, rng, look, exposure: float) -> np.ndarray:
-    img = cv2.GaussianBlur(img * np.float32(exposure), (0, 0), look["blur"])
+    img = cv2.GaussianBlur(img * np.float32(exposure), (0, 0), look["blur"] if cfg.has("blur") else 0.5)
     if cfg.realistic:
         sd = np.sqrt(look["shot"] * np.clip(img, 0, None) + look["read"] ** 2)
-        img = img + rng.normal(0, 1, img.shape).astype(np.float32) * sd
+        draw = rng.normal(0, 1, img.shape).astype(np.float32)  # drawn with the part off too
+        if cfg.has("noise"):
+            img = img + draw * sd
     code = (linear_to_srgb(np.clip(img, 0, 1)) * 255 + 0.5).astype(np.uint8)
-    if not cfg.realistic:
+    if not cfg.has("jpeg"):
         return code
     buf = io.BytesIO()
     Image.fromarray(code).save(buf, "JPEG", quality=look["jpeg"], subsampling=2)  # 4:2:0
@@ -305,6 +323,7 @@ def _look(cfg: SecondConfig, rng, xx, yy) -> dict:
     if not cfg.realistic:
         return {"light": np.array([0.0, 0.0, 1.0]), "blur": 0.5}
     off, az = math.radians(float(rng.uniform(2, 6))), float(rng.normal(-math.pi / 2, 0.5))  # mostly above
+    off = off if cfg.has("flash") else 0.0
     light = np.array([math.sin(off) * math.cos(az), math.sin(off) * math.sin(az), math.cos(off)])
     r2 = ((xx - w / 2) ** 2 + (yy - h / 2) ** 2) / (0.5 * max(h, w)) ** 2
     falloff = (1.0 / (1.0 + rng.uniform(0.05, 0.2) * r2)) * np.cos(np.arctan(0.35 * np.sqrt(r2))) ** 4
@@ -382,6 +401,7 @@ def render_second(cfg: SecondConfig = SecondConfig()) -> SecondPair:
         return cv2.remap(tex, mx, my, cv2.INTER_CUBIC, borderMode=cv2.BORDER_REFLECT)
 
     exposure = 1 + float(rng.uniform(0.05, 0.2)) * rng.choice([-1, 1]) if cfg.realistic else 1.0
+    exposure = exposure if cfg.has("exposure") else 1.0
     expression = _camera(_shade(at(full), at(albedo), at(oil), cfg, look), cfg, rng, look, exposure)
     gy, gx = 6, 8
     grid = np.stack(np.meshgrid(np.linspace(0.05 * w, 0.95 * w, gx), np.linspace(0.05 * h, 0.95 * h, gy)), -1)
