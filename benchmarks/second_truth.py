@@ -175,6 +175,14 @@ def costs_table(workers: int) -> str:
             v, v0 = (float(np.mean([mean(g, q) for g in fs])) for q in (parts, ()))
             cells.append(f"{v:.2f}" if parts == () else f"{v:.2f} ({v - v0:+.2f})")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    added = {p: [mean(f, (p,)) - mean(f, ()) for f in ("gaussian", "flat-u")] for p in CAMERA_PARTS}
+    limits = {"flash": (1.7, 1.2), "specular": (1.7, 0.7)}
+    lines += ["", "Issue 38's figures for the camera (what each part adds, Gaussian / flat-U):", "",
+              "| part | at most | measured | |", "|---|---|---|---|"]  # fmt: skip
+    for part, (g, u) in added.items():
+        lim = limits.get(part, (0.3, 0.3))
+        ok = g <= lim[0] and u <= lim[1]
+        lines.append(f"| {part} | {lim[0]} / {lim[1]} | {g:+.2f} / {u:+.2f} | {'met' if ok else '**not met**'} |")
     return "\n".join(lines) + "\n"
 
 
@@ -217,7 +225,45 @@ def main() -> None:
         five = [np.mean([mean(f, r, m) for f in PROFILES]) for r in (False, True)]
         false = f"{mean('flat', False, m, 1):.2f} / {mean('flat', True, m, 1):.2f}"
         lines.append(f"| {m} | {vals} | {five[0]:.2f} | {five[1]:.2f} | {false} |")
+    lines += ["", "Issue 38's targets, photos alone (the robust row):", "", *targets(mean)]
     _emit("\n".join(lines) + "\n", args.out)
+
+
+def targets(mean) -> list[str]:
+    """Issue 38's figures, met or not, from the run's means (``mean(family, realistic, method, k)``).
+    "Clearly better than a flat map" is read as at most 0.9 times its error."""
+    cams = (False, True)
+
+    def err(f, r, m="robust"):
+        return mean(f, r, m)
+
+    def name(f, r):
+        return f"{f} {'realistic' if r else 'clean'}"
+
+    five = [float(np.mean([err(f, r) for f in PROFILES])) for r in cams]
+    worst = max(((f, r) for f in PROFILES for r in cams), key=lambda fr: err(*fr))
+    margin = min(((f, r) for f in PROFILES for r in cams), key=lambda fr: err(*fr, "literal") - err(*fr))
+    false = [mean("flat", r, "robust", 1) for r in cams]
+    u = [err("flat-u", r) / err("flat-u", r, "flat") for r in cams]
+    folds = [err("folds", r) / err("folds", r, "flat") for r in cams]
+    folds_lit = all(err("folds", r) < err("folds", r, "literal") for r in cams)
+    rows = [
+        ("mean of the five profiles, clean / realistic", "at most 8 / 10.5", f"{five[0]:.2f} / {five[1]:.2f}",
+         five[0] <= 8 and five[1] <= 10.5),
+        ("worst family of the five", "at most 14", f"{err(*worst):.2f} ({name(*worst)})", err(*worst) <= 14),
+        ("below literal on every family of the five", "every family",
+         f"closest: {name(*margin)}, {err(*margin):.2f} against {err(*margin, 'literal'):.2f}",
+         err(*margin) < err(*margin, "literal")),
+        ("flat-skin false detail, clean / realistic", "at most 0.8", f"{false[0]:.2f} / {false[1]:.2f}",
+         max(false) <= 0.8),
+        ("flat-floored U against a flat map, clean / realistic", "clearly better (at most 0.9 times)",
+         f"{u[0]:.2f} / {u[1]:.2f} times", max(u) <= 0.9),
+        ("broad folds against a flat map, clean / realistic", "at most 0.75 times, and below literal",
+         f"{folds[0]:.2f} / {folds[1]:.2f} times; {'below' if folds_lit else 'not below'} literal",
+         max(folds) <= 0.75 and folds_lit),
+    ]  # fmt: skip
+    out = ["| figure | target | measured | |", "|---|---|---|---|"]
+    return out + [f"| {a} | {b} | {v} | {'met' if ok else '**not met**'} |" for a, b, v, ok in rows]
 
 
 def _emit(text: str, out: Path | None) -> None:
