@@ -4,7 +4,9 @@ For each pair: the mean tilt (degrees) of the wrinkle map in the smile's zones (
 nasolabial folds, together and apart) and in zones a smile leaves alone (forehead, glabella), their
 ratios, the 95th percentile of tilt along the crow's-feet zones' outer border (a band 9 px wide,
 where the temple's hair and the face's outline moving between the shots show as false detail), and
-the thin-plate leave-one-out landmark residual; averaged over the four pairs, for the default (each
+the same on the border's temple half alone (issue 38's figure: the half beyond the zone's centre, seen
+from the eye's outer corner, where the hair and the face's outline are), and the thin-plate
+leave-one-out landmark residual; averaged over the four pairs, for the default (each
 pair too) and for the parts of the robust ratio turned off one at a time.
 
     .venv/bin/python benchmarks/real_pairs.py
@@ -19,6 +21,7 @@ import numpy as np
 
 FRL = Path(__file__).resolve().parents[2] / "shared" / "data" / "frl_london_neutral_smiling"
 CROWS_FEET = ["crows_feet_left", "crows_feet_right"]
+CORNERS = [263, 33]  # each zone's eye's outer corner (face mesh: the subject's left, then right)
 NASOLABIAL = ["nasolabial_left", "nasolabial_right"]
 SMILE = [*CROWS_FEET, *NASOLABIAL]
 CALM = ["forehead", "glabella"]
@@ -34,13 +37,24 @@ def border(zone):
     return (inside > 0) & (cv2.erode(inside, k) == 0)
 
 
+def temple_half(band: np.ndarray, zone: np.ndarray, corner: np.ndarray) -> np.ndarray:
+    """The temple half of a crow's-feet zone's border ``band`` (bool): its pixels beyond the zone's
+    centre along the line from the eye's outer ``corner`` (x, y) through that centre."""
+    ys, xs = np.nonzero(zone > 0.5)
+    centre = np.array([xs.mean(), ys.mean()])
+    away = centre - np.asarray(corner, float)
+    away /= max(float(np.linalg.norm(away)), 1e-9)
+    yy, xx = np.mgrid[0 : band.shape[0], 0 : band.shape[1]]
+    return band & (((xx - centre[0]) * away[0] + (yy - centre[1]) * away[1]) > 0)
+
+
 def write_markdown(path: str, results: list, per_pair: list) -> None:
     """The rows the run printed, as a markdown page (written atomically; never typed)."""
     import datetime
 
     from validation_page import _atomic_write
 
-    head = "| run | smile zones | crow's feet | nasolabial | calm | smile / calm | crow's feet / calm | crow's-feet border p95 | leave-one-out px |"
+    head = "| run | smile zones | crow's feet | nasolabial | calm | smile / calm | crow's feet / calm | crow's-feet border p95 | its temple half p95 | leave-one-out px |"
     lines = [
         "# Real pairs: the FRL London smiles",
         "",
@@ -50,22 +64,22 @@ def write_markdown(path: str, results: list, per_pair: list) -> None:
         "alone (forehead, glabella), averaged over pairs 021, 024, 107 and 136.",
         "",
         head,
-        "|---" * 9 + "|",
+        "|---" * 10 + "|",
     ]
     for label, r in results:
         calm = max(r[3], 1e-3)
         lines.append(
-            f"| {label} | {r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} | {r[3]:.2f} | {r[0] / calm:.1f} | {r[1] / calm:.1f} | {r[4]:.2f} | {r[5]:.2f} |"
+            f"| {label} | {r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} | {r[3]:.2f} | {r[0] / calm:.1f} | {r[1] / calm:.1f} | {r[4]:.2f} | {r[6]:.2f} | {r[5]:.2f} |"
         )
     lines += [
         "",
         "Pair by pair:",
         "",
-        "| run | pair | crow's feet | nasolabial | calm | border p95 |",
-        "|---|---|---|---|---|---|",
+        "| run | pair | crow's feet | nasolabial | calm | border p95 | temple half p95 |",
+        "|---|---|---|---|---|---|---|",
     ]
     lines += [
-        f"| {label} | {name} | {row[1]:.2f} | {row[2]:.2f} | {row[3]:.2f} | {row[4]:.2f} |"
+        f"| {label} | {name} | {row[1]:.2f} | {row[2]:.2f} | {row[3]:.2f} | {row[4]:.2f} | {row[6]:.2f} |"
         for label, name, row in per_pair
     ]
     _atomic_write(path, "\n".join([*lines, ""]))
@@ -107,6 +121,9 @@ def main() -> None:
                 return np.mean([tilt[zones[z] > 0.5].mean() for z in names])
 
             edge = np.concatenate([tilt[border(zones[z])] for z in CROWS_FEET])
+            temple = np.concatenate(
+                [tilt[temple_half(border(zones[z]), zones[z], ln[k])] for z, k in zip(CROWS_FEET, CORNERS, strict=True)]
+            )
             row = (
                 mean_tilt(SMILE),
                 mean_tilt(CROWS_FEET),
@@ -114,22 +131,25 @@ def main() -> None:
                 mean_tilt(CALM),
                 float(np.percentile(edge, 95)),
                 res.report["landmarks"]["leave_one_out_residual_px"]["mean"],
+                float(np.percentile(temple, 95)),
             )
             rows.append(row)
             if per_pair:
                 per_pair_rows.append((label, name, row))
                 print(f"  pair {name}: crow's feet {row[1]:.2f}, nasolabial {row[2]:.2f}, calm {row[3]:.2f}, "
-                      f"crow's-feet border p95 {row[4]:.2f}")  # fmt: skip
+                      f"crow's-feet border p95 {row[4]:.2f}, its temple half {row[6]:.2f}")  # fmt: skip
         r = np.array(rows).mean(axis=0)
         results.append((label, r))
         calm = max(r[3], 1e-3)
         print(
             f"{label:<44}{r[0]:>8.2f}{r[1]:>8.2f}{r[2]:>8.2f}{r[3]:>8.2f}{r[0] / calm:>8.1f}{r[1] / calm:>8.1f}"
-            f"{r[4]:>8.2f}{r[5]:>8.2f}",
+            f"{r[4]:>8.2f}{r[6]:>8.2f}{r[5]:>8.2f}",
             flush=True,
         )
 
-    print(f"{'':<44}{'smile':>8}{'crow':>8}{'naso':>8}{'calm':>8}{'ratio':>8}{'crow/c':>8}{'edgep95':>8}{'LOO px':>8}")
+    print(
+        f"{'':<44}{'smile':>8}{'crow':>8}{'naso':>8}{'calm':>8}{'ratio':>8}{'crow/c':>8}{'edgep95':>8}{'temple':>8}{'LOO px':>8}"
+    )
     run("default (smoothing 0.1 for detected points)", per_pair=True, smoothing=0.1)
     run("refined on chromaticity (--refine)", per_pair=True, smoothing=0.1, refine=True)
     run("no per-region median (one median)", smoothing=0.1, normalize=False)
