@@ -18,9 +18,9 @@ as a correlation over the crease pixels.
     .venv/bin/python benchmarks/second_truth.py [--held-out] [--seeds N] [--out TABLE.md]
     .venv/bin/python benchmarks/second_truth.py --where [--out TABLE.md]
     .venv/bin/python benchmarks/second_truth.py --detection 2 4    (another detection level)
-    .venv/bin/python benchmarks/second_truth.py --costs [--out TABLE.md]
+    .venv/bin/python benchmarks/second_truth.py --costs [--held-out] [--out TABLE.md]
 
-``--costs``: what each part of the realistic camera costs the default, on the tuning seeds: the
+``--costs``: what each part of the realistic camera costs the default (tuning seeds, or held-out): the
 realistic pairs rendered with one part alone (``SecondConfig.parts``; the flash off the axis, the
 specular lobe, the fall-off, the exposure change, the lens blur, the noise, JPEG), against none of
 them and all of them, on the same skin, creases and motion.
@@ -151,21 +151,21 @@ def cost(family: str, seed: int, parts: tuple[str, ...] | None) -> dict:
     return {"family": family, "parts": parts, "error": float(angular_error_deg(n, pair.true_normals)[crease].mean())}
 
 
-def costs_table(workers: int) -> str:
+def costs_table(workers: int, seeds: tuple[int, ...] = TUNING_SEEDS, which: str = "tuning") -> str:
     cameras: list[tuple[str, tuple[str, ...] | None]] = [
         ("none (the realistic pairs' skin and motion, the clean camera)", ()),
         *((f"{part} alone", (part,)) for part in CAMERA_PARTS),
         ("all (the realistic pairs)", None),
     ]
     fams = (*PROFILES, "folds")
-    jobs = [(f, s, parts) for f in fams for _, parts in cameras for s in TUNING_SEEDS]
+    jobs = [(f, s, parts) for f in fams for _, parts in cameras for s in seeds]
     with cf.ProcessPoolExecutor(workers) as pool:
         rows = list(pool.map(cost, *zip(*jobs, strict=True)))
 
     def mean(family, parts):
         return float(np.mean([r["error"] for r in rows if r["family"] == family and r["parts"] == parts]))
 
-    lines = [f"Second ground truth, tuning seeds {list(TUNING_SEEDS)}: the default's mean angular error (degrees) on "
+    lines = [f"Second ground truth, {which} seeds {list(seeds)}: the default's mean angular error (degrees) on "
              "crease pixels with each part of the realistic camera alone, and what it adds to none.", "",
              "| camera | " + " | ".join(fams) + " | mean of five |", "|" + "---|" * (len(fams) + 2)]  # fmt: skip
     for name, parts in cameras:
@@ -193,7 +193,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, help="also write the table (Markdown) here")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--where", action="store_true", help="where the default's error is (tuning seeds)")
-    ap.add_argument("--costs", action="store_true", help="what each part of the realistic camera costs (tuning seeds)")
+    ap.add_argument("--costs", action="store_true", help="what each part of the realistic camera costs")
     ap.add_argument(
         "--detection",
         type=float,
@@ -202,10 +202,13 @@ def main() -> None:
         help="the robust method's valley detection levels (RobustParams.detection) instead of the default's",
     )
     args = ap.parse_args()
-    if args.where or args.costs:
-        _emit((where_table if args.where else costs_table)(args.workers), args.out)
-        return
     seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
+    if args.costs:
+        _emit(costs_table(args.workers, seeds, "held-out" if args.held_out else "tuning"), args.out)
+        return
+    if args.where:
+        _emit(where_table(args.workers), args.out)
+        return
     det = None if args.detection is None else tuple(args.detection)
     jobs = [(f, s, r, det) for f in FAMILIES for r in (False, True) for s in seeds]
     with cf.ProcessPoolExecutor(args.workers) as pool:
