@@ -19,9 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
+from wrinkles.landmarks.scheme import EYE_OUTER_LEFT, EYE_OUTER_RIGHT
+
 FRL = Path(__file__).resolve().parents[2] / "shared" / "data" / "frl_london_neutral_smiling"
 CROWS_FEET = ["crows_feet_left", "crows_feet_right"]
-CORNERS = [263, 33]  # each zone's eye's outer corner (face mesh: the subject's left, then right)
+CORNERS = [EYE_OUTER_LEFT, EYE_OUTER_RIGHT]  # each zone's eye's outer corner (face-mesh points)
 NASOLABIAL = ["nasolabial_left", "nasolabial_right"]
 SMILE = [*CROWS_FEET, *NASOLABIAL]
 CALM = ["forehead", "glabella"]
