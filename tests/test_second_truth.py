@@ -55,14 +55,15 @@ def test_the_acquisition_reads_a_folds_pair():
 
 
 def test_the_walls_are_read_on_the_face_like_base():
-    """The base slopes as described (a few degrees to about ten), and the clean ratio follows the
+    """The base slopes as described (issue 38: about 7 degrees on average, 11 at the 95th
+    percentile), and the clean ratio follows the
     creases read on it, ``cos(total) / cos(base)``, better than Eq. 2's ``cos(tilt)`` on flat skin:
     the wall facing down the slope darkens more than the other (benchmarks/second_truth.py --where)."""
     from wrinkles.acquisition.ratio import luminance
 
     pair = render_second(SecondConfig("gaussian", 1, False))
     base_tilt = np.degrees(np.arccos(np.clip(pair.base_normals[..., 2], -1, 1)))
-    assert 3.0 < base_tilt.mean() < 14.0 and np.percentile(base_tilt, 95) < 20.0
+    assert 5.5 < base_tilt.mean() < 9.5 and 9.0 < np.percentile(base_tilt, 95) < 14.5
     res = acquire(pair.neutral, pair.expression, pair.landmarks_neutral, pair.landmarks_expression)
     whole = pair.crease_pixels(3.0, 16) & (res.mask > 0.99)
     ratio = luminance(res.warped) / np.maximum(luminance(pair.neutral), 1e-3)

@@ -3,8 +3,9 @@
 Written from issue 38's description alone, sharing no code with the first generator, so that a
 default chosen on one is measured on the other. What it has that the first has less of:
 
-- a face-like base in both shots: an anisotropic dome (radii 1.6 to 3 times the image size) with a
-  broad undulation of 2 to 4 degrees; the truth is given in the base's tangent frame;
+- a face-like base in both shots: an anisotropic dome (radii 1.6 to 3 times the image's diagonal)
+  with a broad undulation of 2 to 4 degrees, tilting 7 degrees on average, 12 at the 95th
+  percentile; the truth is given in the base's tangent frame;
 - static fine relief: pores as Gaussian dimples 0.5 to 1.3 px wide with 8 to 15 degree walls,
   micro-roughness, multi-scale albedo and freckles;
 - creases combined by their minimum (the deepest wins), in sets: long lines 40 to 65 px apart, dense
@@ -226,9 +227,14 @@ def _smooth_noise(rng, shape, sigma, scale=1.0):
 
 
 def _base(cfg: SecondConfig, rng, xx, yy) -> np.ndarray:
-    """The face-like base: an anisotropic dome and a broad undulation (both shots)."""
+    """The face-like base: an anisotropic dome and a broad undulation (both shots).
+
+    The dome's radii are 1.6 to 3 times the image's diagonal: its tilt then reads 7.4 degrees on
+    average and 12.5 at the 95th percentile over seeds 1 to 8 (issue 38: about 7 and 11). Against
+    the image's longer side they read 9.1 and 15.3, steeper than described (the generator before
+    2026-12-24's fourth session)."""
     h, w = cfg.height, cfg.width
-    rx, ry = (rng.uniform(1.6, 3.0, 2) * max(h, w)).tolist()
+    rx, ry = (rng.uniform(1.6, 3.0, 2) * math.hypot(h, w)).tolist()
     cx, cy = w * rng.uniform(0.3, 0.7), h * rng.uniform(0.3, 0.7)
     a = float(rng.uniform(0, math.pi))
     u = (xx - cx) * math.cos(a) + (yy - cy) * math.sin(a)
