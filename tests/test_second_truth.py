@@ -108,8 +108,8 @@ def test_given_where_the_flash_is_a_realistic_pair_reads_closer():
 def test_the_clean_flat_skin_shows_less_false_detail_with_faint_valleys_held_to_more():
     """The clean flat family has no crease; the noise's valleys there are faint (under 3 % darker)
     and most reach fewer than 5 noise levels, which ``RobustParams.faint_valley`` then asks of them:
-    seed 1 reads 0.64 degree of mean tilt against 1.44 without it, and a wall steeper than 1 degree
-    on 13 % of the skin against 29 %."""
+    seed 1 reads 0.63 degree of mean tilt against 1.40 without it, and a wall steeper than 1 degree
+    on 12 % of the skin against 29 %."""
     from wrinkles.acquisition import RobustParams
 
     pair = render_second(SecondConfig("flat", 1, False))
