@@ -221,13 +221,13 @@ def robust_normals(
     mask: np.ndarray,
     nz: float | np.ndarray,
     opts: AcquisitionOptions,
-    base: np.ndarray | None = None,
+    slope: np.ndarray | None = None,
 ) -> np.ndarray:
     """Eq. 2-3 on the clean ratio with the valley's azimuth, inside the mask (stage "normals").
 
     In the valleys the tilt is the mean its noisy reading allows (:func:`.normals.posterior_ratio`),
     in the ring grown around them that times how likely a wall is there
-    (:func:`.normals.crease_probability`). ``base``: the slope the creases are read on, the neutral
+    (:func:`.normals.crease_probability`). ``slope``: the slope the creases are read on, the neutral
     skin's large-scale height gradient and a flash's offset (:func:`.normals.surface_slope`); the
     tilt is then read against it (:func:`.normals.ratio_on_base`). ``nz``: the neutral normal's z
     applied to the result (1 where base normals were given: the normals are then in their frame).
@@ -248,8 +248,8 @@ def robust_normals(
             ring_p = crease_probability(ratio.tilt[ring], ratio.noise, ratio.nearby[ring], p.ring_prior)
         del leans
         ratio.tilt[...] = posterior_ratio(ratio.tilt, ratio.noise, where)
-    if base is not None:  # (ax, ay): where each normal leans, the l of ratio_on_base
-        ratio.tilt[...], flip = ratio_on_base(ratio.tilt, ax, ay, base, p.max_wall_slope)
+    if slope is not None:  # (ax, ay): where each normal leans, the l of ratio_on_base
+        ratio.tilt[...], flip = ratio_on_base(ratio.tilt, ax, ay, slope, p.max_wall_slope)
         if flip.any():
             ax, ay = np.where(flip, -ax, ax), np.where(flip, -ay, ay)
     fade = mask if ratio.fade is None else np.multiply(ratio.fade, mask, out=ratio.fade)
