@@ -98,13 +98,15 @@ def iris_report(detect_landmarks, read_image) -> None:
         "face mesh alone (points 468, 473)": [],
         "iris network, one crop": [],
         "iris network, 15 jittered crops": [],
-        "... then along the eye axis to the limbus (default)": [],
+        "... then along the eye axis to the limbus": [],
+        "... and halfway across to the limbus's circle (default)": [],
     }
     for i in ("021", "024", "107", "136"):
         img = read_image(FRL / f"{i}_03.jpg")
         tem = read_landmarks(FRL / f"{i}_03.tem")
         mesh = detect_landmarks(img, irises=False).points
         final = detect_landmarks(img).points
+        along = I.refine_irises(img, mesh, across=0.0)  # the limbus along the axis only
         for (ia, ib, first, mirror), pupil in zip(I.EYES, tem[:2], strict=False):
             one = I.eye_crop_matrix(mesh[ia], mesh[ib], mirror=mirror)
             crops, mats = I.jittered_crops(img, mesh[ia], mesh[ib], mirror=mirror)
@@ -112,7 +114,9 @@ def iris_report(detect_landmarks, read_image) -> None:
                 found = I.iris_network()([I.cut_crops(img, [one]) + crops])[0]
             jittered = np.mean([I.apply_affine(m, p) for m, p in zip(mats, found[1:], strict=False)], axis=0)
             for name, at in zip(
-                rows, (mesh[first], I.apply_affine(one, found[0])[0], jittered[0], final[first]), strict=False
+                rows,
+                (mesh[first], I.apply_affine(one, found[0])[0], jittered[0], along[first], final[first]),
+                strict=False,
             ):
                 rows[name].append(float(np.linalg.norm(at - pupil)))
     print("iris centre to template pupil, 8 FRL eyes (px): mean / worst")
@@ -185,16 +189,23 @@ def perturbed_irises() -> None:
         "upper lids lowered 20 px": lambda im, pu, me: (_lids_lowered(im, pu, me, 20), pu),
     }
     print("iris centre to template pupil, 8 FRL eyes changed (px): mean / worst")
+    print(f"  {'':28s} {'along the axis only':19s} {'and halfway across (default)'}")
     for name, change in cases.items():
-        errors = []
+        along: list[float] = []
+        default: list[float] = []
         for i in ("021", "024", "107", "136"):
             img = read_image(FRL / f"{i}_03.jpg")
             pupils = read_landmarks(FRL / f"{i}_03.tem")[:2].astype(np.float64)
             mesh = detect_landmarks(img, irises=False).points
             changed, moved = change(img, pupils, mesh)
             p = detect_landmarks(changed).points
-            errors += list(np.linalg.norm(p[[I.EYES[0][2], I.EYES[1][2]]] - moved, axis=1))
-        print(f"  {name:28s} {np.mean(errors):.2f} / {max(errors):.2f}   [{' '.join(f'{x:.1f}' for x in errors)}]")
+            default += list(np.linalg.norm(p[[I.EYES[0][2], I.EYES[1][2]]] - moved, axis=1))
+            q = I.refine_irises(changed, detect_landmarks(changed, irises=False).points, across=0.0)
+            along += list(np.linalg.norm(q[[I.EYES[0][2], I.EYES[1][2]]] - moved, axis=1))
+        print(
+            f"  {name:28s} {np.mean(along):.2f} / {max(along):.2f}         {np.mean(default):.2f} / {max(default):.2f}"
+            f"   [{' '.join(f'{x:.1f}' for x in default)}]"
+        )
 
 
 if __name__ == "__main__":

@@ -5,9 +5,11 @@ import numpy as np
 import pytest
 
 from wrinkles.landmarks.iris import (
+    ACROSS_BLEND,
     apply_affine,
     cut_crops,
     eye_crop_matrix,
+    fit_centre,
     fit_centre_along_axis,
     limbus_edges,
     refine_to_limbus,
@@ -85,7 +87,11 @@ def test_the_limbus_settles_the_centre_along_the_eye_axis(tilt):
     assert len(edges) > 30
     got = refine_to_limbus(grey, start, 20.0, axis)
     assert abs((got - true) @ e) < 0.4  # along the axis: from the edges
-    assert (got - start) @ n == pytest.approx(0.0, abs=1e-9)  # across it: left as it was
+    # across it: halfway from the network's answer (1.5 px off) to the limbus circle's centre
+    assert (got - true) @ n == pytest.approx(ACROSS_BLEND * 1.5, abs=0.3)
+    along = refine_to_limbus(grey, start, 20.0, axis, across=0.0)
+    assert abs((along - true) @ e) < 0.4
+    assert (along - start) @ n == pytest.approx(0.0, abs=1e-9)  # along the axis only: left as it was
 
 
 def test_fit_centre_along_axis_is_exact_on_a_circle():
@@ -97,6 +103,14 @@ def test_fit_centre_along_axis_is_exact_on_a_circle():
     c, r = fit_centre_along_axis(pts, centre - 2.5 * e, 15.0, axis)
     np.testing.assert_allclose(c, centre, atol=1e-6)
     assert r == pytest.approx(17.0, abs=1e-6)
+
+
+def test_fit_centre_is_exact_on_a_circle_seen_at_its_sides():
+    axis = np.radians(-15.0)
+    centre = np.array([50.0, 40.0])
+    phi = np.radians(np.r_[np.arange(-30, 31, 5), np.arange(150, 211, 5)]) + axis
+    pts = centre + 17.0 * np.stack([np.cos(phi), np.sin(phi)], 1)
+    np.testing.assert_allclose(fit_centre(pts, centre + [1.5, -2.0], 17.0), centre, atol=1e-6)
 
 
 def test_no_limbus_leaves_the_centre_alone():

@@ -7,7 +7,11 @@ the subject's left eye mirrored, 64x64 pixels. The network's answer is averaged 
 jittered in size and place, which evens out its 2.4-pixel input grid. Last, the centre is moved
 along the eye's axis to the circle that fits the limbus best at full resolution: the iris shows
 its sides, where it meets the white of the eye, and hides its top and bottom under the lids, so
-those edges settle the centre along the axis and leave the network's answer across it.
+those edges settle the centre along the axis. Across it, the network's answer and the limbus's
+disagree: a lid lowered over the iris pulls the network's answer, and a lid's or the lashes' step
+pulls the limbus's. The centre is taken halfway between them (``ACROSS_BLEND``): the circle of the
+radius found, fitted again with its centre free both ways to the sides' steps within
+``ACROSS_SECTOR`` degrees of the axis.
 
 Geometry here is pure NumPy (pixel centres at integers, x right, y down); only
 :class:`IrisNetwork` touches MediaPipe.
@@ -33,6 +37,12 @@ JITTER_SCALES = (2.1, 2.3, 2.5)
 JITTER_SHIFTS = ((0.0, 0.0), (0.05, 0.0), (-0.05, 0.0), (0.0, 0.05), (0.0, -0.05))  # x corner span
 LIMBUS_SECTOR = 45.0  # degrees either side of the eye axis where the limbus edge is sampled
 MIN_EDGES = 12
+# across the axis: halfway from the network's answer to the limbus's circle, fitted to the steps
+# within ACROSS_SECTOR degrees of the axis (45 lets the lids' steps in). On the eight FRL eyes,
+# changed as other photos may differ (benchmarks/landmarks.py --perturb), the worst reads 2.86 px
+# (the network's answer across: 3.18 under lids lowered 20 px; the limbus's alone: 3.02 under 6 px).
+ACROSS_SECTOR = 30.0
+ACROSS_BLEND = 0.5
 
 # (first corner, second corner, first of the five iris points, mirrored); subject's right eye first
 EYES = (
@@ -148,9 +158,31 @@ def fit_centre_along_axis(
     return c0 + u * e, r
 
 
-def refine_to_limbus(grey: np.ndarray, centre, radius: float, axis_angle: float) -> np.ndarray:
-    """``centre`` moved along the eye axis onto the limbus circle; unchanged where the edges are too
-    few or the fit strays (more than 0.3 radius, or a radius off by more than 30%)."""
+def fit_centre(points: np.ndarray, centre, radius: float, iters: int = 10) -> np.ndarray:
+    """The centre of the circle of ``radius`` through ``points``, free to move both ways
+    (Huber-weighted Gauss-Newton on the geometric distances)."""
+    c = np.asarray(centre, float).copy()
+    for _ in range(iters):
+        d = points - c
+        rho = np.hypot(d[:, 0], d[:, 1]) + 1e-9
+        res = rho - radius
+        s = max(1.4826 * np.median(np.abs(res)), 0.25)
+        w = np.minimum(1.0, 1.5 * s / np.maximum(np.abs(res), 1e-9))
+        jac = -d / rho[:, None]
+        step = np.linalg.solve((jac * w[:, None]).T @ jac + 1e-9 * np.eye(2), -(jac * w[:, None]).T @ res)
+        c = c + step
+        if np.abs(step).max() < 1e-4:
+            break
+    return c
+
+
+def refine_to_limbus(
+    grey: np.ndarray, centre, radius: float, axis_angle: float, across: float = ACROSS_BLEND
+) -> np.ndarray:
+    """``centre`` moved along the eye axis onto the limbus circle, then ``across`` of the way to
+    that circle's centre fitted free both ways (:func:`fit_centre`; 0: along the axis only);
+    unchanged where the edges are too few or the fit strays (more than 0.3 radius, or a radius off
+    by more than 30%), and not moved across where the second fit strays."""
     c0 = np.asarray(centre, float)
     c, r = c0, float(radius)
     for _ in range(2):  # edges sampled again around the first fit
@@ -162,7 +194,15 @@ def refine_to_limbus(grey: np.ndarray, centre, radius: float, axis_angle: float)
             np.all(np.isfinite(c)) and np.linalg.norm(c - c0) <= 0.3 * radius and 0.7 * radius <= r <= 1.3 * radius
         ):
             return c0
-    return c
+    if across == 0:
+        return c
+    pts = limbus_edges(grey, c, r, axis_angle, sector=ACROSS_SECTOR)
+    if len(pts) < MIN_EDGES:
+        return c
+    free = fit_centre(pts, c, r)
+    if not (np.all(np.isfinite(free)) and np.linalg.norm(free - c0) <= 0.3 * radius):
+        return c
+    return c + across * (free - c)
 
 
 class IrisNetwork:
@@ -254,9 +294,10 @@ def jittered_crops(image: np.ndarray, a, b, *, mirror: bool) -> tuple[list[np.nd
     return cut_crops(image, mats), mats
 
 
-def refine_irises(image: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """``points`` (478, 2) with both irises (468-472, 473-477) from the iris network, each moved along
-    its eye's axis onto the limbus. ``image`` is the RGB uint8 photo the points belong to."""
+def refine_irises(image: np.ndarray, points: np.ndarray, across: float = ACROSS_BLEND) -> np.ndarray:
+    """``points`` (478, 2) with both irises (468-472, 473-477) from the iris network, each moved onto
+    the limbus: along its eye's axis, and ``across`` of the way across it (:func:`refine_to_limbus`).
+    ``image`` is the RGB uint8 photo the points belong to."""
     out = np.array(points, float)
     h, w = image.shape[:2]
     jobs = [jittered_crops(image, out[ia], out[ib], mirror=mirror) for ia, ib, _, mirror in EYES]
@@ -277,7 +318,7 @@ def refine_irises(image: np.ndarray, points: np.ndarray) -> np.ndarray:
         shift = np.zeros(2)
         if x1 - x0 > 4 and y1 - y0 > 4:
             grey = cv2.cvtColor(np.ascontiguousarray(image[y0:y1, x0:x1]), cv2.COLOR_RGB2GRAY)
-            shift = refine_to_limbus(grey, centre - (x0, y0), radius, axis) + (x0, y0) - centre
+            shift = refine_to_limbus(grey, centre - (x0, y0), radius, axis, across) + (x0, y0) - centre
         # the face mesh lists a mirrored eye's two side points the other way round; keep its order
         order = [0, 3, 2, 1, 4] if mirror else [0, 1, 2, 3, 4]
         out[first : first + 5] = iris[order] + shift
