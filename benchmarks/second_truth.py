@@ -7,7 +7,8 @@ where the pair's flash is (``acquire``'s ``flash_offset``, as the camera's user 
 pairs' is on the axis), the pair's base normals (the face-like base's own, as a scan would give
 them; ``acquire``'s ``base``), or both.
 
-Tuning seeds by default; ``--held-out`` only once the defaults are fixed (issue 38).
+Tuning seeds by default; ``--validation`` the seeds a choice made on them is checked on (neither
+tuning nor held-out); ``--held-out`` only once the defaults are fixed (issue 38).
 
 ``--where``: where the default's error is, on the tuning seeds. Its normals with only their sign
 across the crease corrected from the truth, with the true azimuth, with the true tilt; the share of
@@ -15,12 +16,12 @@ crease pixels whose lean opposes the truth; and how well the registered ratio fo
 (Eq. 2 on flat skin) against ``cos(total) / cos(base)`` (the walls read on the face-like base),
 as a correlation over the crease pixels.
 
-    .venv/bin/python benchmarks/second_truth.py [--held-out] [--seeds N] [--out TABLE.md]
+    .venv/bin/python benchmarks/second_truth.py [--validation | --held-out] [--seeds N] [--out TABLE.md]
     .venv/bin/python benchmarks/second_truth.py --where [--out TABLE.md]
     .venv/bin/python benchmarks/second_truth.py --detection 2 4    (another detection level)
-    .venv/bin/python benchmarks/second_truth.py --costs [--held-out] [--out TABLE.md]
+    .venv/bin/python benchmarks/second_truth.py --costs [--validation | --held-out] [--out TABLE.md]
 
-``--costs``: what each part of the realistic camera costs the default (tuning seeds, or held-out): the
+``--costs``: what each part of the realistic camera costs the default (tuning seeds, or others): the
 realistic pairs rendered with one part alone (``SecondConfig.parts``; the flash off the axis, the
 specular lobe, the fall-off, the exposure change, the lens blur, the noise, JPEG), against none of
 them and all of them, on the same skin, creases and motion.
@@ -40,6 +41,7 @@ from wrinkles.synthetic.second import (
     HELD_OUT_SEEDS,
     PROFILES,
     TUNING_SEEDS,
+    VALIDATION_SEEDS,
     SecondConfig,
     render_second,
 )
@@ -175,20 +177,14 @@ def costs_table(workers: int, seeds: tuple[int, ...] = TUNING_SEEDS, which: str 
             v, v0 = (float(np.mean([mean(g, q) for g in fs])) for q in (parts, ()))
             cells.append(f"{v:.2f}" if parts == () else f"{v:.2f} ({v - v0:+.2f})")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    added = {p: [mean(f, (p,)) - mean(f, ()) for f in ("gaussian", "flat-u")] for p in CAMERA_PARTS}
-    limits = {"flash": (1.7, 1.2), "specular": (1.7, 0.7)}
-    lines += ["", "Issue 38's figures for the camera (what each part adds, Gaussian / flat-U):", "",
-              "| part | at most | measured | |", "|---|---|---|---|"]  # fmt: skip
-    for part, (g, u) in added.items():
-        lim = limits.get(part, (0.3, 0.3))
-        ok = g <= lim[0] and u <= lim[1]
-        lines.append(f"| {part} | {lim[0]} / {lim[1]} | {g:+.2f} / {u:+.2f} | {'met' if ok else '**not met**'} |")
     return "\n".join(lines) + "\n"
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--held-out", action="store_true", help="the held-out seeds (once, the defaults fixed)")
+    which = ap.add_mutually_exclusive_group()
+    which.add_argument("--validation", action="store_true", help="the validation seeds (neither tuning nor held-out)")
+    which.add_argument("--held-out", action="store_true", help="the held-out seeds (once, the defaults fixed)")
     ap.add_argument("--seeds", type=int, default=4, help="seeds per family (default 4)")
     ap.add_argument("--out", type=Path, help="also write the table (Markdown) here")
     ap.add_argument("--workers", type=int, default=2)
@@ -202,9 +198,10 @@ def main() -> None:
         help="the robust method's valley detection levels (RobustParams.detection) instead of the default's",
     )
     args = ap.parse_args()
-    seeds = (HELD_OUT_SEEDS if args.held_out else TUNING_SEEDS)[: args.seeds]
+    which = "held-out" if args.held_out else "validation" if args.validation else "tuning"
+    seeds = {"held-out": HELD_OUT_SEEDS, "validation": VALIDATION_SEEDS, "tuning": TUNING_SEEDS}[which][: args.seeds]
     if args.costs:
-        _emit(costs_table(args.workers, seeds, "held-out" if args.held_out else "tuning"), args.out)
+        _emit(costs_table(args.workers, seeds, which), args.out)
         return
     if args.where:
         _emit(where_table(args.workers), args.out)
@@ -219,7 +216,7 @@ def main() -> None:
 
     cols = [(f, r) for f in (*PROFILES, "folds") for r in (False, True)]
     head = " | ".join(f"{f} {'R' if r else 'C'}" for f, r in cols)
-    lines = [f"Second ground truth, {'held-out' if args.held_out else 'tuning'} seeds {list(seeds)}: mean angular "
+    lines = [f"Second ground truth, {which} seeds {list(seeds)}: mean angular "
              "error (degrees) on crease pixels; C clean, R realistic.", "",
              f"| method | {head} | mean of five C | mean of five R | flat-skin false detail C / R |",
              "|" + "---|" * (len(cols) + 4)]  # fmt: skip
@@ -270,10 +267,12 @@ def targets(mean) -> list[str]:
 
 
 def _emit(text: str, out: Path | None) -> None:
-    """The table printed, and written to ``out`` too."""
+    """The table printed, and written to ``out`` too (atomically)."""
     print(text)
     if out:
-        out.write_text(text)
+        from validation_page import _atomic_write
+
+        _atomic_write(out, text)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,15 @@ import pytest
 from wrinkles import acquire
 from wrinkles.acquisition import AcquisitionOptions
 from wrinkles.synthetic.evaluate import crease_error
-from wrinkles.synthetic.second import CAMERA_PARTS, FAMILIES, SecondConfig, render_second
+from wrinkles.synthetic.second import (
+    CAMERA_PARTS,
+    FAMILIES,
+    HELD_OUT_SEEDS,
+    TUNING_SEEDS,
+    VALIDATION_SEEDS,
+    SecondConfig,
+    render_second,
+)
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -122,3 +130,9 @@ def test_the_clean_flat_skin_shows_less_false_detail_with_faint_valleys_held_to_
     held, plain = tilt(RobustParams().faint_valley), tilt(None)
     assert held.mean() < 0.8 < plain.mean() - 0.4
     assert (held > 1).mean() < 0.6 * (plain > 1).mean()
+
+
+def test_the_tuning_validation_and_held_out_seeds_are_apart():
+    sets = [set(TUNING_SEEDS), set(VALIDATION_SEEDS), set(HELD_OUT_SEEDS)]
+    assert all(len(a) == 4 for a in sets)
+    assert not (sets[0] & sets[1] or sets[0] & sets[2] or sets[1] & sets[2])

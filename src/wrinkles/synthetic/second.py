@@ -41,6 +41,7 @@ from ..conventions import linear_to_srgb
 PROFILES = ("gaussian", "v", "flat-u", "sharp-quadratic", "mixed")
 FAMILIES = (*PROFILES, "folds", "flat")
 TUNING_SEEDS = (1, 2, 3, 4)
+VALIDATION_SEEDS = (5, 6, 7, 8)  # neither tuning nor held-out: a choice made on the tuning seeds is checked on them
 HELD_OUT_SEEDS = (201, 202, 203, 204)  # measured once, the defaults fixed
 # the realistic camera's parts, each of which SecondConfig.parts can keep or leave out
 CAMERA_PARTS = ("flash", "specular", "falloff", "exposure", "blur", "noise", "jpeg")
