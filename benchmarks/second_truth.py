@@ -8,7 +8,8 @@ pairs' is on the axis), the pair's base normals (the face-like base's own, as a 
 them; ``acquire``'s ``base``), or both.
 
 Tuning seeds by default; ``--validation`` the seeds a choice made on them is checked on (neither
-tuning nor held-out); ``--held-out`` only once the defaults are fixed (issue 38).
+tuning nor held-out); ``--held-out`` only once the defaults are fixed (issue 38; measured once on
+2026-12-24, docs/validation/second-ground-truth.md).
 
 ``--where``: where the default's error is, on the tuning seeds. Its normals with only their sign
 across the crease corrected from the truth, with the true azimuth, with the true tilt; the share of
