@@ -52,7 +52,8 @@ def test_the_real_chain_writes_a_valid_glb_that_wrinkles(real):
 
 def test_fit_pose_alone_gives_the_pose_that_poses_fitted(real):
     """`fit-pose` on the landmarks `acquire --intermediates` wrote, with the photos, fits what `poses`
-    fitted in memory (the landmark files round to 0.0001 px), and draws its preview."""
+    fitted in memory (the landmark files keep every digit: the optical flow that tracks them turns a
+    0.0001 px change into a tenth of a pixel), and draws its preview."""
     alone = json.loads((real / "smile-pose.json").read_text())["pose"]
     chained = json.loads((real / "poses.json").read_text())["reference_poses"][0]["pose"]
     assert sorted(alone) == sorted(chained)

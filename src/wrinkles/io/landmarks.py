@@ -245,7 +245,8 @@ def format_landmarks(
             data["scheme"] = scheme
         if image_size:
             data["image_size"] = [int(image_size[0]), int(image_size[1])]
-        data["points"] = [[round(float(x), 4), round(float(y), 4)] for x, y in pts]
+        # at full precision: a chain through these files reads what the chain in memory had
+        data["points"] = [[float(x), float(y)] for x, y in pts]
         return json.dumps(data) + "\n"
     if fmt == ".pts":
         body = "\n".join(f"{x + PTS_ORIGIN:.6f} {y + PTS_ORIGIN:.6f}" for x, y in pts)
