@@ -14,7 +14,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from figure_tiles import DOCS, output_path  # (this folder: run as a script)
+from figure_tiles import DOCS, labelled_tile, output_path  # (this folder: run as a script)
 from ground_truth import tilt as tilt_deg
 from wrinkles import acquire
 from wrinkles.io import write_png
@@ -25,19 +25,12 @@ OUT = DOCS / "second-truth.png"
 SCALE_DEG = 20.0
 
 
-def _label(tile: np.ndarray, text: str) -> np.ndarray:
-    tile = np.pad(tile, ((26, 0), (0, 4), (0, 0)))
-    cv2.putText(tile, text, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 200, 0), 1, cv2.LINE_AA)
-    return tile
-
-
 def _half(img: np.ndarray) -> np.ndarray:
     return cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2), interpolation=cv2.INTER_AREA)
 
 
 def _grey(tilt: np.ndarray) -> np.ndarray:
-    g = np.clip(tilt / SCALE_DEG * 255.0, 0, 255).astype(np.uint8)
-    return cv2.cvtColor(g, cv2.COLOR_GRAY2RGB)
+    return np.clip(tilt / SCALE_DEG * 255.0, 0, 255).astype(np.uint8)
 
 
 def row(family: str) -> np.ndarray:
@@ -54,12 +47,10 @@ def row(family: str) -> np.ndarray:
     reversed_share = 100.0 * float((crease & (lean < 0)).sum()) / max(int(crease.sum()), 1)
     print(f"  {family:<16} default {err:5.2f}  flat map {flat:5.2f}  leaning against the truth {reversed_share:3.0f} %")
     photo = np.asarray(res.warped)
-    tiles = [
-        _label(_half(photo), f"{family}, realistic"),
-        _label(_half(_grey(pair.tilt_deg)), "true tilt"),
-        _label(_half(_grey(tilt_deg(n))), f"default {err:.2f} deg (flat {flat:.2f})"),
-        _label(_half(leans), f"lean: {reversed_share:.0f} % against (red)"),
-    ]
+    labels = (f"{family}, realistic", "true tilt", f"default {err:.2f} deg (flat {flat:.2f})",
+              f"lean: {reversed_share:.0f} % against (red)")  # fmt: skip
+    images = (photo, _grey(pair.tilt_deg), _grey(tilt_deg(n)), leans)
+    tiles = [labelled_tile(_half(im), text, strip=26, scale=0.45) for im, text in zip(images, labels, strict=True)]
     return np.hstack(tiles)
 
 
