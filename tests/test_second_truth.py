@@ -136,3 +136,42 @@ def test_the_tuning_validation_and_held_out_seeds_are_apart():
     sets = [set(TUNING_SEEDS), set(VALIDATION_SEEDS), set(HELD_OUT_SEEDS)]
     assert all(len(a) == 4 for a in sets)
     assert not (sets[0] & sets[1] or sets[0] & sets[2] or sets[1] & sets[2])
+
+
+def _bounds_module():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "second_truth_bounds.py"
+    spec = importlib.util.spec_from_file_location("second_truth_bounds", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_given_its_slope_an_asymmetric_valley_is_solved_from_its_ratio_and_not_given_the_opposite():
+    """benchmarks/second_truth_bounds.py's valley solution: an asymmetric fold (4 and 10 px walls,
+    13 degrees at the steepest, tapered ends) on a sloped plane, from the ratio a frontal flash
+    gives (exact). Given the true slope, its normals come back within a few degrees (the floor's
+    line is placed to a pixel or two); given the slope turned round, far worse."""
+    mod = _bounds_module()
+    h, w = 96, 128
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float64)
+    u = xx - 60.0
+    sigma = np.where(u < 0, 4.0, 10.0)
+    height = -1.5 * np.exp(-0.5 * (u / sigma) ** 2) * np.exp(-0.5 * ((yy - 48.0) / 30.0) ** 2)
+    gy_img, gx_img = np.gradient(height)
+    g = np.array([0.12, 0.05])  # the plane's slope, normal frame (y up)
+    total = np.stack([g[0] + gx_img, g[1] - gy_img], -1)
+    ratio = np.sqrt((1 + g @ g) / (1 + (total**2).sum(-1)))
+    truth = mod.normals_of(height)
+    walls = np.degrees(np.arccos(truth[..., 2])) > 3.0
+    inside = np.zeros((h, w), bool)
+    inside[4:-4, 4:-4] = np.abs(height[4:-4, 4:-4]) > 1e-3
+    err = {}
+    for name, slope in (("true", g), ("turned round", -g)):
+        field = np.ascontiguousarray(np.broadcast_to(slope, (h, w, 2)))
+        n = mod.normals_of(mod.valley_height(ratio, field, inside))
+        err[name] = float(np.degrees(np.arccos(np.clip((n * truth).sum(-1), -1, 1)))[walls].mean())
+    assert err["true"] < 2.5, err
+    assert err["turned round"] > 3 * err["true"], err
