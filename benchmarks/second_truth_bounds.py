@@ -36,6 +36,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from second_truth import _cartesian, _spherical  # (this folder: run as a script)
 from wrinkles.synthetic.second import PROFILES, TUNING_SEEDS, SecondConfig, render_second
 
 FAMILIES = (*PROFILES, "folds")
@@ -84,15 +85,6 @@ def normals_of(h: np.ndarray) -> np.ndarray:
     gy, gx = np.gradient(h)
     n = np.dstack([-gx, gy, np.ones_like(h)])
     return (n / np.linalg.norm(n, axis=2, keepdims=True)).astype(np.float32)
-
-
-def _spherical(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return np.arccos(np.clip(n[..., 2], -1.0, 1.0)), np.arctan2(n[..., 1], n[..., 0])
-
-
-def _cartesian(tilt: np.ndarray, azimuth: np.ndarray) -> np.ndarray:
-    s = np.sin(tilt)
-    return np.stack([s * np.cos(azimuth), s * np.sin(azimuth), np.cos(tilt)], axis=-1).astype(np.float32)
 
 
 def pipeline_rows(family: str, seed: int, realistic: bool) -> dict:

@@ -138,23 +138,25 @@ def test_the_tuning_validation_and_held_out_seeds_are_apart():
     assert not (sets[0] & sets[1] or sets[0] & sets[2] or sets[1] & sets[2])
 
 
-def _bounds_module():
+def _bounds_module(monkeypatch):
     import importlib.util
     from pathlib import Path
 
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "second_truth_bounds.py"
+    folder = Path(__file__).resolve().parents[1] / "benchmarks"
+    monkeypatch.syspath_prepend(str(folder))  # (it imports its neighbours, as a script does)
+    path = folder / "second_truth_bounds.py"
     spec = importlib.util.spec_from_file_location("second_truth_bounds", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
 
 
-def test_given_its_slope_an_asymmetric_valley_is_solved_from_its_ratio_and_not_given_the_opposite():
+def test_given_its_slope_an_asymmetric_valley_is_solved_from_its_ratio_and_not_given_the_opposite(monkeypatch):
     """benchmarks/second_truth_bounds.py's valley solution: an asymmetric fold (4 and 10 px walls,
     13 degrees at the steepest, tapered ends) on a sloped plane, from the ratio a frontal flash
     gives (exact). Given the true slope, its normals come back within a few degrees (the floor's
     line is placed to a pixel or two); given the slope turned round, far worse."""
-    mod = _bounds_module()
+    mod = _bounds_module(monkeypatch)
     h, w = 96, 128
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float64)
     u = xx - 60.0
