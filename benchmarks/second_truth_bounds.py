@@ -62,6 +62,8 @@ def integrate(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 def valley_height(ratio: np.ndarray, slope: np.ndarray, inside: np.ndarray, iters: int = 600) -> np.ndarray:
     """The creases' height ``h`` (px, at most 0) from ``ratio`` given the ``slope`` they lie on
     (``(H, W, 2)``, normal frame: x right, y up), inside ``inside`` (bool; not on the image's edge)."""
+    if not inside.any():
+        return np.zeros(ratio.shape)
     gx, gy = slope[..., 0].astype(np.float64), slope[..., 1].astype(np.float64)
     b = integrate(gx, -gy)
     speed = np.sqrt(np.maximum((1 + gx * gx + gy * gy) / np.maximum(ratio, 1e-3) ** 2 - 1, 0.0))
