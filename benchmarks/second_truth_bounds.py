@@ -38,6 +38,7 @@ import numpy as np
 
 from second_truth import _cartesian, _spherical  # (this folder: run as a script)
 from wrinkles.synthetic.second import PROFILES, TUNING_SEEDS, SecondConfig, render_second
+from wrinkles.synthetic.second import _normals as normals_of  # (the truth's own: the same differences)
 
 FAMILIES = (*PROFILES, "folds")
 SLOPES = ("true field", "its mean", "none", "its mean turned round")
@@ -80,13 +81,6 @@ def valley_height(ratio: np.ndarray, slope: np.ndarray, inside: np.ndarray, iter
         if done:
             break
     return np.minimum(phi - b, 0.0)
-
-
-def normals_of(h: np.ndarray) -> np.ndarray:
-    """Unit normals (normal frame, y up) of the height ``h`` (px)."""
-    gy, gx = np.gradient(h)
-    n = np.dstack([-gx, gy, np.ones_like(h)])
-    return (n / np.linalg.norm(n, axis=2, keepdims=True)).astype(np.float32)
 
 
 def pipeline_rows(family: str, seed: int, realistic: bool) -> dict:
